@@ -1,0 +1,23 @@
+//! General engine for periodic and transient responses of nonlinear mechanical systems
+//! `M q'' + C q' + K q + f_nl(q, q') = f cos(Ω t)`.
+//!
+//! Nothing here knows about PPF controllers: the PPF model (`nppf-ppf`) is one user.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`system`] | the N-DOF second-order system and its nonlinear elements, shared by every solver |
+//! | [`hb`] | multi-harmonic balance: Fourier layout, AFT, residual and analytic Jacobian |
+//! | [`continuation`] | pseudo-arclength continuation in Ω |
+//! | [`stability`] | Hill's method: Floquet exponents and multipliers |
+//! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
+//! | [`time`] | explicit adaptive time integration (DOP853) |
+//! | [`poly`] | real roots of real polynomials |
+//! | [`linalg`] | small dense helpers for allocation-free hot loops |
+
+pub mod error;
+pub mod linalg;
+pub mod poly;
+pub mod system;
+pub mod time;
+
+pub use error::EngineError;

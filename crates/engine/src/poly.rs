@@ -1,0 +1,1 @@
+//! Real roots of real polynomials (to be filled).

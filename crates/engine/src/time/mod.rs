@@ -1,0 +1,1 @@
+//! Direct time integration (to be filled).
