@@ -9,14 +9,20 @@
 //! | [`hb`] | multi-harmonic balance: Fourier layout, AFT, residual and analytic Jacobian |
 //! | [`continuation`] | pseudo-arclength continuation in Ω |
 //! | [`stability`] | Hill's method: Floquet exponents and multipliers |
+//! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
 
+pub mod bifurcation;
+pub mod continuation;
 pub mod error;
+pub mod frf;
+pub mod hb;
 pub mod linalg;
 pub mod poly;
+pub mod stability;
 pub mod system;
 pub mod time;
 

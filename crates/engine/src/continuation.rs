@@ -1,0 +1,470 @@
+//! Pseudo-arclength continuation of harmonic-balance solutions in the forcing frequency Ω.
+//!
+//! The path `y(s) = (X(s), Ω(s))` of `R(X, Ω) = 0` is followed in scaled variables
+//! `z = y / σ` (`σ_X` = the current largest coefficient, `σ_Ω` = the width of the range),
+//! so a step of length `ds` is a relative change of the response or of Ω. Each step is a
+//! tangent predictor and a Newton corrector on the bordered system
+//! `[∂R/∂X ∂R/∂Ω; τᵀ/σ] Δy = −[R; τ·(z − z_prev) − ds]`. The step grows when the
+//! corrector converges in few iterations and halves when it fails, within
+//! `[min_step, max_step]`; a step below `min_step` or more than `max_points` points ends
+//! the branch with a report, never a loop. Folds are passed in both directions because
+//! the constraint fixes the arclength, not Ω.
+
+use crate::hb::HarmonicBalance;
+use crate::linalg::LuWorkspace;
+use crate::EngineError;
+
+/// Options of a continuation run (typed, with defaults suited to normalised systems).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuationOptions {
+    /// First frequency of the range; the branch starts here from the linear solution.
+    pub omega_start: f64,
+    /// Last frequency of the range (may be below `omega_start` to sweep downwards).
+    pub omega_end: f64,
+    /// Initial step (scaled arclength).
+    pub initial_step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    /// Bound on the number of points of a branch.
+    pub max_points: usize,
+    /// Newton converges when `‖R‖∞ ≤ tolerance · max(1, ‖f‖∞)` and the scaled update is
+    /// below `tolerance.sqrt()`.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    /// Corrector iterations at which the step is kept; fewer grow it, more shrink it.
+    pub target_iterations: usize,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        Self {
+            omega_start: 0.5,
+            omega_end: 1.5,
+            initial_step: 0.02,
+            min_step: 1e-7,
+            max_step: 0.1,
+            max_points: 5000,
+            tolerance: 1e-10,
+            max_iterations: 12,
+            target_iterations: 4,
+        }
+    }
+}
+
+impl ContinuationOptions {
+    fn validate(&self) -> Result<(), EngineError> {
+        let bad = |m: &str| Err(EngineError::InvalidInput(m.into()));
+        if !(self.omega_start.is_finite() && self.omega_end.is_finite()) {
+            return bad("omega: the range must be finite");
+        }
+        if self.omega_start <= 0.0 || self.omega_end <= 0.0 {
+            return bad("omega: frequencies must be positive");
+        }
+        if self.omega_start == self.omega_end {
+            return bad("omega: the frequency range is empty");
+        }
+        if !(self.min_step > 0.0
+            && self.min_step <= self.initial_step
+            && self.initial_step <= self.max_step)
+        {
+            return bad("step: need 0 < min_step <= initial_step <= max_step");
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1e-2) {
+            return bad("tolerance: must be in (0, 0.01)");
+        }
+        if self.max_points < 2 || self.max_iterations == 0 || self.target_iterations == 0 {
+            return bad("max_points >= 2, max_iterations >= 1 and target_iterations >= 1 required");
+        }
+        Ok(())
+    }
+}
+
+/// One converged point of a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchPoint {
+    pub omega: f64,
+    /// Harmonic coefficients (layout of [`HarmonicBalance`]).
+    pub x: Vec<f64>,
+    /// Unit tangent `dy/ds` in original variables `(X, Ω)`, oriented along the branch.
+    pub tangent: Vec<f64>,
+    /// Scaled arclength step that led to this point (0 for the first).
+    pub step: f64,
+}
+
+impl BranchPoint {
+    /// `dΩ/ds`: changes sign at a fold.
+    pub fn omega_slope(&self) -> f64 {
+        *self.tangent.last().unwrap_or(&0.0)
+    }
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Termination {
+    /// The branch reached the end of the frequency range.
+    Completed,
+    /// The branch left the range through its start (it turned back).
+    LeftRange { omega: f64 },
+    /// The corrector failed even at the minimum step.
+    StepTooSmall { omega: f64 },
+    /// `max_points` points were computed before the end of the range.
+    MaxPoints { omega: f64 },
+}
+
+impl Termination {
+    pub fn is_complete(&self) -> bool {
+        matches!(self, Self::Completed | Self::LeftRange { .. })
+    }
+}
+
+/// A continued branch: its points and why it ended. A branch that ends early keeps every
+/// point it computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch {
+    pub points: Vec<BranchPoint>,
+    pub termination: Termination,
+}
+
+/// Scratch memory and state of the corrector, reused for every step (no allocation per
+/// Newton iteration).
+pub struct Corrector<'h, 'a> {
+    hb: &'h mut HarmonicBalance<'a>,
+    options: ContinuationOptions,
+    len: usize,
+    r: Vec<f64>,
+    jx: Vec<f64>,
+    jo: Vec<f64>,
+    lu: LuWorkspace,
+    rhs: Vec<f64>,
+    dy: Vec<f64>,
+    force_scale: f64,
+    omega_scale: f64,
+}
+
+impl<'h, 'a> Corrector<'h, 'a> {
+    pub fn new(
+        hb: &'h mut HarmonicBalance<'a>,
+        options: ContinuationOptions,
+    ) -> Result<Self, EngineError> {
+        options.validate()?;
+        let len = hb.len();
+        let force_scale = hb
+            .system()
+            .forcing()
+            .iter()
+            .fold(1.0f64, |m, v| m.max(v.abs()));
+        Ok(Self {
+            hb,
+            options,
+            len,
+            r: vec![0.0; len],
+            jx: vec![0.0; len * len],
+            jo: vec![0.0; len],
+            lu: LuWorkspace::new(len + 1),
+            rhs: vec![0.0; len + 1],
+            dy: vec![0.0; len + 1],
+            force_scale,
+            omega_scale: (options.omega_end - options.omega_start).abs(),
+        })
+    }
+
+    pub fn hb(&mut self) -> &mut HarmonicBalance<'a> {
+        self.hb
+    }
+
+    pub fn options(&self) -> &ContinuationOptions {
+        &self.options
+    }
+
+    /// Scale of the coefficients used in the arclength: the largest |coefficient|.
+    fn x_scale(x: &[f64]) -> f64 {
+        x.iter().fold(1e-12f64, |m, v| m.max(v.abs()))
+    }
+
+    fn scales(&self, x: &[f64]) -> (f64, f64) {
+        (Self::x_scale(x), self.omega_scale)
+    }
+
+    /// Fills the bordered matrix `[∂R/∂X ∂R/∂Ω; row]` into the LU workspace and factors it.
+    fn factor_bordered(&mut self, row: &[f64]) -> Result<(), EngineError> {
+        let (len, m) = (self.len, self.len + 1);
+        let a = self.lu.matrix_mut();
+        for i in 0..len {
+            a[i * m..i * m + len].copy_from_slice(&self.jx[i * len..(i + 1) * len]);
+            a[i * m + len] = self.jo[i];
+        }
+        a[len * m..].copy_from_slice(row);
+        self.lu.factor()
+    }
+
+    /// Newton at fixed Ω: solves `R(X, Ω) = 0` from `x` in place.
+    pub fn solve_fixed_omega(&mut self, x: &mut [f64], omega: f64) -> Result<usize, EngineError> {
+        let len = self.len;
+        let mut row = vec![0.0; len + 1];
+        row[len] = 1.0;
+        for it in 1..=self.options.max_iterations {
+            self.hb
+                .residual_jacobian(x, omega, &mut self.r, &mut self.jx, &mut self.jo);
+            self.factor_bordered(&row)?;
+            for i in 0..len {
+                self.rhs[i] = -self.r[i];
+            }
+            self.rhs[len] = 0.0;
+            self.lu.solve(&self.rhs, &mut self.dy);
+            for i in 0..len {
+                x[i] += self.dy[i];
+            }
+            if !x.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            if self.converged(x, omega)? {
+                return Ok(it);
+            }
+        }
+        Err(EngineError::Diverged(format!(
+            "Newton did not converge at Omega = {omega}"
+        )))
+    }
+
+    fn converged(&mut self, x: &[f64], omega: f64) -> Result<bool, EngineError> {
+        let sx = Self::x_scale(x);
+        let step = self.dy[..self.len]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            / sx;
+        let step = step.max(self.dy[self.len].abs() / self.omega_scale);
+        if step > self.options.tolerance.sqrt() {
+            return Ok(false);
+        }
+        self.hb.residual(x, omega, &mut self.r);
+        let rn = self.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        Ok(rn <= self.options.tolerance * self.force_scale)
+    }
+
+    /// Unit tangent at a converged `(x, Ω)` (original variables, normalised in scaled
+    /// variables), oriented to have a positive scaled product with `previous`.
+    pub fn tangent(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        previous: &[f64],
+    ) -> Result<Vec<f64>, EngineError> {
+        let len = self.len;
+        let (sx, so) = self.scales(x);
+        self.hb
+            .residual_jacobian(x, omega, &mut self.r, &mut self.jx, &mut self.jo);
+        // Border with the previous direction in scaled variables.
+        let mut row = vec![0.0; len + 1];
+        for i in 0..len {
+            row[i] = previous[i] / (sx * sx);
+        }
+        row[len] = previous[len] / (so * so);
+        self.factor_bordered(&row)?;
+        self.rhs.fill(0.0);
+        self.rhs[len] = 1.0;
+        let mut t = vec![0.0; len + 1];
+        self.lu.solve(&self.rhs, &mut t);
+        let norm =
+            (t[..len].iter().map(|v| (v / sx).powi(2)).sum::<f64>() + (t[len] / so).powi(2)).sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(EngineError::Singular(format!(
+                "no tangent at Omega = {omega}"
+            )));
+        }
+        let dot: f64 = (0..len)
+            .map(|i| t[i] * previous[i] / (sx * sx))
+            .sum::<f64>()
+            + t[len] * previous[len] / (so * so);
+        let sign = if dot < 0.0 { -1.0 } else { 1.0 };
+        for v in &mut t {
+            *v *= sign / norm;
+        }
+        Ok(t)
+    }
+
+    /// One pseudo-arclength step of scaled length `ds` from the point `(x, Ω)` with unit
+    /// tangent `t`. Returns the corrected point and the corrector iterations.
+    pub fn step(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        t: &[f64],
+        ds: f64,
+    ) -> Result<(Vec<f64>, f64, usize), EngineError> {
+        let len = self.len;
+        let (sx, so) = self.scales(x);
+        let mut y: Vec<f64> = (0..len).map(|i| x[i] + ds * t[i]).collect();
+        let mut w = omega + ds * t[len];
+        // Constraint row: τ·(z − z_prev) with z = y/σ, τ = t/σ.
+        let mut row = vec![0.0; len + 1];
+        for i in 0..len {
+            row[i] = t[i] / (sx * sx);
+        }
+        row[len] = t[len] / (so * so);
+        for it in 1..=self.options.max_iterations {
+            self.hb
+                .residual_jacobian(&y, w, &mut self.r, &mut self.jx, &mut self.jo);
+            self.factor_bordered(&row)?;
+            let arc: f64 =
+                (0..len).map(|i| row[i] * (y[i] - x[i])).sum::<f64>() + row[len] * (w - omega) - ds;
+            for i in 0..len {
+                self.rhs[i] = -self.r[i];
+            }
+            self.rhs[len] = -arc;
+            self.lu.solve(&self.rhs, &mut self.dy);
+            for i in 0..len {
+                y[i] += self.dy[i];
+            }
+            w += self.dy[len];
+            if !(w.is_finite() && w > 0.0 && y.iter().all(|v| v.is_finite())) {
+                break;
+            }
+            if self.converged(&y, w)? {
+                return Ok((y, w, it));
+            }
+        }
+        Err(EngineError::Diverged(format!(
+            "corrector did not converge near Omega = {omega}"
+        )))
+    }
+}
+
+/// Follows the branch that starts from the linear solution at `omega_start` (corrected by
+/// Newton) to `omega_end`. `on_point` sees each accepted point (for progress reports).
+pub fn trace_branch(
+    hb: &mut HarmonicBalance<'_>,
+    options: ContinuationOptions,
+    mut on_point: impl FnMut(&BranchPoint),
+) -> Result<Branch, EngineError> {
+    let mut x = hb.linear_solution(options.omega_start)?;
+    let mut corrector = Corrector::new(hb, options)?;
+    corrector.solve_fixed_omega(&mut x, options.omega_start)?;
+    let len = x.len();
+    let direction = (options.omega_end - options.omega_start).signum();
+    let mut seed = vec![0.0; len + 1];
+    seed[len] = direction;
+    let t = corrector.tangent(&x, options.omega_start, &seed)?;
+    trace_from(&mut corrector, x, options.omega_start, t, &mut on_point)
+}
+
+/// Follows a branch from a converged point `(x, Ω)` with unit tangent `t` until it leaves
+/// the frequency range, fails, or reaches `max_points`.
+pub fn trace_from(
+    corrector: &mut Corrector<'_, '_>,
+    x: Vec<f64>,
+    omega: f64,
+    t: Vec<f64>,
+    on_point: &mut impl FnMut(&BranchPoint),
+) -> Result<Branch, EngineError> {
+    let options = *corrector.options();
+    let (lo, hi) = if options.omega_start < options.omega_end {
+        (options.omega_start, options.omega_end)
+    } else {
+        (options.omega_end, options.omega_start)
+    };
+    let first = BranchPoint {
+        omega,
+        x,
+        tangent: t,
+        step: 0.0,
+    };
+    on_point(&first);
+    let mut points = vec![first];
+    let mut ds = options.initial_step;
+    let termination = loop {
+        let last = points.last().expect("branch has a first point");
+        if points.len() >= options.max_points {
+            break Termination::MaxPoints { omega: last.omega };
+        }
+        let attempt = corrector.step(&last.x, last.omega, &last.tangent, ds);
+        let (y, w, iterations) = match attempt {
+            Ok(ok) => ok,
+            Err(_) => {
+                ds *= 0.5;
+                if ds < options.min_step {
+                    break Termination::StepTooSmall { omega: last.omega };
+                }
+                continue;
+            }
+        };
+        let tangent = match corrector.tangent(&y, w, &last.tangent) {
+            Ok(t) => t,
+            Err(_) => {
+                ds *= 0.5;
+                if ds < options.min_step {
+                    break Termination::StepTooSmall { omega: last.omega };
+                }
+                continue;
+            }
+        };
+        // Reject steps that turn too sharply (cosine of the scaled angle below 0.9).
+        let (sx, so) = corrector.scales(&y);
+        let cos: f64 = (0..y.len())
+            .map(|i| tangent[i] * last.tangent[i] / (sx * sx))
+            .sum::<f64>()
+            + tangent[y.len()] * last.tangent[y.len()] / (so * so);
+        if cos < 0.9 && ds > options.min_step * 2.0 {
+            ds = (ds * 0.5).max(options.min_step);
+            continue;
+        }
+        let leaves_end =
+            (w - options.omega_end) * (options.omega_end - options.omega_start).signum() > 0.0;
+        let leaves_start =
+            (w - options.omega_start) * (options.omega_end - options.omega_start).signum() < 0.0;
+        if leaves_end || leaves_start {
+            // Land exactly on the boundary by a Newton solve at fixed Ω from the
+            // interpolated point.
+            let edge = if leaves_end {
+                options.omega_end
+            } else {
+                options.omega_start
+            };
+            let f = (edge - last.omega) / (w - last.omega);
+            let mut xe: Vec<f64> = (0..y.len())
+                .map(|i| last.x[i] + f * (y[i] - last.x[i]))
+                .collect();
+            if corrector.solve_fixed_omega(&mut xe, edge).is_ok() {
+                let te = corrector
+                    .tangent(&xe, edge, &tangent)
+                    .unwrap_or(tangent.clone());
+                let p = BranchPoint {
+                    omega: edge,
+                    x: xe,
+                    tangent: te,
+                    step: ds * f,
+                };
+                on_point(&p);
+                points.push(p);
+            }
+            break if leaves_end {
+                Termination::Completed
+            } else {
+                Termination::LeftRange {
+                    omega: options.omega_start,
+                }
+            };
+        }
+        debug_assert!(w >= lo * 0.5 && w <= hi * 2.0);
+        let p = BranchPoint {
+            omega: w,
+            x: y,
+            tangent,
+            step: ds,
+        };
+        on_point(&p);
+        points.push(p);
+        let target = options.target_iterations;
+        ds = if iterations < target {
+            ds * 1.5
+        } else if iterations > target {
+            ds * 0.7
+        } else {
+            ds
+        }
+        .clamp(options.min_step, options.max_step);
+    };
+    Ok(Branch {
+        points,
+        termination,
+    })
+}

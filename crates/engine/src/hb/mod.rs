@@ -1,0 +1,680 @@
+//! Multi-harmonic balance of `M q'' + C q' + K q + f_nl(q, q') = f cos(Ω t)`.
+//!
+//! Each DOF is `q_i(t) = a0 + Σ_{k=1..H} a_k cos(kΩt) + b_k sin(kΩt)`. The unknown
+//! vector `X` is harmonic-major: coefficient slot `c` (0 → `a0`, `2k−1` → `a_k`,
+//! `2k` → `b_k`) of DOF `i` sits at `X[c N + i]`, so `X` has `N (2H + 1)` entries.
+//!
+//! The nonlinear forces are evaluated by the alternating frequency-time (AFT) method:
+//! coefficients → time samples by an inverse real FFT, `f_nl` sample by sample, back to
+//! coefficients by a forward real FFT. The Jacobian is analytic: the Galerkin projection of
+//! `∂f_nl/∂q` and `∂f_nl/∂q'` evaluated at the same samples. No method allocates.
+
+mod signal;
+
+pub use signal::{amplitude_h1, max_abs, time_value};
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use num_complex::Complex;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+
+use crate::system::{MechanicalSystem, NonlinearElement};
+use crate::EngineError;
+
+/// Options of the harmonic balance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HbOptions {
+    /// Highest harmonic `H` (the paper uses 5).
+    pub harmonics: usize,
+    /// Time samples per period for the AFT; `None` chooses the smallest power of two that
+    /// leaves the products of the polynomial elements unaliased.
+    pub time_samples: Option<usize>,
+}
+
+impl Default for HbOptions {
+    fn default() -> Self {
+        Self {
+            harmonics: 5,
+            time_samples: None,
+        }
+    }
+}
+
+/// Index of the coefficient slot of `cos(kΩt)` (`a_k`).
+pub fn cos_slot(k: usize) -> usize {
+    if k == 0 {
+        0
+    } else {
+        2 * k - 1
+    }
+}
+
+/// Index of the coefficient slot of `sin(kΩt)` (`b_k`, `k ≥ 1`).
+pub fn sin_slot(k: usize) -> usize {
+    2 * k
+}
+
+/// The harmonic-balance residual `R(X, Ω)` of a system, with its analytic derivatives and
+/// the matrices of Hill's eigenvalue problem. Holds all scratch memory.
+pub struct HarmonicBalance<'a> {
+    system: &'a MechanicalSystem,
+    h: usize,
+    ns: usize,
+    /// `phi[c * ns + j]`: basis function of slot `c` at sample `j`.
+    phi: Vec<f64>,
+    /// `dphi[c * ns + j]`: its derivative with respect to the phase `θ = Ω t`.
+    dphi: Vec<f64>,
+    forward: Arc<dyn RealToComplex<f64>>,
+    inverse: Arc<dyn ComplexToReal<f64>>,
+    spectrum: Vec<Complex<f64>>,
+    fft_scratch: Vec<Complex<f64>>,
+    samples: Vec<f64>,
+    /// Time samples of `q` and `q'`: `[dof * ns + j]`.
+    q_t: Vec<f64>,
+    qd_t: Vec<f64>,
+    /// Time samples of `f_nl`: `[dof * ns + j]`.
+    f_t: Vec<f64>,
+    /// Jacobian samples: `[j * N² + i * N + l]`.
+    dq_t: Vec<f64>,
+    dqd_t: Vec<f64>,
+    q_j: Vec<f64>,
+    qd_j: Vec<f64>,
+    f_j: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+impl<'a> HarmonicBalance<'a> {
+    pub fn new(system: &'a MechanicalSystem, options: HbOptions) -> Result<Self, EngineError> {
+        let h = options.harmonics;
+        if h == 0 {
+            return Err(EngineError::InvalidInput(
+                "harmonics: must be at least 1".into(),
+            ));
+        }
+        if h > 1000 {
+            return Err(EngineError::InvalidInput("harmonics: at most 1000".into()));
+        }
+        let degree = system
+            .nonlinear()
+            .iter()
+            .map(|e| match e {
+                NonlinearElement::Polynomial { exponent, .. } => *exponent as usize,
+                NonlinearElement::Custom(_) => 3,
+            })
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let needed = (degree + 1) * h + 1;
+        let ns = match options.time_samples {
+            Some(ns) if ns < 2 * h + 2 => {
+                return Err(EngineError::InvalidInput(format!(
+                    "time_samples: {ns} samples cannot resolve {h} harmonics (need at least {})",
+                    2 * h + 2
+                )))
+            }
+            Some(ns) => ns,
+            None => needed.next_power_of_two(),
+        };
+        let mut planner = RealFftPlanner::<f64>::new();
+        let forward = planner.plan_fft_forward(ns);
+        let inverse = planner.plan_fft_inverse(ns);
+        let scratch_len = forward.get_scratch_len().max(inverse.get_scratch_len());
+        let slots = 2 * h + 1;
+        let mut phi = vec![0.0; slots * ns];
+        let mut dphi = vec![0.0; slots * ns];
+        for j in 0..ns {
+            let theta = 2.0 * PI * j as f64 / ns as f64;
+            phi[j] = 1.0;
+            for k in 1..=h {
+                let (s, c) = (k as f64 * theta).sin_cos();
+                let kf = k as f64;
+                phi[cos_slot(k) * ns + j] = c;
+                phi[sin_slot(k) * ns + j] = s;
+                dphi[cos_slot(k) * ns + j] = -kf * s;
+                dphi[sin_slot(k) * ns + j] = kf * c;
+            }
+        }
+        let n = system.dofs();
+        Ok(Self {
+            system,
+            h,
+            ns,
+            phi,
+            dphi,
+            forward,
+            inverse,
+            spectrum: vec![Complex::new(0.0, 0.0); ns / 2 + 1],
+            fft_scratch: vec![Complex::new(0.0, 0.0); scratch_len],
+            samples: vec![0.0; ns],
+            q_t: vec![0.0; n * ns],
+            qd_t: vec![0.0; n * ns],
+            f_t: vec![0.0; n * ns],
+            dq_t: vec![0.0; ns * n * n],
+            dqd_t: vec![0.0; ns * n * n],
+            q_j: vec![0.0; n],
+            qd_j: vec![0.0; n],
+            f_j: vec![0.0; n],
+            weights: vec![0.0; ns],
+        })
+    }
+
+    pub fn system(&self) -> &MechanicalSystem {
+        self.system
+    }
+    /// Highest harmonic `H`.
+    pub fn harmonics(&self) -> usize {
+        self.h
+    }
+    /// AFT time samples per period.
+    pub fn time_samples(&self) -> usize {
+        self.ns
+    }
+    /// Number of unknowns `N (2H + 1)`.
+    pub fn len(&self) -> usize {
+        self.system.dofs() * (2 * self.h + 1)
+    }
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The linear part `Z(Ω) X − F` (harmonic k: dynamic stiffness `K − (kΩ)² M` on the
+    /// diagonal blocks, `± kΩ C` coupling cosine and sine) added into `r`.
+    fn add_linear(&self, x: &[f64], omega: f64, r: &mut [f64]) {
+        let sys = self.system;
+        let n = sys.dofs();
+        let (m, c, k) = (sys.mass(), sys.damping(), sys.stiffness());
+        for i in 0..n {
+            for l in 0..n {
+                r[i] += k[(i, l)] * x[l];
+            }
+        }
+        for kh in 1..=self.h {
+            let w = kh as f64 * omega;
+            let (ca, sb) = (cos_slot(kh) * n, sin_slot(kh) * n);
+            for i in 0..n {
+                let mut rc = 0.0;
+                let mut rs = 0.0;
+                for l in 0..n {
+                    let d = k[(i, l)] - w * w * m[(i, l)];
+                    let wc = w * c[(i, l)];
+                    rc += d * x[ca + l] + wc * x[sb + l];
+                    rs += d * x[sb + l] - wc * x[ca + l];
+                }
+                r[ca + i] += rc;
+                r[sb + i] += rs;
+            }
+        }
+        for i in 0..n {
+            r[cos_slot(1) * n + i] -= sys.forcing()[i];
+        }
+    }
+
+    /// Fills `q_t`, `qd_t` from the coefficients by inverse real FFTs.
+    fn synthesise(&mut self, x: &[f64], omega: f64) {
+        let n = self.system.dofs();
+        let ns = self.ns;
+        for i in 0..n {
+            for pass in 0..2 {
+                self.spectrum.fill(Complex::new(0.0, 0.0));
+                // The unnormalised inverse transform sums Z_k e^{ikθ} over k = 0..ns−1, so
+                // a0 + Σ a_k cos kθ + b_k sin kθ needs Z_0 = a0 and Z_k = (a_k − i b_k)/2
+                // (ns ≥ 2H + 2 keeps every harmonic below the Nyquist bin).
+                self.spectrum[0] = Complex::new(if pass == 0 { x[i] } else { 0.0 }, 0.0);
+                for k in 1..=self.h {
+                    let (a, b) = (x[cos_slot(k) * n + i], x[sin_slot(k) * n + i]);
+                    let (a, b) = if pass == 0 {
+                        (a, b)
+                    } else {
+                        let w = k as f64 * omega;
+                        (w * b, -w * a)
+                    };
+                    self.spectrum[k] = Complex::new(0.5 * a, -0.5 * b);
+                }
+                let out = if pass == 0 {
+                    &mut self.q_t[i * ns..(i + 1) * ns]
+                } else {
+                    &mut self.qd_t[i * ns..(i + 1) * ns]
+                };
+                // Lengths are fixed at construction and the spectrum is Hermitian-valid,
+                // so the transform cannot fail.
+                self.inverse
+                    .process_with_scratch(&mut self.spectrum, out, &mut self.fft_scratch)
+                    .expect("inverse FFT lengths fixed at construction");
+            }
+        }
+    }
+
+    /// Adds the Fourier coefficients (slots up to `H`) of the `ns` samples in `self.samples`
+    /// for DOF `i` into `r`.
+    fn project_samples(&mut self, i: usize, r: &mut [f64]) {
+        let n = self.system.dofs();
+        let ns = self.ns as f64;
+        self.forward
+            .process_with_scratch(&mut self.samples, &mut self.spectrum, &mut self.fft_scratch)
+            .expect("forward FFT lengths fixed at construction");
+        r[i] += self.spectrum[0].re / ns;
+        for k in 1..=self.h {
+            let scale = 2.0 / ns;
+            r[cos_slot(k) * n + i] += scale * self.spectrum[k].re;
+            r[sin_slot(k) * n + i] -= scale * self.spectrum[k].im;
+        }
+    }
+
+    /// The residual `R(X, Ω)` into `r`.
+    pub fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
+        r.fill(0.0);
+        self.add_linear(x, omega, r);
+        if self.system.is_linear() {
+            return;
+        }
+        self.synthesise(x, omega);
+        self.nonlinear_samples(false);
+        let n = self.system.dofs();
+        for i in 0..n {
+            let ns = self.ns;
+            self.samples
+                .copy_from_slice(&self.f_t[i * ns..(i + 1) * ns]);
+            self.project_samples(i, r);
+        }
+    }
+
+    /// Evaluates `f_nl` (and, with `jacobian`, its derivatives) at every time sample.
+    fn nonlinear_samples(&mut self, jacobian: bool) {
+        let n = self.system.dofs();
+        let ns = self.ns;
+        for j in 0..ns {
+            for i in 0..n {
+                self.q_j[i] = self.q_t[i * ns + j];
+                self.qd_j[i] = self.qd_t[i * ns + j];
+            }
+            self.system
+                .nonlinear_force(&self.q_j, &self.qd_j, &mut self.f_j);
+            for i in 0..n {
+                self.f_t[i * ns + j] = self.f_j[i];
+            }
+            if jacobian {
+                let nn = n * n;
+                let (dq, dqd) = (
+                    &mut self.dq_t[j * nn..(j + 1) * nn],
+                    &mut self.dqd_t[j * nn..(j + 1) * nn],
+                );
+                self.system
+                    .nonlinear_jacobian(&self.q_j, &self.qd_j, dq, dqd);
+            }
+        }
+    }
+
+    /// The residual `r = R(X, Ω)`, its Jacobian `jx = ∂R/∂X` (row-major, `len × len`) and
+    /// `jo = ∂R/∂Ω`.
+    pub fn residual_jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        r: &mut [f64],
+        jx: &mut [f64],
+        jo: &mut [f64],
+    ) {
+        let n = self.system.dofs();
+        let len = self.len();
+        self.residual(x, omega, r);
+        self.linear_jacobian(omega, jx, jo, x);
+        if self.system.is_linear() {
+            return;
+        }
+        // `residual` synthesised q_t, qd_t at this X; add the derivatives.
+        self.nonlinear_samples(true);
+        let ns = self.ns;
+        let slots = 2 * self.h + 1;
+        let nn = n * n;
+        for i in 0..n {
+            for l in 0..n {
+                let mut any_q = false;
+                let mut any_qd = false;
+                for j in 0..ns {
+                    any_q |= self.dq_t[j * nn + i * n + l] != 0.0;
+                    any_qd |= self.dqd_t[j * nn + i * n + l] != 0.0;
+                }
+                for c in 0..slots {
+                    let ck = if c == 0 { 1.0 } else { 2.0 } / ns as f64;
+                    let row = c * n + i;
+                    if any_q {
+                        for j in 0..ns {
+                            self.weights[j] =
+                                ck * self.phi[c * ns + j] * self.dq_t[j * nn + i * n + l];
+                        }
+                        for m in 0..slots {
+                            let s: f64 = (0..ns)
+                                .map(|j| self.weights[j] * self.phi[m * ns + j])
+                                .sum();
+                            jx[row * len + m * n + l] += s;
+                        }
+                    }
+                    if any_qd {
+                        for j in 0..ns {
+                            self.weights[j] =
+                                ck * self.phi[c * ns + j] * self.dqd_t[j * nn + i * n + l];
+                        }
+                        let mut so = 0.0;
+                        for j in 0..ns {
+                            so += self.weights[j] * self.qd_t[l * ns + j] / omega;
+                        }
+                        jo[row] += so;
+                        for m in 0..slots {
+                            let s: f64 = (0..ns)
+                                .map(|j| self.weights[j] * self.dphi[m * ns + j])
+                                .sum();
+                            jx[row * len + m * n + l] += omega * s;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `jx` = Jacobian of the linear part, `jo` = its Ω-derivative (overwrites both).
+    fn linear_jacobian(&self, omega: f64, jx: &mut [f64], jo: &mut [f64], x: &[f64]) {
+        let sys = self.system;
+        let n = sys.dofs();
+        let len = self.len();
+        let (m, c, k) = (sys.mass(), sys.damping(), sys.stiffness());
+        jx.fill(0.0);
+        jo.fill(0.0);
+        for i in 0..n {
+            for l in 0..n {
+                jx[i * len + l] = k[(i, l)];
+            }
+        }
+        for kh in 1..=self.h {
+            let kf = kh as f64;
+            let w = kf * omega;
+            let (ca, sb) = (cos_slot(kh) * n, sin_slot(kh) * n);
+            for i in 0..n {
+                for l in 0..n {
+                    let d = k[(i, l)] - w * w * m[(i, l)];
+                    let wc = w * c[(i, l)];
+                    jx[(ca + i) * len + ca + l] = d;
+                    jx[(ca + i) * len + sb + l] = wc;
+                    jx[(sb + i) * len + sb + l] = d;
+                    jx[(sb + i) * len + ca + l] = -wc;
+                    let dd = -2.0 * kf * w * m[(i, l)];
+                    let dc = kf * c[(i, l)];
+                    jo[ca + i] += dd * x[ca + l] + dc * x[sb + l];
+                    jo[sb + i] += dd * x[sb + l] - dc * x[ca + l];
+                }
+            }
+        }
+    }
+
+    /// The matrices of Hill's quadratic eigenvalue problem
+    /// `(λ² Δ2 + λ Δ1 + ∂R/∂X) P = 0` for perturbations `e^{λt} p(t)` of the periodic
+    /// solution `X`: `Δ2 = I ⊗ M`, `Δ1 = 2 (I ⊗ M) ∇ + I ⊗ C + Galerkin(∂f_nl/∂q')`, with `∇`
+    /// the time derivative in coefficient space. Both are row-major `len × len`.
+    /// Must follow a [`Self::residual_jacobian`] at the same `(X, Ω)`.
+    pub fn hill_matrices(&mut self, omega: f64, delta1: &mut [f64], delta2: &mut [f64]) {
+        let sys = self.system;
+        let n = sys.dofs();
+        let len = self.len();
+        let slots = 2 * self.h + 1;
+        let (m, c) = (sys.mass(), sys.damping());
+        delta1.fill(0.0);
+        delta2.fill(0.0);
+        for s in 0..slots {
+            for i in 0..n {
+                for l in 0..n {
+                    delta2[(s * n + i) * len + s * n + l] = m[(i, l)];
+                    delta1[(s * n + i) * len + s * n + l] = c[(i, l)];
+                }
+            }
+        }
+        // 2 M ∇: ∇ maps (a_k, b_k) to (kΩ b_k, −kΩ a_k).
+        for kh in 1..=self.h {
+            let w = kh as f64 * omega;
+            let (ca, sb) = (cos_slot(kh) * n, sin_slot(kh) * n);
+            for i in 0..n {
+                for l in 0..n {
+                    delta1[(ca + i) * len + sb + l] += 2.0 * w * m[(i, l)];
+                    delta1[(sb + i) * len + ca + l] -= 2.0 * w * m[(i, l)];
+                }
+            }
+        }
+        if sys.is_linear() {
+            return;
+        }
+        let ns = self.ns;
+        let nn = n * n;
+        for i in 0..n {
+            for l in 0..n {
+                if (0..ns).all(|j| self.dqd_t[j * nn + i * n + l] == 0.0) {
+                    continue;
+                }
+                for cs in 0..slots {
+                    let ck = if cs == 0 { 1.0 } else { 2.0 } / ns as f64;
+                    for ms in 0..slots {
+                        let s: f64 = (0..ns)
+                            .map(|j| {
+                                self.phi[cs * ns + j]
+                                    * self.phi[ms * ns + j]
+                                    * self.dqd_t[j * nn + i * n + l]
+                            })
+                            .sum();
+                        delta1[(cs * n + i) * len + ms * n + l] += ck * s;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The solution of the linear part alone (`f_nl = 0`) at `Ω`: the forced response of
+    /// the linearised system, a starting point for continuation.
+    pub fn linear_solution(&self, omega: f64) -> Result<Vec<f64>, EngineError> {
+        let n = self.system.dofs();
+        let len = self.len();
+        let mut jx = vec![0.0; len * len];
+        let mut jo = vec![0.0; len];
+        let x0 = vec![0.0; len];
+        self.linear_jacobian(omega, &mut jx, &mut jo, &x0);
+        let mut rhs = vec![0.0; len];
+        for i in 0..n {
+            rhs[cos_slot(1) * n + i] = self.system.forcing()[i];
+        }
+        let mut lu = crate::linalg::LuWorkspace::new(len);
+        lu.matrix_mut().copy_from_slice(&jx);
+        lu.factor().map_err(|_| {
+            EngineError::Singular(format!(
+                "the linear system is singular at Omega = {omega} (undamped resonance?)"
+            ))
+        })?;
+        let mut x = vec![0.0; len];
+        lu.solve(&rhs, &mut x);
+        Ok(x)
+    }
+
+    /// Largest relative difference between the analytic Jacobian and central finite
+    /// differences at `(X, Ω)` (the check mode): `max |J − J_fd| / max(1, max |J|)`.
+    pub fn check_jacobian(&mut self, x: &[f64], omega: f64) -> f64 {
+        let len = self.len();
+        let mut r = vec![0.0; len];
+        let mut jx = vec![0.0; len * len];
+        let mut jo = vec![0.0; len];
+        self.residual_jacobian(x, omega, &mut r, &mut jx, &mut jo);
+        let scale = jx.iter().chain(&jo).fold(1.0f64, |m, v| m.max(v.abs()));
+        let mut rp = vec![0.0; len];
+        let mut rm = vec![0.0; len];
+        let mut xp = x.to_vec();
+        let mut worst = 0.0f64;
+        for col in 0..=len {
+            let h;
+            if col < len {
+                h = 1e-6 * x[col].abs().max(1e-3);
+                xp[col] = x[col] + h;
+                self.residual(&xp, omega, &mut rp);
+                xp[col] = x[col] - h;
+                self.residual(&xp, omega, &mut rm);
+                xp[col] = x[col];
+            } else {
+                h = 1e-6 * omega.abs().max(1e-3);
+                self.residual(x, omega + h, &mut rp);
+                self.residual(x, omega - h, &mut rm);
+            }
+            for row in 0..len {
+                let fd = (rp[row] - rm[row]) / (2.0 * h);
+                let an = if col < len {
+                    jx[row * len + col]
+                } else {
+                    jo[row]
+                };
+                worst = worst.max((fd - an).abs() / scale);
+            }
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::{NonlinearElement, NonlinearForce};
+    use nalgebra::DMatrix;
+
+    fn duffing(zeta: f64, gamma: f64, force: f64) -> MechanicalSystem {
+        MechanicalSystem::new(
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 2.0 * zeta),
+            DMatrix::from_element(1, 1, 1.0),
+            vec![force],
+            vec![NonlinearElement::cubic(0, None, gamma)],
+        )
+        .unwrap()
+    }
+
+    /// A velocity-dependent law `c3 q'^3 + k q² q'` on DOF 0 of a 2-DOF system, to exercise
+    /// the q'-terms of the Jacobian.
+    struct VelocityLaw;
+    impl NonlinearForce for VelocityLaw {
+        fn eval(&self, q: &[f64], qd: &[f64], f: &mut [f64]) {
+            f[0] += 0.3 * qd[0].powi(3) + 0.2 * q[1] * q[1] * qd[0];
+        }
+        fn jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+            dq[1] += 0.4 * q[1] * qd[0];
+            dqd[0] += 0.9 * qd[0] * qd[0] + 0.2 * q[1] * q[1];
+        }
+    }
+
+    #[test]
+    fn aft_projects_a_cubic_exactly() {
+        // q = A cos θ: q³ = (3/4) A³ cos θ + (1/4) A³ cos 3θ.
+        let sys = duffing(0.0, 1.0, 0.0);
+        let mut hb = HarmonicBalance::new(&sys, HbOptions::default()).unwrap();
+        let mut x = vec![0.0; hb.len()];
+        let a = 0.7;
+        x[cos_slot(1)] = a;
+        let mut r = vec![0.0; hb.len()];
+        let omega = 1.3;
+        hb.residual(&x, omega, &mut r);
+        // Linear part of slot a1: (1 − Ω²) A.
+        assert!((r[cos_slot(1)] - ((1.0 - omega * omega) * a + 0.75 * a.powi(3))).abs() < 1e-14);
+        assert!((r[cos_slot(3)] - 0.25 * a.powi(3)).abs() < 1e-14);
+        for s in [
+            0,
+            sin_slot(1),
+            cos_slot(2),
+            sin_slot(2),
+            sin_slot(3),
+            cos_slot(5),
+        ] {
+            assert!(r[s].abs() < 1e-14, "slot {s}: {}", r[s]);
+        }
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        let sys = duffing(0.05, 0.8, 0.5);
+        let mut hb = HarmonicBalance::new(
+            &sys,
+            HbOptions {
+                harmonics: 4,
+                time_samples: None,
+            },
+        )
+        .unwrap();
+        let x: Vec<f64> = (0..hb.len())
+            .map(|i| 0.3 / (1.0 + i as f64) * if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert!(hb.check_jacobian(&x, 1.2) < 1e-7);
+
+        let two = MechanicalSystem::new(
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.1, 2.0]),
+            DMatrix::from_row_slice(2, 2, &[0.1, 0.0, -0.02, 0.05]),
+            DMatrix::from_row_slice(2, 2, &[2.0, -1.0, -1.0, 1.5]),
+            vec![1.0, 0.3],
+            vec![
+                NonlinearElement::cubic(0, Some(1), 0.6),
+                NonlinearElement::Polynomial {
+                    dof: 1,
+                    to: None,
+                    coefficient: 0.4,
+                    exponent: 2,
+                },
+                NonlinearElement::Custom(Arc::new(VelocityLaw)),
+            ],
+        )
+        .unwrap();
+        let mut hb = HarmonicBalance::new(
+            &two,
+            HbOptions {
+                harmonics: 3,
+                time_samples: None,
+            },
+        )
+        .unwrap();
+        let x: Vec<f64> = (0..hb.len())
+            .map(|i| 0.2 * ((i as f64) * 0.7).sin() + 0.05)
+            .collect();
+        assert!(hb.check_jacobian(&x, 0.9) < 1e-7);
+    }
+
+    #[test]
+    fn linear_solution_is_the_receptance() {
+        let (zeta, omega) = (0.02, 0.9);
+        let sys = MechanicalSystem::new(
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 2.0 * zeta),
+            DMatrix::from_element(1, 1, 1.0),
+            vec![1.0],
+            vec![],
+        )
+        .unwrap();
+        let hb = HarmonicBalance::new(&sys, HbOptions::default()).unwrap();
+        let x = hb.linear_solution(omega).unwrap();
+        // 1 / (1 − Ω² + 2 i ζ Ω) = a − i b.
+        let z = Complex::new(1.0 - omega * omega, 2.0 * zeta * omega).inv();
+        assert!((x[cos_slot(1)] - z.re).abs() < 1e-14);
+        assert!((x[sin_slot(1)] + z.im).abs() < 1e-14);
+        assert!(x
+            .iter()
+            .enumerate()
+            .all(|(i, v)| i == 1 || i == 2 || v.abs() < 1e-15));
+    }
+
+    #[test]
+    fn rejects_bad_options() {
+        let sys = duffing(0.01, 1.0, 1.0);
+        assert!(HarmonicBalance::new(
+            &sys,
+            HbOptions {
+                harmonics: 0,
+                time_samples: None
+            }
+        )
+        .is_err());
+        assert!(HarmonicBalance::new(
+            &sys,
+            HbOptions {
+                harmonics: 5,
+                time_samples: Some(8)
+            }
+        )
+        .is_err());
+    }
+}

@@ -1,0 +1,136 @@
+//! Stability of periodic solutions by Hill's method.
+//!
+//! A perturbation `e^{λt} p(t)` with `p` periodic turns the linearised equations into the
+//! quadratic eigenvalue problem `(λ² Δ2 + λ Δ1 + ∂R/∂X) P = 0` on the harmonic coefficients
+//! (see [`HarmonicBalance::hill_matrices`]), solved here in its first-order form
+//! `[0 I; −Δ2⁻¹ J  −Δ2⁻¹ Δ1]` of size `2N(2H+1)`.
+//!
+//! **Selection rule.** The Hill spectrum holds each Floquet exponent `λ` of the `2N`-dim
+//! first-order system together with its copies `λ + i k Ω`, `k = −H..H`; truncation
+//! disturbs the copies with large `|k|` most. The `2N` eigenvalues with the smallest
+//! `|Im λ|` are kept: they are the copies with `k` near zero, whose eigenvectors are
+//! dominated by the low harmonics that the truncation resolves best (the rule of
+//! Detroux et al. 2015, the paper's ref. [37]). Imaginary parts are thus in
+//! `[−Ω/2, Ω/2]`, and the Floquet multipliers are `e^{λT}`, `T = 2π/Ω`.
+
+use nalgebra::DMatrix;
+use num_complex::Complex;
+
+use crate::hb::HarmonicBalance;
+use crate::EngineError;
+
+/// Floquet exponents and multipliers of one periodic solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Floquet {
+    /// The `2N` selected exponents, sorted by decreasing real part.
+    pub exponents: Vec<Complex<f64>>,
+    /// `e^{λT}` for each exponent, same order.
+    pub multipliers: Vec<Complex<f64>>,
+    /// All exponents have a real part below `tolerance · Ω`.
+    pub stable: bool,
+}
+
+impl Floquet {
+    /// The largest real part of the exponents (positive when unstable).
+    pub fn max_real(&self) -> f64 {
+        self.exponents.first().map_or(f64::NEG_INFINITY, |l| l.re)
+    }
+}
+
+/// Real parts below `STABILITY_TOLERANCE · Ω` count as stable: Hill exponents are accurate
+/// to roughly the truncation error, and exactly neutral modes (undamped systems) should not
+/// flicker between stable and unstable.
+pub const STABILITY_TOLERANCE: f64 = 1e-9;
+
+/// Floquet exponents of the periodic solution `X` at `Ω` by Hill's method.
+pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floquet, EngineError> {
+    let len = hb.len();
+    let n = hb.system().dofs();
+    let mut r = vec![0.0; len];
+    let mut jx = vec![0.0; len * len];
+    let mut jo = vec![0.0; len];
+    hb.residual_jacobian(x, omega, &mut r, &mut jx, &mut jo);
+    let mut d1 = vec![0.0; len * len];
+    let mut d2 = vec![0.0; len * len];
+    hb.hill_matrices(omega, &mut d1, &mut d2);
+    // Δ2 = I ⊗ M, so Δ2⁻¹ = I ⊗ M⁻¹ applied block by block.
+    let minv = hb.system().mass_inverse();
+    let slots = len / n;
+    let apply_minv = |a: &[f64], out: &mut DMatrix<f64>, col0: usize| {
+        for s in 0..slots {
+            for i in 0..n {
+                for c in 0..len {
+                    let v: f64 = (0..n)
+                        .map(|l| minv[(i, l)] * a[(s * n + l) * len + c])
+                        .sum();
+                    out[(len + s * n + i, col0 + c)] = -v;
+                }
+            }
+        }
+    };
+    let mut a = DMatrix::<f64>::zeros(2 * len, 2 * len);
+    for i in 0..len {
+        a[(i, len + i)] = 1.0;
+    }
+    apply_minv(&jx, &mut a, 0);
+    apply_minv(&d1, &mut a, len);
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(EngineError::Diverged(format!(
+            "non-finite Hill matrix at Omega = {omega}"
+        )));
+    }
+    let mut all: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    all.sort_by(|p, q| p.im.abs().total_cmp(&q.im.abs()));
+    let mut exponents: Vec<Complex<f64>> = all.into_iter().take(2 * n).collect();
+    exponents.sort_by(|p, q| q.re.total_cmp(&p.re));
+    let period = std::f64::consts::TAU / omega;
+    let multipliers = exponents.iter().map(|l| (l * period).exp()).collect();
+    let stable = exponents.iter().all(|l| l.re < STABILITY_TOLERANCE * omega);
+    Ok(Floquet {
+        exponents,
+        multipliers,
+        stable,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hb::HbOptions;
+    use crate::system::MechanicalSystem;
+
+    #[test]
+    fn linear_oscillator_exponents_are_the_eigenvalues() {
+        // q'' + 2ζ q' + q = cos Ωt: λ = −ζ ± i sqrt(1 − ζ²), whatever the periodic solution.
+        let zeta = 0.05;
+        let sys = MechanicalSystem::new(
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 2.0 * zeta),
+            DMatrix::from_element(1, 1, 1.0),
+            vec![1.0],
+            vec![],
+        )
+        .unwrap();
+        let mut hb = HarmonicBalance::new(&sys, HbOptions::default()).unwrap();
+        for omega in [0.7, 1.9, 3.1] {
+            let x = hb.linear_solution(omega).unwrap();
+            let f = hill(&mut hb, &x, omega).unwrap();
+            assert!(f.stable);
+            // The selected pair is λ shifted by the k Ω that brings Im λ into [−Ω/2, Ω/2].
+            let wd = (1.0 - zeta * zeta).sqrt();
+            let shifted = (wd / omega + 0.5).floor();
+            let im = wd - shifted * omega;
+            for l in &f.exponents {
+                assert!((l.re + zeta).abs() < 1e-12, "{l}");
+                assert!((l.im.abs() - im.abs()).abs() < 1e-10, "{l} vs {im}");
+            }
+            // Multipliers do not depend on the shift: e^{λT} with the unshifted λ.
+            let period = std::f64::consts::TAU / omega;
+            let mu = (Complex::new(-zeta, wd) * period).exp();
+            assert!(f
+                .multipliers
+                .iter()
+                .all(|m| (m - mu).norm() < 1e-9 || (m - mu.conj()).norm() < 1e-9));
+        }
+    }
+}
