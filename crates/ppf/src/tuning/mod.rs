@@ -1,0 +1,11 @@
+//! H-infinity tuning of the PPF controller.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`lppf`] | the fixed-point method for the linear controller, eq. (7)-(20) |
+//! | [`minimax`] | the exact minimax (H-infinity) tuning of the linear controller |
+//! | [`nppf`] | the cubic coefficient beta of the nonlinear controller, eq. (21)-(37) |
+
+pub mod lppf;
+pub mod minimax;
+pub mod nppf;
