@@ -27,3 +27,5 @@ pub mod system;
 pub mod time;
 
 pub use error::EngineError;
+/// The matrix types of the public API.
+pub use nalgebra;

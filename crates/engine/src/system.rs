@@ -192,9 +192,10 @@ impl MechanicalSystem {
                 }
             }
         }
-        let mass_inverse = mass.clone().try_inverse().ok_or_else(|| {
-            EngineError::Singular("mass: the mass matrix is singular".into())
-        })?;
+        let mass_inverse = mass
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| EngineError::Singular("mass: the mass matrix is singular".into()))?;
         if mass_inverse.iter().any(|v| !v.is_finite()) {
             return Err(EngineError::Singular(
                 "mass: the mass matrix is singular".into(),
@@ -344,7 +345,9 @@ mod tests {
             vec![1.0, 0.0],
             vec![],
         );
-        assert!(matches!(mismatched, Err(EngineError::InvalidInput(m)) if m.starts_with("damping")));
+        assert!(
+            matches!(mismatched, Err(EngineError::InvalidInput(m)) if m.starts_with("damping"))
+        );
         let nan = MechanicalSystem::new(
             DMatrix::identity(1, 1),
             DMatrix::zeros(1, 1),
