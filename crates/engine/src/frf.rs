@@ -69,3 +69,78 @@ pub fn frequency_response(
         bifurcations,
     })
 }
+
+/// A local maximum of a response measure along a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peak {
+    pub omega: f64,
+    pub amplitude: f64,
+    pub x: Vec<f64>,
+    /// Index of the branch point nearest the peak.
+    pub near_point: usize,
+}
+
+/// The local maxima of `measure(x)` along the branch of `response`, each refined by a
+/// golden-section search on the arclength between its two neighbouring points (every
+/// trial point corrected to the branch), so a peak is not limited to the sampled points.
+/// `system` and `options` must be those the response was computed with.
+pub fn peaks(
+    system: &MechanicalSystem,
+    options: &FrfOptions,
+    response: &FrequencyResponse,
+    measure: impl Fn(&[f64]) -> f64,
+) -> Result<Vec<Peak>, EngineError> {
+    let pts = response.points();
+    let values: Vec<f64> = pts.iter().map(|p| measure(&p.x)).collect();
+    let mut hb = HarmonicBalance::new(system, options.hb)?;
+    let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    let mut found = Vec::new();
+    for i in 1..pts.len().saturating_sub(1) {
+        if !(values[i] > values[i - 1] && values[i] >= values[i + 1]) {
+            continue;
+        }
+        let from = &pts[i - 1];
+        let (mut lo, mut hi) = (0.0, pts[i].step + pts[i + 1].step);
+        let mut best = Peak {
+            omega: pts[i].omega,
+            amplitude: values[i],
+            x: pts[i].x.clone(),
+            near_point: i,
+        };
+        let mut eval = |s: f64, best: &mut Peak| -> f64 {
+            match corrector.step(&from.x, from.omega, &from.tangent, s) {
+                Ok((x, omega, _)) => {
+                    let v = measure(&x);
+                    if v > best.amplitude {
+                        *best = Peak {
+                            omega,
+                            amplitude: v,
+                            x,
+                            near_point: i,
+                        };
+                    }
+                    v
+                }
+                Err(_) => f64::NEG_INFINITY,
+            }
+        };
+        const GOLD: f64 = 0.618_033_988_749_894_8;
+        let (mut a, mut b) = (hi - GOLD * (hi - lo), lo + GOLD * (hi - lo));
+        let (mut fa, mut fb) = (eval(a, &mut best), eval(b, &mut best));
+        for _ in 0..30 {
+            if fa > fb {
+                hi = b;
+                (b, fb) = (a, fa);
+                a = hi - GOLD * (hi - lo);
+                fa = eval(a, &mut best);
+            } else {
+                lo = a;
+                (a, fa) = (b, fb);
+                b = lo + GOLD * (hi - lo);
+                fb = eval(b, &mut best);
+            }
+        }
+        found.push(best);
+    }
+    Ok(found)
+}

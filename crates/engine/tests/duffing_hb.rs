@@ -128,3 +128,32 @@ fn more_harmonics_change_little_and_the_peak_is_sampled_exactly() {
         assert!(max_abs(&p.x, 1, 5, 0) >= amplitude_h1(&p.x, 1, 0) * 0.99);
     }
 }
+
+#[test]
+fn refined_peak_is_the_closed_form_maximum() {
+    // The maximum of A on G(u, w) = 0 has ∂G/∂w = 0: 1 − w + c u = 2ζ², hence
+    // u (4ζ⁴ + 4ζ² w) = F² with w = 1 + c u − 2ζ²; solved here by fixed-point iteration.
+    let c = 0.75 * GAMMA;
+    let z2 = ZETA * ZETA;
+    let mut u = 1.0;
+    for _ in 0..200 {
+        let w = 1.0 + c * u - 2.0 * z2;
+        u = FORCE * FORCE / (4.0 * z2 * z2 + 4.0 * z2 * w);
+    }
+    let (a_max, omega_max) = (u.sqrt(), (1.0 + c * u - 2.0 * z2).sqrt());
+    let sys = duffing();
+    let opts = options(1);
+    let frf = frequency_response(&sys, &opts, |_| {}).unwrap();
+    let pk = nppf_engine::frf::peaks(&sys, &opts, &frf, |x| amplitude_h1(x, 1, 0)).unwrap();
+    assert_eq!(pk.len(), 1, "{pk:?}");
+    assert!(
+        (pk[0].amplitude - a_max).abs() < 1e-8 * a_max,
+        "{} vs {a_max}",
+        pk[0].amplitude
+    );
+    assert!(
+        (pk[0].omega - omega_max).abs() < 1e-5,
+        "{} vs {omega_max}",
+        pk[0].omega
+    );
+}
