@@ -193,3 +193,47 @@ fn locate(
         residual: g.abs(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn floquet(exponents: &[(f64, f64)]) -> Floquet {
+        let exponents: Vec<Complex<f64>> = exponents
+            .iter()
+            .map(|&(re, im)| Complex::new(re, im))
+            .collect();
+        Floquet {
+            multipliers: exponents
+                .iter()
+                .map(|l| (l * std::f64::consts::TAU).exp())
+                .collect(),
+            stable: exponents.iter().all(|l| l.re < 0.0),
+            exponents,
+        }
+    }
+
+    #[test]
+    fn test_functions_separate_the_three_kinds() {
+        let omega = 1.0;
+        // A complex pair crossing: Neimark-Sacker test changes sign, doubling test absent.
+        let (a, b) = (
+            floquet(&[(-0.01, 0.2), (-0.01, -0.2)]),
+            floquet(&[(0.02, 0.21), (0.02, -0.21)]),
+        );
+        assert!(complex_test(&a, omega).unwrap() < 0.0 && complex_test(&b, omega).unwrap() > 0.0);
+        assert!(doubling_test(&a, omega).is_none());
+        // A pair at Im = Ω/2 (multiplier −1) crossing: doubling test changes sign.
+        let (c, d) = (
+            floquet(&[(-0.01, 0.5), (-0.3, 0.0)]),
+            floquet(&[(0.01, -0.5), (-0.3, 0.0)]),
+        );
+        assert!(doubling_test(&c, omega).unwrap() < 0.0 && doubling_test(&d, omega).unwrap() > 0.0);
+        assert!(complex_test(&c, omega).is_none());
+        assert!(d.multipliers[0].re < -1.0);
+        // Real exponents belong to neither: folds are found from the tangent.
+        let e = floquet(&[(0.01, 0.0), (-0.2, 0.0)]);
+        assert!(complex_test(&e, omega).is_none() && doubling_test(&e, omega).is_none());
+        assert_eq!(critical(&e).len(), 2);
+    }
+}
