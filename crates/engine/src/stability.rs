@@ -79,6 +79,7 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
             "non-finite Hill matrix at Omega = {omega}"
         )));
     }
+    balance(&mut a);
     let mut all: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     all.sort_by(|p, q| p.im.abs().total_cmp(&q.im.abs()));
     let mut exponents: Vec<Complex<f64>> = all.into_iter().take(2 * n).collect();
@@ -91,6 +92,47 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
         multipliers,
         stable,
     })
+}
+
+/// Diagonal similarity scaling by powers of two that equalises row and column norms
+/// (Parlett and Reinsch 1969): eigenvalues unchanged, the QR iteration better conditioned.
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    let mut converged = false;
+    while !converged {
+        converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            // The power of two f that brings c f close to r / f.
+            let mut f = 1.0;
+            let mut cf = c;
+            while cf < r / 2.0 {
+                f *= 2.0;
+                cf *= 4.0;
+            }
+            while cf >= r * 2.0 {
+                f /= 2.0;
+                cf /= 4.0;
+            }
+            if (c * f + r / f) < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
