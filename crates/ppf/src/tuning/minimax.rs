@@ -40,32 +40,34 @@ pub struct Peak {
 }
 
 /// Every local maximum of `|y1(Omega)|` (eq. 8) over `Omega >= 0`, ascending in Omega,
-/// found exactly: with `w = Omega^2`, `|y1|^2 = N(w) / D(w)` where
-/// `N = w^2 + (4 alpha^2 - 2) mu^2 w + mu^4` and
-/// `D = (w^2 - (mu^2 + 1) w + mu^2 - g)^2 + 4 alpha^2 mu^2 w (1 - w)^2`, so the interior
-/// maxima are the positive roots of the quintic `N' D - N D'` where it falls through
-/// zero; `Omega = 0` is one when that quintic is negative there.
+/// found exactly: with `u = Omega^2 - 1`, `|y1|^2 = N(u) / D(u)` where
+/// `N = u^2 + (2 (1 - mu^2) + 4 alpha^2 mu^2) u + (1 - mu^2)^2 + 4 alpha^2 mu^2` and
+/// `D = (u^2 + (1 - mu^2) u - g)^2 + 4 alpha^2 mu^2 u^2 (1 + u)` (eq. 8 in `w = Omega^2`,
+/// shifted so that the coefficients stay well scaled near resonance for small g), so the
+/// interior maxima are the roots `u > -1` of the quintic `N' D - N D'` where it falls
+/// through zero; `Omega = 0` (`u = -1`) is one when that quintic is negative there.
 pub fn peaks(l: &Lppf) -> Vec<Peak> {
     let (m2, a2) = (l.mu * l.mu, l.alpha * l.alpha);
-    let n = Polynomial::new(vec![m2 * m2, (4.0 * a2 - 2.0) * m2, 1.0]);
-    let r = Polynomial::new(vec![m2 - l.g, -(m2 + 1.0), 1.0]);
-    let i = Polynomial::new(vec![0.0, 1.0, -2.0, 1.0]);
-    let d = &(&r * &r) - &(&Polynomial::new(vec![-4.0 * a2 * m2]) * &i);
+    let detune = (1.0 - l.mu) * (1.0 + l.mu);
+    let damp = 4.0 * a2 * m2;
+    let n = Polynomial::new(vec![detune * detune + damp, 2.0 * detune + damp, 1.0]);
+    let r = Polynomial::new(vec![-l.g, detune, 1.0]);
+    let d = &(&r * &r) - &Polynomial::new(vec![0.0, 0.0, -damp, -damp]);
     let q = &(&n.derivative() * &d) - &(&n * &d.derivative());
     let dq = q.derivative();
     let mut out = Vec::new();
-    if q.eval(0.0) < 0.0 {
-        out.push(0.0);
+    if q.eval(-1.0) < 0.0 {
+        out.push(-1.0);
     }
     out.extend(
-        q.real_roots_in(0.0, f64::INFINITY)
+        q.real_roots_in(-1.0, f64::INFINITY)
             .into_iter()
-            .filter(|&w| dq.eval(w) < 0.0),
+            .filter(|&u| dq.eval(u) < 0.0),
     );
     out.dedup();
     out.into_iter()
-        .map(|w| {
-            let omega = w.sqrt();
+        .map(|u| {
+            let omega = (1.0 + u).max(0.0).sqrt();
             Peak {
                 omega,
                 value: l.receptance(omega).norm(),
@@ -392,11 +394,119 @@ fn no_convergence(reason: &str) -> PpfError {
 mod tests {
     use super::*;
 
+    const GAINS: [f64; 5] = [0.01, 0.05, 0.2, 0.5, 0.9];
+
+    /// `max |y1|` over a fine frequency grid: an independent (if inexact) maximum.
+    fn grid_max(l: &Lppf) -> f64 {
+        (0..=200_000)
+            .map(|i| l.modulus(i as f64 * 1e-5 * 3.0))
+            .fold(0.0, f64::max)
+    }
+
     #[test]
-    fn explore() {
-        for &g in &[0.01, 0.05, 0.2, 0.4, 0.5, 0.6, 0.9, 0.99] {
-            let m = minimax(g);
-            println!("g {g}: fp {:?}\n   {m:?}", fixed_point_peak(g));
+    fn peaks_agree_with_a_fine_grid() {
+        for &(mu, alpha, g) in &[
+            (1.0, 0.14, 0.05),
+            (0.9, 0.05, 0.3),
+            (1.2, 0.6, 0.9),
+            (1.0, 0.01, 0.2),
+        ] {
+            let l = Lppf { mu, alpha, g };
+            let exact = max_response(&l).value;
+            let grid = grid_max(&l);
+            assert!(
+                grid <= exact * (1.0 + 1e-12),
+                "{l:?}: grid {grid} > exact {exact}"
+            );
+            assert!(
+                grid >= exact * (1.0 - 1e-4),
+                "{l:?}: grid {grid} << exact {exact}"
+            );
+            for p in peaks(&l) {
+                // Each reported interior peak is a stationary point of |y1|(Omega).
+                if p.omega > 0.0 {
+                    let [dy, _, _] = l.receptance_derivatives(p.omega);
+                    let y = l.receptance(p.omega);
+                    assert!((y.conj() * dy).re.abs() <= 1e-8 * y.norm_sqr());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn minimax_has_equal_peaks_below_the_fixed_point_design() {
+        for &g in &GAINS {
+            let m = minimax(g).unwrap();
+            let fp = fixed_point_peak(g).value;
+            assert!(m.peak <= fp, "g {g}: minimax {} > fixed-point {fp}", m.peak);
+            assert!(m.active.len() >= 2);
+            for q in &m.active {
+                assert!(
+                    (q.value - m.peak).abs() <= 1e-10 * m.peak,
+                    "g {g}: {:?}",
+                    m.active
+                );
+            }
+            // No design beats sqrt(2/g) (eq. 15): |y1| at the fixed points does not depend
+            // on alpha, and mu = 1 minimises the larger of the two (eq. 11).
+            let bound = super::super::lppf::peak_bound(g);
+            assert!(m.peak >= bound * (1.0 - 1e-12) && fp >= bound * (1.0 - 1e-12));
+            let l = Lppf {
+                mu: m.mu,
+                alpha: m.alpha,
+                g,
+            };
+            assert!((max_response(&l).value - m.peak).abs() <= 1e-12 * m.peak);
+        }
+    }
+
+    #[test]
+    fn no_random_perturbation_lowers_the_minimax_peak() {
+        // A small deterministic pseudo-random sequence (xorshift), radii 1e-6 to 1e-2.
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for &g in &GAINS {
+            let m = minimax(g).unwrap();
+            for k in 0..400 {
+                let radius = 10f64.powf(-6.0 + 4.0 * (k % 5) as f64 / 4.0);
+                let angle = std::f64::consts::TAU * uniform();
+                let p = [
+                    m.mu * (1.0 + radius * angle.cos()),
+                    m.alpha * (1.0 + radius * angle.sin()),
+                ];
+                let l = Lppf {
+                    mu: p[0],
+                    alpha: p[1],
+                    g,
+                };
+                let peak = max_response(&l).value;
+                assert!(
+                    peak >= m.peak * (1.0 - 1e-13),
+                    "g {g}: {p:?} gives {peak} < {}",
+                    m.peak
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn small_gain_minimax_tends_to_the_fixed_point_design() {
+        // For g -> 0 the fixed-point method becomes exact (mu -> 1, alpha -> alpha_opt).
+        let g = 1e-4;
+        let m = minimax(g).unwrap();
+        assert!((m.mu - 1.0).abs() < 1e-3 && (m.alpha / alpha_opt(g) - 1.0).abs() < 1e-2);
+        assert!((m.peak / fixed_point_peak(g).value - 1.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn invalid_gains_are_refused() {
+        for g in [0.0, 1.0, -1.0, f64::NAN] {
+            assert!(minimax(g).is_err());
         }
     }
 }
