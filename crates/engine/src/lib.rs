@@ -12,6 +12,7 @@
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
+//! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
 
@@ -22,6 +23,7 @@ pub mod frf;
 pub mod hb;
 pub mod linalg;
 pub mod poly;
+pub mod signal;
 pub mod stability;
 pub mod system;
 pub mod time;

@@ -1,0 +1,1 @@
+//! Signal processing of sampled responses (to be filled).

@@ -1,0 +1,1 @@
+//! The virtual test bed of section 3 (to be filled).
