@@ -51,7 +51,7 @@ impl TryFrom<PlantFields> for Plant {
     fn try_from(f: PlantFields) -> Result<Self, PpfError> {
         let (k1, k2) = match (f.k1, f.k2, f.k_t) {
             (Some(k1), k2, None) => (k1, k2.unwrap_or(0.0)),
-            (None, None, Some(k_t)) => (k_t, 0.0),
+            (None, None, Some(k_t)) => (PpfError::positive("plant.k_t", k_t)?, 0.0),
             (None, _, None) => {
                 return Err(PpfError::Config(
                     "plant: give either k1 (and optionally k2) or k_t".into(),

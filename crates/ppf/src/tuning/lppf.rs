@@ -82,22 +82,27 @@ impl Lppf {
     /// when the closed loop is asymptotically stable, else the first violated condition.
     pub fn routh_hurwitz(&self) -> Result<(), RouthHurwitzViolation> {
         let a = self.characteristic_coefficients();
-        if let Some(index) = (0..5).find(|&i| !(a[i] > 0.0)) {
+        if let Some(index) = (0..5).find(|&i| !positive(a[i])) {
             return Err(RouthHurwitzViolation::NonPositiveCoefficient {
                 index,
                 value: a[index],
             });
         }
         let c18 = a[2] * a[3] - a[1] * a[4];
-        if !(c18 > 0.0) {
+        if !positive(c18) {
             return Err(RouthHurwitzViolation::Condition18 { value: c18 });
         }
         let c19 = a[1] * a[2] * a[3] - a[1] * a[1] * a[4] - a[0] * a[3] * a[3];
-        if !(c19 > 0.0) {
+        if !positive(c19) {
             return Err(RouthHurwitzViolation::Condition19 { value: c19 });
         }
         Ok(())
     }
+}
+
+/// `x > 0`, false for NaN: a Routh-Hurwitz condition holds only if it is a positive number.
+fn positive(x: f64) -> bool {
+    x > 0.0
 }
 
 /// Eq. (9)-(10): the fixed-point frequencies `(Omega_f1, Omega_f2)`, where `|y1|` does

@@ -1,0 +1,46 @@
+//! The subcommands of `nppf`, one file each, and what they share.
+
+pub mod tune;
+
+use std::process::ExitCode;
+
+/// Reports a command-line parsing error: help and version go to stdout in full; a real
+/// error is reduced to its first line (it names the argument) with exit code 2.
+pub fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            print!("{e}");
+            ExitCode::SUCCESS
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            eprint!("{e}");
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = e.to_string();
+            eprintln!(
+                "{}",
+                text.lines().next().unwrap_or("error: invalid arguments")
+            );
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// A number with about six significant digits, in scientific notation when very large
+/// or small.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-3..1e5).contains(&a) {
+        let digits = (5 - a.log10().floor().max(-3.0) as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.5e}")
+    }
+}
