@@ -24,7 +24,7 @@ use crate::model::Setup;
 pub fn parse(text: &str) -> Result<Setup, PpfError> {
     toml::from_str(text).map_err(|e| {
         let at = e.span().map(|span| {
-            let before = &text[..span.start.min(text.len())];
+            let before = text.get(..span.start).unwrap_or(text);
             let line = before.matches('\n').count() + 1;
             let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
             format!("line {line}, column {column}: ")
