@@ -158,7 +158,8 @@ fn table(d: &Design, test_bed: bool) -> String {
     );
     let line = |label: &str, computed: &str, printed: Option<f64>, eq: &str| {
         let printed = printed.filter(|_| test_bed).map(num).unwrap_or_default();
-        format!("  {label:<40} {computed:>24} {printed:>12}  {eq}\n")
+        let text = format!("  {label:<40} {computed:>24} {printed:>12}  {eq}");
+        format!("{}\n", text.trim_end())
     };
     let head = if test_bed { "Table 1" } else { "" };
     for (title, rows) in &sections {
