@@ -10,7 +10,8 @@
 //!    frequency, computed analytically from eq. (7) ([`Lppf::receptance_derivatives`]).
 //! 3. At the minimax with two active peaks, they are equal and their gradients are
 //!    anti-parallel (0 lies in the convex hull of the active gradients):
-//!    `G = [P2 - P1, det(grad P1, grad P2)] = 0`. With three active peaks (for large g
+//!    `G = [P2 - P1, det(grad P1, grad P2)] = 0` (both normalised: relative difference,
+//!    sine of the angle). With three active peaks (for large g
 //!    the static response `|y1(0)| = mu^2 / (mu^2 - g)` can join the two resonant peaks)
 //!    the conditions are `P2 - P1 = P3 - P1 = 0`. Either system is solved by Newton's
 //!    method (finite-difference Jacobian of the exact `G`), peaks being tracked by their
@@ -24,6 +25,11 @@
 //!    `1e-10` relative, no other peak exceeds them, and 0 is in the convex hull of the
 //!    active gradients (the first-order condition of a minimax, which for these peaks is
 //!    also what a random perturbation test probes).
+//!
+//! Findings: for `g >= 1/2` the fixed-point design's static response `1 / (1 - g)`
+//! reaches its fixed-point value `sqrt(2/g)`, so its true maximum is at low frequency
+//! (at `Omega = 0` for g near 1); the minimax then moves `mu` above 1 (about 1.26 at
+//! g = 0.9). For every gain tried, from 1e-9 to 0.999999, two resonant peaks were active.
 
 use nppf_engine::poly::Polynomial;
 
