@@ -7,6 +7,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod commands;
+mod progress;
+mod system_file;
 
 #[derive(Parser)]
 #[command(name = "nppf", version, about, long_about = None)]
@@ -19,6 +21,8 @@ struct Cli {
 enum Command {
     /// H-infinity tuning of the LPPF and NPPF controllers (eq. 7-37, exact minimax).
     Tune(commands::tune::TuneArgs),
+    /// Frequency response by harmonic balance + continuation, with Hill stability and bifurcations (section 2.4).
+    Frf(commands::frf::FrfArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,12 +32,22 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Tune(args) => commands::tune::run(&args),
+        Command::Frf(args) => commands::frf::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }

@@ -1,5 +1,6 @@
 //! The subcommands of `nppf`, one file each, and what they share.
 
+pub mod frf;
 pub mod tune;
 
 use std::process::ExitCode;
