@@ -1,0 +1,119 @@
+//! Resonance peaks of a magnitude curve (an FRF estimate or a sweep envelope) for the
+//! summaries of the tests.
+
+use serde::Serialize;
+
+/// A resonance peak.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Peak {
+    /// Frequency (Hz).
+    pub frequency_hz: f64,
+    /// Magnitude: receptance (m/N) or normalised envelope (m/N).
+    pub magnitude: f64,
+}
+
+/// The peaks of `magnitude` over uniformly spaced `frequency` within `band` (Hz): points
+/// that are the largest within `separation` Hz on either side (so ripples of an estimate
+/// do not count) and reach `relative_threshold` times the largest value in the band. The
+/// frequency and value are refined by a parabola through the point and its neighbours.
+/// Sorted by frequency.
+pub(crate) fn find_peaks(
+    frequency: &[f64],
+    magnitude: &[f64],
+    band: [f64; 2],
+    separation: f64,
+    relative_threshold: f64,
+) -> Vec<Peak> {
+    let inside: Vec<usize> = (0..frequency.len().min(magnitude.len()))
+        .filter(|&i| frequency[i] >= band[0] && frequency[i] <= band[1])
+        .collect();
+    let Some(&largest) = inside
+        .iter()
+        .max_by(|&&a, &&b| magnitude[a].total_cmp(&magnitude[b]))
+    else {
+        return Vec::new();
+    };
+    let floor = relative_threshold * magnitude[largest];
+    let mut peaks = Vec::new();
+    for (k, &i) in inside.iter().enumerate() {
+        let m = magnitude[i];
+        if m < floor || !m.is_finite() {
+            continue;
+        }
+        let mut before = inside[..k]
+            .iter()
+            .rev()
+            .take_while(|&&j| frequency[i] - frequency[j] <= separation);
+        let mut after = inside[k + 1..]
+            .iter()
+            .take_while(|&&j| frequency[j] - frequency[i] <= separation);
+        // Strictly above everything before, at least everything after: a plateau counts
+        // once, at its first point.
+        if before.any(|&j| magnitude[j] >= m) || after.any(|&j| magnitude[j] > m) {
+            continue;
+        }
+        // A local maximum of the whole curve, not the end of a falling flank.
+        if i == 0 || i + 1 >= magnitude.len() || magnitude[i - 1] >= m || magnitude[i + 1] > m {
+            continue;
+        }
+        peaks.push(refine(frequency, magnitude, i));
+    }
+    peaks
+}
+
+/// The vertex of the parabola through samples `i - 1, i, i + 1`.
+fn refine(frequency: &[f64], magnitude: &[f64], i: usize) -> Peak {
+    if i == 0 || i + 1 >= magnitude.len() {
+        return Peak {
+            frequency_hz: frequency[i],
+            magnitude: magnitude[i],
+        };
+    }
+    let (a, b, c) = (magnitude[i - 1], magnitude[i], magnitude[i + 1]);
+    let curvature = a - 2.0 * b + c;
+    if curvature >= 0.0 {
+        return Peak {
+            frequency_hz: frequency[i],
+            magnitude: b,
+        };
+    }
+    let delta = (0.5 * (a - c) / curvature).clamp(-0.5, 0.5);
+    let step = frequency[i + 1] - frequency[i];
+    Peak {
+        frequency_hz: frequency[i] + delta * step,
+        magnitude: b - 0.25 * (a - c) * delta,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_resonances_and_ripple() {
+        let f: Vec<f64> = (0..2000).map(|i| i as f64 * 0.01).collect();
+        let lorentz = |f: f64, f0: f64, h: f64| h / (1.0 + ((f - f0) / 0.3).powi(2));
+        let m: Vec<f64> = f
+            .iter()
+            .enumerate()
+            .map(|(i, &f)| {
+                lorentz(f, 7.6, 1.0) + lorentz(f, 9.7, 0.8) + 1e-3 * (i as f64 * 1.3).sin()
+            })
+            .collect();
+        let p = find_peaks(&f, &m, [4.0, 15.0], 0.25, 0.1);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!((p[0].frequency_hz - 7.6).abs() < 0.02 && (p[1].frequency_hz - 9.7).abs() < 0.03);
+        assert!((p[0].magnitude - 1.0).abs() < 0.02);
+        // The ripple on the flanks is not a peak, and a threshold drops the smaller one.
+        assert_eq!(find_peaks(&f, &m, [4.0, 15.0], 0.25, 0.9).len(), 1);
+        assert!(find_peaks(&f, &m, [30.0, 40.0], 0.25, 0.1).is_empty());
+    }
+
+    #[test]
+    fn parabola_vertex_is_exact_for_a_parabola() {
+        let f: Vec<f64> = (0..11).map(|i| i as f64).collect();
+        let m: Vec<f64> = f.iter().map(|&f| 5.0 - (f - 4.3).powi(2)).collect();
+        let p = refine(&f, &m, 4);
+        assert!((p.frequency_hz - 4.3).abs() < 1e-12 && (p.magnitude - 5.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,219 @@
+//! Section 3.2, Figures 10-13(a, b): sine sweeps, the tip displacement normalised by the
+//! force amplitude, its envelope (the experimental performance index) and jumps.
+
+use nppf_engine::signal::{envelope, EnvelopeMethod};
+use serde::Serialize;
+
+use crate::bed::{RunOptions, Signals, TestBed};
+use crate::error::TestbedError;
+use crate::peaks::{find_peaks, Peak};
+
+/// Options of [`TestBed::sweep`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepOptions {
+    /// Force amplitude F_d (N); Table 1's levels are 4 to 27 mN.
+    pub force: f64,
+    /// Start frequency (Hz).
+    pub from_hz: f64,
+    /// End frequency (Hz); below `from_hz` for a downward sweep.
+    pub to_hz: f64,
+    /// Sweep rate (Hz/s), positive.
+    pub rate_hz_per_s: f64,
+    /// How the envelope follows the response.
+    pub envelope: EnvelopeMethod,
+    /// A jump is a change of the envelope by more than this fraction of its maximum ...
+    pub jump_threshold: f64,
+    /// ... within this time (s).
+    pub jump_window: f64,
+    /// Width of the frequency bins (Hz) over which the envelope's maximum is taken
+    /// before its peaks are sought.
+    pub bin_hz: f64,
+    /// An envelope peak is the largest value within this distance (Hz) on either side.
+    pub peak_separation_hz: f64,
+    /// Envelope peaks below this fraction of the maximum are not reported.
+    pub peak_threshold: f64,
+}
+
+impl Default for SweepOptions {
+    /// Section 3.2: 4 to 15 Hz at 0.02 Hz/s (550 s) at 16.5 mN; peak-hold envelope; a
+    /// jump is a change by 30 % of the maximum within 2 s (0.04 Hz of sweep); envelope
+    /// peaks from 0.01 Hz bins, 0.5 Hz apart and above 20 % of the maximum.
+    fn default() -> Self {
+        Self {
+            force: 16.5e-3,
+            from_hz: 4.0,
+            to_hz: 15.0,
+            rate_hz_per_s: 0.02,
+            envelope: EnvelopeMethod::default(),
+            jump_threshold: 0.3,
+            jump_window: 2.0,
+            bin_hz: 0.01,
+            peak_separation_hz: 0.5,
+            peak_threshold: 0.2,
+        }
+    }
+}
+
+/// The summary numbers of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepSummary {
+    /// The maximum of the envelope of `x / F_d` (m/N).
+    pub envelope_max: f64,
+    /// The sweep frequency at that maximum (Hz).
+    pub envelope_max_frequency_hz: f64,
+    /// Whether the envelope drops or rises abruptly (see [`SweepOptions::jump_threshold`]).
+    pub jump: bool,
+    /// Where the largest such change is (Hz), if there is a jump.
+    pub jump_frequency_hz: Option<f64>,
+    /// The largest change of the envelope within the jump window, as a fraction of its
+    /// maximum.
+    pub largest_change: f64,
+    /// Resonance peaks of the envelope (m/N), by frequency.
+    pub peaks: Vec<Peak>,
+}
+
+/// What [`TestBed::sweep`] measures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepResult {
+    /// The recorded signals; `disturbance` is the swept sine.
+    pub signals: Signals,
+    /// The envelope of the normalised displacement `x / F_d` (m/N), one value per sample.
+    pub envelope: Vec<f64>,
+    /// The summary.
+    pub summary: SweepSummary,
+    from_hz: f64,
+    signed_rate: f64,
+}
+
+impl SweepResult {
+    /// The instantaneous sweep frequency at sample `n` (Hz).
+    pub fn frequency_hz(&self, n: usize) -> f64 {
+        self.from_hz + self.signed_rate * self.signals.time(n)
+    }
+
+    /// The normalised displacement `x / F_d` (m/N) at sample `n`.
+    pub fn normalised_displacement(&self, n: usize) -> f64 {
+        let force = self
+            .signals
+            .disturbance
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        self.signals.displacement[n] / force
+    }
+}
+
+impl SweepOptions {
+    fn validate(&self, fs: f64) -> Result<(), TestbedError> {
+        TestbedError::positive("force", self.force)?;
+        let nyquist = 0.5 * fs;
+        let below = |f: f64| f > 0.0 && f < nyquist;
+        TestbedError::check("from_hz", self.from_hz, "positive, below Nyquist", below)?;
+        TestbedError::check("to_hz", self.to_hz, "positive, below Nyquist", below)?;
+        if self.to_hz == self.from_hz {
+            return Err(TestbedError::OutOfRange {
+                field: "to_hz".into(),
+                requirement: format!("different from from_hz = {}", self.from_hz),
+                value: self.to_hz,
+            });
+        }
+        TestbedError::positive("rate_hz_per_s", self.rate_hz_per_s)?;
+        TestbedError::check("jump_threshold", self.jump_threshold, "in (0, 1]", |t| {
+            t > 0.0 && t <= 1.0
+        })?;
+        TestbedError::positive("jump_window", self.jump_window)?;
+        TestbedError::positive("bin_hz", self.bin_hz)?;
+        TestbedError::non_negative("peak_separation_hz", self.peak_separation_hz)?;
+        TestbedError::check("peak_threshold", self.peak_threshold, "in [0, 1]", |t| {
+            (0.0..=1.0).contains(&t)
+        })?;
+        Ok(())
+    }
+}
+
+impl TestBed {
+    /// The sweep of section 3.2: `F_d sin(2 pi (f0 t + r t^2 / 2))` with the
+    /// instantaneous frequency `f0 + r t` going linearly from `from_hz` to `to_hz`
+    /// (`r = +-rate`), all branches as configured; the envelope of `x / F_d` and its
+    /// summary. `progress` gets the fraction done.
+    pub fn sweep<P: FnMut(f64)>(
+        &self,
+        options: &SweepOptions,
+        mut progress: P,
+    ) -> Result<SweepResult, TestbedError> {
+        let fs = self.config().sample_rate;
+        options.validate(fs)?;
+        let span = options.to_hz - options.from_hz;
+        let rate = options.rate_hz_per_s.copysign(span);
+        let duration = span / rate;
+        let samples = (duration * fs).round() as usize + 1;
+        let (f0, force) = (options.from_hz, options.force);
+        let tau = std::f64::consts::TAU;
+        let signals = self.run(
+            samples,
+            |n| {
+                let t = n as f64 / fs;
+                force * (tau * t * (f0 + 0.5 * rate * t)).sin()
+            },
+            RunOptions { linear: false },
+            |f| progress(0.95 * f),
+        )?;
+        let mut env = envelope(&signals.displacement, options.envelope)?;
+        env.iter_mut().for_each(|e| *e /= force);
+        let summary = summarise(&env, fs, f0, rate, options);
+        progress(1.0);
+        Ok(SweepResult {
+            signals,
+            envelope: env,
+            summary,
+            from_hz: f0,
+            signed_rate: rate,
+        })
+    }
+}
+
+fn summarise(env: &[f64], fs: f64, f0: f64, rate: f64, o: &SweepOptions) -> SweepSummary {
+    let freq = |n: usize| f0 + rate * n as f64 / fs;
+    let (imax, &emax) = env
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap_or((0, &0.0));
+    // The largest change of the envelope within the window.
+    let window = ((o.jump_window * fs).round() as usize).clamp(1, env.len().max(2) - 1);
+    let (mut largest, mut at) = (0.0f64, 0usize);
+    for n in window..env.len() {
+        let change = (env[n] - env[n - window]).abs();
+        if change > largest {
+            largest = change;
+            at = n - window / 2;
+        }
+    }
+    let largest_change = if emax > 0.0 { largest / emax } else { 0.0 };
+    let jump = largest_change > o.jump_threshold;
+    // Envelope maxima per frequency bin, then their peaks.
+    let samples_per_bin = ((o.bin_hz / rate.abs() * fs).round() as usize).max(1);
+    let (mut bin_freq, mut bin_max) = (Vec::new(), Vec::new());
+    for (b, chunk) in env.chunks(samples_per_bin).enumerate() {
+        bin_freq.push(freq(b * samples_per_bin + chunk.len() / 2));
+        bin_max.push(chunk.iter().fold(0.0f64, |m, &v| m.max(v)));
+    }
+    if rate < 0.0 {
+        bin_freq.reverse();
+        bin_max.reverse();
+    }
+    let peaks = find_peaks(
+        &bin_freq,
+        &bin_max,
+        [f64::MIN, f64::MAX],
+        o.peak_separation_hz,
+        o.peak_threshold,
+    );
+    SweepSummary {
+        envelope_max: emax,
+        envelope_max_frequency_hz: freq(imax),
+        jump,
+        jump_frequency_hz: jump.then(|| freq(at)),
+        largest_change,
+        peaks,
+    }
+}
