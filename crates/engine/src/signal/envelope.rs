@@ -53,26 +53,22 @@ pub fn envelope(signal: &[f64], method: EnvelopeMethod) -> Result<Vec<f64>, Engi
     }
 }
 
-/// The largest `|x_j|`, refined between samples by a parabola through the largest sample
-/// and its neighbours when it is an interior local maximum of `|x|`.
+/// The largest `|x|` of a record: the largest of the end samples and of the interior local
+/// maxima of `|x|`, each refined between samples by the parabola through it and its two
+/// neighbours. (Refining every local maximum, not only the largest sample, matters when a
+/// maximum falls between samples: its samples can read lower than a sample elsewhere.)
 pub fn peak_abs(signal: &[f64]) -> Result<f64, EngineError> {
     check_samples("signal", signal, 1)?;
-    let (i, _) = signal
-        .iter()
-        .enumerate()
-        .fold((0, -1.0), |(bi, bv), (i, v)| {
-            if v.abs() > bv {
-                (i, v.abs())
-            } else {
-                (bi, bv)
-            }
-        });
-    let sign = signal[i].signum();
-    Ok(if i > 0 && i + 1 < signal.len() {
-        vertex(sign * signal[i - 1], sign * signal[i], sign * signal[i + 1]).1
-    } else {
-        signal[i].abs()
-    })
+    let ends = signal[0].abs().max(signal[signal.len() - 1].abs());
+    Ok(signal.windows(3).fold(ends, |best, w| {
+        let (a, b, c) = (w[0].abs(), w[1].abs(), w[2].abs());
+        if b >= a && b >= c && b > 0.0 {
+            let s = w[1].signum();
+            best.max(vertex(s * w[0], s * w[1], s * w[2]).1)
+        } else {
+            best
+        }
+    }))
 }
 
 /// Offset in `[−1/2, 1/2]` samples and value of the vertex of the parabola through
@@ -164,7 +160,7 @@ fn hilbert_envelope(x: &[f64]) -> Result<Vec<f64>, EngineError> {
 
 #[cfg(test)]
 mod tests {
-    use std::f64::consts::TAU;
+    use std::f64::consts::{PI, TAU};
 
     use super::*;
 
@@ -225,6 +221,15 @@ mod tests {
         assert!((refined - 2.0).abs() < (raw - 2.0).abs());
         assert!((refined - 2.0).abs() < 2e-3);
         assert_eq!(peak_abs(&[3.0]).unwrap(), 3.0);
+        // Two periods of cos sampled 8 times per period from its maximum, shifted by half a
+        // sample: the first sample (an edge) reads cos(π/8) = 0.924, as do the two interior
+        // samples around the maximum at 7.5, whose parabola through samples 6, 7, 8 gives 0.9915.
+        let x: Vec<f64> = (0..16)
+            .map(|j| (TAU * (j as f64 - 7.5) / 8.0).cos())
+            .collect();
+        let refined = peak_abs(&x).unwrap();
+        assert!((x[0] - (PI / 8.0).cos()).abs() < 1e-12);
+        assert!(refined > 0.99 && refined < 1.0, "{refined}");
         assert!(peak_abs(&[]).is_err());
     }
 

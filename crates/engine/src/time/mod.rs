@@ -1,15 +1,24 @@
 //! Direct time integration: the adaptive explicit integrator [`Dop853`] with dense output,
 //! the first-order form of a forced [`MechanicalSystem`](crate::system::MechanicalSystem)
 //! ([`ForcedOde`], [`HarmonicOde`]), and the monodromy matrix and Floquet multipliers of a
-//! periodic response ([`monodromy()`]).
+//! periodic response ([`monodromy()`]); on top of these, steady states with their
+//! classification ([`steady_state`]) and frequency sweeps ([`stepped_sweep`],
+//! [`linear_sweep`]).
 
 mod dop853;
 mod mechanical;
 mod monodromy;
+mod steady;
+mod sweep;
 
 pub use dop853::{Dop853, Dop853Options, Dop853Stats, OutputTimes};
 pub use mechanical::{ForcedOde, Forcing, Harmonic, HarmonicOde};
 pub use monodromy::{monodromy, Monodromy};
+pub use steady::{
+    classify_section, steady_state, Classification, PoincareEvidence, SteadyState,
+    SteadyStateOptions,
+};
+pub use sweep::{linear_sweep, omega_steps, stepped_sweep, LinearSweepOptions, SweepRecord};
 
 /// A first-order system `y' = f(t, y)`.
 pub trait OdeSystem {
