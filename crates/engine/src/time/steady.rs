@@ -274,6 +274,18 @@ pub struct SteadyState {
 /// `samples_per_period` samples per period, and the recorded section is classified by
 /// [`classify_section`]. A trajectory that grows beyond the integrator's divergence bound
 /// stops the run with [`EngineError::Diverged`].
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use nppf_engine::system::MechanicalSystem;
+/// use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
+/// // q'' + 0.1 q' + q = cos(Ω t) at resonance: amplitude 1 / (0.1 Ω) = 10.
+/// let one = |v| DMatrix::from_element(1, 1, v);
+/// let sys = MechanicalSystem::new(one(1.0), one(0.1), one(1.0), vec![1.0], vec![]).unwrap();
+/// let r = steady_state(&sys, 1.0, &[0.0, 0.0], &SteadyStateOptions::default()).unwrap();
+/// assert_eq!(r.classification, Classification::Periodic);
+/// assert!((r.amplitude_h1[0] - 10.0).abs() < 1e-6);
+/// ```
 pub fn steady_state(
     system: &MechanicalSystem,
     omega: f64,
