@@ -8,7 +8,7 @@
 //! one) and is reported once. No complex arithmetic and no eigenvalues are involved, so
 //! every root returned is real and inside the interval by construction.
 
-use std::ops::{Mul, Sub};
+use std::ops::{Add, Mul, Sub};
 
 /// A real polynomial `c[0] + c[1] x + ... + c[n] x^n`, with `c[n] != 0` (or no
 /// coefficients at all for the zero polynomial).
@@ -73,14 +73,26 @@ impl Polynomial {
         )
     }
 
-    /// Cauchy's bound: every root satisfies `|x| <= 1 + max_i |c_i / c_n|`; `None` for a
-    /// constant (including zero) polynomial.
+    /// Fujiwara's bound: every root satisfies `|x| <= 2 max_k |c_{n-k} / c_n|^{1/k}`
+    /// (with `c_0 / (2 c_n)` for `k = n`); `None` for a constant (including zero) polynomial.
+    /// Much tighter than Cauchy's `1 + max |c_i / c_n|` when the coefficients span many
+    /// orders of magnitude.
     pub fn root_bound(&self) -> Option<f64> {
         let (&lead, rest) = self.coeffs.split_last()?;
-        if rest.is_empty() {
+        let n = rest.len();
+        if n == 0 {
             return None;
         }
-        Some(1.0 + rest.iter().map(|c| (c / lead).abs()).fold(0.0, f64::max))
+        let bound = rest
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let k = n - i;
+                let ratio = (c / lead).abs() / if i == 0 { 2.0 } else { 1.0 };
+                ratio.powf(1.0 / k as f64)
+            })
+            .fold(0.0, f64::max);
+        Some(2.0 * bound)
     }
 
     /// All real roots, ascending (see [`Polynomial::real_roots_in`]).
@@ -93,7 +105,7 @@ impl Polynomial {
 
     /// The real roots in the closed interval `[lo, hi]`, ascending, each multiple root once.
     ///
-    /// Infinite ends are replaced by Cauchy's bound. A constant polynomial (the zero
+    /// Infinite ends are replaced by [`Polynomial::root_bound`]. A constant polynomial (the zero
     /// polynomial included, whose roots are not isolated) gives no roots, as does an empty
     /// or non-finite interval or a polynomial with non-finite coefficients.
     pub fn real_roots_in(&self, lo: f64, hi: f64) -> Vec<f64> {
@@ -161,7 +173,8 @@ impl Polynomial {
         let dp = self.derivative();
         let neg_at_a = fa < 0.0;
         let mut x = 0.5 * (a + b);
-        for _ in 0..200 {
+        let mut width = b - a;
+        for _ in 0..400 {
             let fx = self.eval(x);
             if fx == 0.0 {
                 return x;
@@ -171,12 +184,15 @@ impl Polynomial {
             } else {
                 b = x;
             }
+            // Newton while it stays in the bracket and halves it at least every step;
+            // bisection otherwise (Newton creeps from far away on high-degree polynomials).
             let newton = x - fx / dp.eval(x);
-            let next = if newton > a && newton < b {
+            let next = if newton > a && newton < b && b - a <= 0.5 * width {
                 newton
             } else {
                 0.5 * (a + b)
             };
+            width = b - a;
             if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs() || b - a <= f64::EPSILON * x.abs() {
                 return next;
             }
@@ -211,13 +227,28 @@ impl Mul for &Polynomial {
     }
 }
 
+impl Polynomial {
+    /// Coefficient-wise `op(self, rhs)` over the longer of the two.
+    fn zip_with(&self, rhs: &Polynomial, op: impl Fn(f64, f64) -> f64) -> Polynomial {
+        let n = self.coeffs.len().max(rhs.coeffs.len());
+        let at = |p: &Polynomial, i: usize| p.coeffs.get(i).copied().unwrap_or(0.0);
+        Polynomial::new((0..n).map(|i| op(at(self, i), at(rhs, i))).collect())
+    }
+}
+
+impl Add for &Polynomial {
+    type Output = Polynomial;
+
+    fn add(self, rhs: &Polynomial) -> Polynomial {
+        self.zip_with(rhs, |a, b| a + b)
+    }
+}
+
 impl Sub for &Polynomial {
     type Output = Polynomial;
 
     fn sub(self, rhs: &Polynomial) -> Polynomial {
-        let n = self.coeffs.len().max(rhs.coeffs.len());
-        let at = |p: &Polynomial, i: usize| p.coeffs.get(i).copied().unwrap_or(0.0);
-        Polynomial::new((0..n).map(|i| at(self, i) - at(rhs, i)).collect())
+        self.zip_with(rhs, |a, b| a - b)
     }
 }
 
@@ -297,5 +328,30 @@ mod tests {
         assert_eq!((&p * &p.derivative()).coeffs(), &[2.0, 10.0, 18.0, 18.0]);
         assert_eq!((&p - &p).degree(), None);
         assert_eq!(p.eval(2.0), 17.0);
+    }
+
+    #[test]
+    fn coefficients_spanning_thirty_orders_of_magnitude() {
+        // One sign change: exactly one positive root (Descartes), here near 18.4; the
+        // Cauchy bound of this polynomial is 1.7e27, where plain Newton creeps.
+        let p = Polynomial::new(vec![
+            -1.0,
+            0.054275949619227284,
+            2.169367769493373e-4,
+            4.149761657155851e-7,
+            4.726183263770808e-10,
+            3.4654041786777865e-13,
+            1.6496100421847865e-16,
+            4.923144151411637e-20,
+            8.324988226181305e-24,
+            6.0356164639814465e-28,
+        ]);
+        let roots = p.real_roots_in(0.0, f64::INFINITY);
+        assert_eq!(roots.len(), 1, "{roots:?}");
+        let r = roots[0];
+        assert!(r > 1.0 && r < 20.0);
+        let h = 1e-9 * r;
+        assert!(p.eval(r - h) < 0.0 && p.eval(r + h) > 0.0);
+        assert!(p.root_bound().unwrap() < 1e4);
     }
 }
