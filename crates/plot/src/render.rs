@@ -189,7 +189,7 @@ fn prepare(fig: &Figure) -> Result<Vec<Prepared<'_>>, Error> {
 
 /// Axis ranges (in axis units). An automatic range only considers points
 /// inside the other axis' explicit range, if any are.
-fn ranges(fig: &Figure, data: &[Prepared]) -> Result<((f64, f64), (f64, f64)), Error> {
+fn ranges(fig: &Figure, data: &[Prepared]) -> Result<[(f64, f64); 2], Error> {
     let all = || data.iter().flat_map(|p| p.points());
     let within = |r: Option<(f64, f64)>, v: f64| r.map_or(true, |(lo, hi)| v >= lo && v <= hi);
     let pick = |use_x: bool| -> Vec<f64> {
@@ -207,7 +207,7 @@ fn ranges(fig: &Figure, data: &[Prepared]) -> Result<((f64, f64), (f64, f64)), E
     };
     let xr = axis::range('x', fig.x.scale, fig.x.range, pick(true).into_iter())?;
     let yr = axis::range('y', fig.y.scale, fig.y.range, pick(false).into_iter())?;
-    Ok((xr, yr))
+    Ok([xr, yr])
 }
 
 fn max_label_width(t: &Ticks, em: f64) -> f64 {
@@ -359,7 +359,7 @@ fn layout(fig: &Figure, headroom: f64) -> Result<Scene, Error> {
     }
     font::ensure()?;
     let data = prepare(fig)?;
-    let ((xlo, xhi), (ylo, mut yhi)) = ranges(fig, &data)?;
+    let [(xlo, xhi), (ylo, mut yhi)] = ranges(fig, &data)?;
     yhi += (yhi - ylo) * headroom / (1.0 - headroom);
 
     // Margins, iterated because tick labels depend on the plot size and vice versa.
@@ -819,9 +819,25 @@ fn emit<DB: DrawingBackend>(
                 width: w,
             } => {
                 let q = geom::to_backend(pts, k);
-                if q.len() >= 2 {
-                    let style = rgb(*colour).stroke_width(width(*w));
+                let bw = width(*w);
+                let style = rgb(*colour).stroke_width(bw);
+                if q.len() < 2 {
+                    continue;
+                }
+                if kind == Kind::Svg || bw == 1 || q.len() == 2 {
                     root.draw(&PathElement::new(q, style)).map_err(draw_err)?;
+                } else {
+                    // plotters fills a wide polyline as one polygon, which
+                    // leaves holes where the line folds back on itself: draw
+                    // it segment by segment, with round joins.
+                    for s in q.windows(2) {
+                        root.draw(&PathElement::new(s.to_vec(), style))
+                            .map_err(draw_err)?;
+                    }
+                    let join = rgb(*colour).filled();
+                    for &v in &q[1..q.len() - 1] {
+                        root.draw(&Circle::new(v, bw / 2, join)).map_err(draw_err)?;
+                    }
                 }
             }
             Prim::Fill { pts, colour } => {
