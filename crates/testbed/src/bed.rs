@@ -154,10 +154,31 @@ impl TestBed {
     pub(crate) fn run<D: FnMut(usize) -> f64, P: FnMut(f64)>(
         &self,
         samples: usize,
+        disturbance: D,
+        options: RunOptions,
+        progress: P,
+    ) -> Result<Signals, TestbedError> {
+        let plant = self.plant;
+        self.run_with_plant(samples, disturbance, options, progress, |s, f| {
+            plant.step(s, f)
+        })
+    }
+
+    /// [`TestBed::run`] with the plant advanced over one sample by `plant_step(state,
+    /// held_force)` (the exact ZOH in production; DOP853 in a test).
+    fn run_with_plant<D, P, S>(
+        &self,
+        samples: usize,
         mut disturbance: D,
         options: RunOptions,
         mut progress: P,
-    ) -> Result<Signals, TestbedError> {
+        mut plant_step: S,
+    ) -> Result<Signals, TestbedError>
+    where
+        D: FnMut(usize) -> f64,
+        P: FnMut(f64),
+        S: FnMut(&mut [f64; 2], f64),
+    {
         let c = &self.config;
         let fs = c.sample_rate;
         let br = c.branches;
@@ -194,7 +215,7 @@ impl TestBed {
             out.disturbance.push(fd);
             out.displacement.push(measured);
             out.control_force.push(control);
-            self.plant.step(&mut s, force);
+            plant_step(&mut s, force);
             if n % chunk == 0 || n + 1 == samples {
                 if !(s[0].abs() <= c.max_displacement && s[1].is_finite()) {
                     return Err(TestbedError::Unstable {
@@ -261,5 +282,254 @@ impl SensorModel {
             y = lsb * (y / lsb).round().clamp(lo, hi);
         }
         y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Adc, Tuning};
+    use nppf_engine::time::{Dop853, Dop853Options, OdeSystem};
+
+    fn nppf_bed() -> TestBed {
+        TestBed::table1(ControllerKind::Nppf).unwrap()
+    }
+
+    fn sine(force: f64, hz: f64, fs: f64) -> impl FnMut(usize) -> f64 {
+        move |n| force * (std::f64::consts::TAU * hz * n as f64 / fs).sin()
+    }
+
+    /// The plant with its force held, as a first-order ODE for DOP853.
+    struct Held {
+        m: f64,
+        c: f64,
+        k: f64,
+        f: f64,
+    }
+
+    impl OdeSystem for Held {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) {
+            dydt[0] = y[1];
+            dydt[1] = (self.f - self.c * y[1] - self.k * y[0]) / self.m;
+        }
+    }
+
+    #[test]
+    fn exact_zoh_plant_agrees_with_dop853_between_samples() {
+        // The whole nonlinear loop (cubic spring, NPPF, negative damping) at 27 mN near
+        // 10 Hz for 3 s, once with the exact ZOH step and once with DOP853 at tight
+        // tolerances over every sample interval.
+        let bed = nppf_bed();
+        let c = bed.config().clone();
+        let fs = c.sample_rate;
+        let samples = (3.0 * fs) as usize;
+        let opts = RunOptions { linear: false };
+        let exact = bed
+            .run(samples, sine(27e-3, 10.0, fs), opts, |_| {})
+            .unwrap();
+        let mut solver =
+            Dop853::new(2, Dop853Options::default().with_tolerances(1e-12, 1e-16)).unwrap();
+        let mut held = Held {
+            m: c.m1,
+            c: c.inherent_damping(),
+            k: c.k_t,
+            f: 0.0,
+        };
+        let mut t = 0.0;
+        let reference = bed
+            .run_with_plant(
+                samples,
+                sine(27e-3, 10.0, fs),
+                opts,
+                |_| {},
+                |s, f| {
+                    held.f = f;
+                    solver.integrate(&mut held, t, s, t + 1.0 / fs).unwrap();
+                    t += 1.0 / fs;
+                },
+            )
+            .unwrap();
+        let peak = exact
+            .displacement
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = exact
+            .displacement
+            .iter()
+            .zip(&reference.displacement)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            peak > 1e-4 && worst < 1e-9 * peak,
+            "worst {worst:e}, peak {peak:e}"
+        );
+    }
+
+    /// Decay rate of the free response after an impulse, from the peaks of `x`, as a
+    /// damping ratio `sigma / omega_1`.
+    fn measured_damping(bed: &TestBed) -> f64 {
+        let fs = bed.config().sample_rate;
+        let samples = (20.0 * fs) as usize;
+        let r = bed.simulate(samples, |n| if n == 0 { 1.0 } else { 0.0 }, |_| {});
+        let x = r.unwrap().displacement;
+        let peaks: Vec<(usize, f64)> = (1..x.len() - 1)
+            .filter(|&i| x[i] > x[i - 1] && x[i] >= x[i + 1])
+            .map(|i| (i, x[i]))
+            .collect();
+        let (a, b) = (peaks[2], peaks[peaks.len() / 2]);
+        let sigma = (a.1 / b.1).ln() / ((b.0 - a.0) as f64 / fs);
+        sigma / bed.config().omega_1()
+    }
+
+    #[test]
+    fn negative_damping_loop_leaves_one_percent() {
+        let mut config = BedConfig::table1(&Tuning::optimal(ControllerKind::None)).unwrap();
+        config.branches.cubic_spring = false;
+        let inherent = config.inherent_damping() / (2.0 * (config.k_t * config.m1).sqrt());
+        let with_loop = measured_damping(&TestBed::new(config.clone()).unwrap());
+        assert!((with_loop - 0.01).abs() < 2e-4, "net damping {with_loop}");
+        config.branches.negative_damping = false;
+        let without = measured_damping(&TestBed::new(config).unwrap());
+        assert!(
+            (without / inherent - 1.0).abs() < 0.02,
+            "{without} vs {inherent}"
+        );
+        assert!((inherent - 0.0698).abs() < 1e-3, "inherent {inherent}");
+    }
+
+    #[test]
+    fn each_branch_switches_off() {
+        let fs = 10_000.0;
+        let n = 20_000;
+        let run = |f: &dyn Fn(&mut BedConfig)| {
+            let mut c = BedConfig::table1(&Tuning::optimal(ControllerKind::Nppf)).unwrap();
+            f(&mut c);
+            TestBed::new(c)
+                .unwrap()
+                .simulate(n, sine(27e-3, 9.0, fs), |_| {})
+                .unwrap()
+        };
+        let all = run(&|_| {});
+        let quiet = run(&|c| c.branches.disturbance = false);
+        assert!(quiet.displacement.iter().all(|&x| x == 0.0));
+        assert!(quiet.disturbance.iter().all(|&f| f == 0.0));
+        let uncontrolled = run(&|c| c.branches.control = false);
+        assert!(uncontrolled.control_force.iter().all(|&f| f == 0.0));
+        assert!(all.control_force.iter().any(|&f| f != 0.0));
+        for off in [
+            &|c: &mut BedConfig| c.branches.cubic_spring = false,
+            &|c: &mut BedConfig| c.branches.negative_damping = false,
+        ] as [&dyn Fn(&mut BedConfig); 2]
+        {
+            let other = run(off);
+            assert_ne!(other.displacement, all.displacement);
+        }
+    }
+
+    #[test]
+    fn buffers_are_allocated_once_and_runs_repeat() {
+        let bed = nppf_bed();
+        let n = 12_345;
+        let a = bed.simulate(n, sine(1e-2, 8.0, 1e4), |_| {}).unwrap();
+        assert_eq!(a.len(), n);
+        assert_eq!(a.displacement.capacity(), n);
+        assert_eq!(a.disturbance.capacity(), n);
+        assert_eq!(a.control_force.capacity(), n);
+        let b = bed.simulate(n, sine(1e-2, 8.0, 1e4), |_| {}).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn sensor_noise_is_seeded_and_the_adc_quantises() {
+        let mut c = BedConfig::table1(&Tuning::optimal(ControllerKind::Lppf)).unwrap();
+        c.sensor.noise_rms = 1e-6;
+        c.sensor.adc = Some(Adc {
+            full_scale: 1e-3,
+            bits: 16,
+        });
+        let lsb = 1e-3 / 32768.0;
+        let n = 5_000;
+        let a = TestBed::new(c.clone())
+            .unwrap()
+            .simulate(n, sine(1e-2, 8.0, 1e4), |_| {})
+            .unwrap();
+        for x in &a.displacement {
+            let code = x / lsb;
+            assert!((code - code.round()).abs() < 1e-6, "{x} is not on the grid");
+        }
+        let again = TestBed::new(c.clone())
+            .unwrap()
+            .simulate(n, sine(1e-2, 8.0, 1e4), |_| {})
+            .unwrap();
+        assert_eq!(a, again);
+        c.sensor.seed += 1;
+        let other = TestBed::new(c.clone())
+            .unwrap()
+            .simulate(n, sine(1e-2, 8.0, 1e4), |_| {})
+            .unwrap();
+        assert_ne!(a.displacement, other.displacement);
+        // Saturation at the ends of the range.
+        c.sensor.adc = Some(Adc {
+            full_scale: 1e-5,
+            bits: 8,
+        });
+        let clipped = TestBed::new(c)
+            .unwrap()
+            .simulate(n, sine(1e-2, 8.0, 1e4), |_| {})
+            .unwrap();
+        let top = clipped.displacement.iter().fold(f64::MIN, |m, &x| m.max(x));
+        let bottom = clipped.displacement.iter().fold(f64::MAX, |m, &x| m.min(x));
+        assert_eq!((top, bottom), (1e-5 * 127.0 / 128.0, -1e-5));
+    }
+
+    #[test]
+    fn an_unstable_loop_is_an_error_not_a_panic() {
+        // g = g1 / (k_t omega_1^2) above mu^2 = 1 violates eq. (20): a negative net
+        // stiffness (with the cubic spring on, it would settle on a buckled equilibrium).
+        let mut c = BedConfig::table1(&Tuning::optimal(ControllerKind::Lppf)).unwrap();
+        c.controller.params.g1 *= 30.0;
+        c.branches.cubic_spring = false;
+        let result = TestBed::new(c).unwrap().simulate(200_000, |_| 1e-3, |_| {});
+        let Err(e) = result else {
+            panic!("the unstable loop ran to the end")
+        };
+        assert!(matches!(e, TestbedError::Unstable { .. }), "{e}");
+        assert!(e.to_string().starts_with("simulation: the response"), "{e}");
+    }
+
+    #[test]
+    fn invalid_configurations_name_the_field() {
+        let base = BedConfig::default();
+        let msg = |f: &dyn Fn(&mut BedConfig)| {
+            let mut c = base.clone();
+            f(&mut c);
+            TestBed::new(c).unwrap_err().to_string()
+        };
+        assert!(msg(&|c| c.m1 = 0.0).starts_with("m1: must be positive"));
+        assert!(msg(&|c| c.k_t = f64::NAN).starts_with("k_t: must be a finite"));
+        assert!(msg(&|c| c.zeta = 1.5).starts_with("zeta"));
+        assert!(msg(&|c| c.sample_rate = -1.0).starts_with("sample_rate"));
+        assert!(msg(&|c| c.sensor.noise_rms = -1.0).starts_with("sensor.noise_rms"));
+        assert!(msg(&|c| c.derivative_cutoff_hz = Some(0.0)).starts_with("derivative_cutoff"));
+        assert!(msg(&|c| c.controller.params.alpha = -1.0).starts_with("controller.alpha"));
+        assert!(msg(&|c| c.sensor.adc = Some(Adc {
+            full_scale: 1.0,
+            bits: 0
+        }))
+        .starts_with("sensor.adc.bits"));
+        let tuning = Tuning {
+            g1: Some(1e9),
+            ..Tuning::default()
+        };
+        let e = BedConfig::table1(&tuning).unwrap_err().to_string();
+        assert!(e.starts_with("controller.g1"), "{e}");
+        let tuning = Tuning {
+            alpha_ratio: 0.0,
+            ..Tuning::default()
+        };
+        let e = BedConfig::table1(&tuning).unwrap_err().to_string();
+        assert!(e.starts_with("tuning.alpha_ratio"), "{e}");
     }
 }

@@ -19,12 +19,14 @@ pub struct SweepOptions {
     pub to_hz: f64,
     /// Sweep rate (Hz/s), positive.
     pub rate_hz_per_s: f64,
-    /// How the envelope follows the response.
-    pub envelope: EnvelopeMethod,
+    /// How the envelope follows the response; `None` is peak hold with a hysteresis of
+    /// four times the sensor's noise RMS plus one ADC step, so that noise at the zero
+    /// crossings does not split a half-cycle.
+    pub envelope: Option<EnvelopeMethod>,
     /// A jump is a change of the envelope by more than this fraction of its maximum ...
     pub jump_threshold: f64,
-    /// ... within this time (s).
-    pub jump_window: f64,
+    /// ... within this span of the sweep (Hz).
+    pub jump_window_hz: f64,
     /// Width of the frequency bins (Hz) over which the envelope's maximum is taken
     /// before its peaks are sought.
     pub bin_hz: f64,
@@ -36,7 +38,7 @@ pub struct SweepOptions {
 
 impl Default for SweepOptions {
     /// Section 3.2: 4 to 15 Hz at 0.02 Hz/s (550 s) at 16.5 mN; peak-hold envelope; a
-    /// jump is a change by 30 % of the maximum within 2 s (0.04 Hz of sweep); envelope
+    /// jump is a change by half the maximum within 0.1 Hz of sweep (5 s); envelope
     /// peaks from 0.01 Hz bins, 0.5 Hz apart and above 20 % of the maximum.
     fn default() -> Self {
         Self {
@@ -44,9 +46,9 @@ impl Default for SweepOptions {
             from_hz: 4.0,
             to_hz: 15.0,
             rate_hz_per_s: 0.02,
-            envelope: EnvelopeMethod::default(),
-            jump_threshold: 0.3,
-            jump_window: 2.0,
+            envelope: None,
+            jump_threshold: 0.5,
+            jump_window_hz: 0.1,
             bin_hz: 0.01,
             peak_separation_hz: 0.5,
             peak_threshold: 0.2,
@@ -62,11 +64,14 @@ pub struct SweepSummary {
     /// The sweep frequency at that maximum (Hz).
     pub envelope_max_frequency_hz: f64,
     /// Whether the envelope drops or rises abruptly (see [`SweepOptions::jump_threshold`]).
+    /// This reads the envelope only: the fold of a Duffing response passes, and so does
+    /// the narrow resonance of the lightly damped beam without control (1 %: half-power
+    /// width 0.17 Hz); a downward sweep tells them apart (hysteresis).
     pub jump: bool,
     /// Where the largest such change is (Hz), if there is a jump.
     pub jump_frequency_hz: Option<f64>,
     /// The largest change of the envelope within the jump window, as a fraction of its
-    /// maximum.
+    /// maximum (the number the jump flag compares with the threshold).
     pub largest_change: f64,
     /// Resonance peaks of the envelope (m/N), by frequency.
     pub peaks: Vec<Peak>,
@@ -120,7 +125,7 @@ impl SweepOptions {
         TestbedError::check("jump_threshold", self.jump_threshold, "in (0, 1]", |t| {
             t > 0.0 && t <= 1.0
         })?;
-        TestbedError::positive("jump_window", self.jump_window)?;
+        TestbedError::positive("jump_window_hz", self.jump_window_hz)?;
         TestbedError::positive("bin_hz", self.bin_hz)?;
         TestbedError::non_negative("peak_separation_hz", self.peak_separation_hz)?;
         TestbedError::check("peak_threshold", self.peak_threshold, "in [0, 1]", |t| {
@@ -157,7 +162,16 @@ impl TestBed {
             RunOptions { linear: false },
             |f| progress(0.95 * f),
         )?;
-        let mut env = envelope(&signals.displacement, options.envelope)?;
+        let method = options.envelope.unwrap_or_else(|| {
+            let sensor = &self.config().sensor;
+            let lsb = sensor
+                .adc
+                .map_or(0.0, |a| a.full_scale / 2f64.powi(a.bits as i32 - 1));
+            EnvelopeMethod::PeakHold {
+                hysteresis: 4.0 * sensor.noise_rms + lsb,
+            }
+        });
+        let mut env = envelope(&signals.displacement, method)?;
         env.iter_mut().for_each(|e| *e /= force);
         let summary = summarise(&env, fs, f0, rate, options);
         progress(1.0);
@@ -179,7 +193,8 @@ fn summarise(env: &[f64], fs: f64, f0: f64, rate: f64, o: &SweepOptions) -> Swee
         .max_by(|a, b| a.1.total_cmp(b.1))
         .unwrap_or((0, &0.0));
     // The largest change of the envelope within the window.
-    let window = ((o.jump_window * fs).round() as usize).clamp(1, env.len().max(2) - 1);
+    let window =
+        ((o.jump_window_hz / rate.abs() * fs).round() as usize).clamp(1, env.len().max(2) - 1);
     let (mut largest, mut at) = (0.0f64, 0usize);
     for n in window..env.len() {
         let change = (env[n] - env[n - window]).abs();
