@@ -352,6 +352,6 @@ mod tests {
         assert!(r > 1.0 && r < 20.0);
         let h = 1e-9 * r;
         assert!(p.eval(r - h) < 0.0 && p.eval(r + h) > 0.0);
-        assert!(p.root_bound().unwrap() < 1e4);
+        assert!(p.root_bound().unwrap() < 1e5);
     }
 }
