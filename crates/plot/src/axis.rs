@@ -61,9 +61,20 @@ pub(crate) fn range(
             Scale::Linear if lo == 0.0 => 1.0,
             Scale::Linear => 0.1 * lo.abs(),
         };
-        return Ok((lo - d, hi + d));
+        if (lo - d).is_finite() && (hi + d).is_finite() {
+            return Ok((lo - d, hi + d));
+        }
     }
-    Ok((lo - MARGIN * span, hi + MARGIN * span))
+    let (lo, hi) = (lo - MARGIN * span, hi + MARGIN * span);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err(Error::InvalidRange {
+            axis,
+            lo,
+            hi,
+            reason: "the data span is too large to draw",
+        });
+    }
+    Ok((lo, hi))
 }
 
 /// Linear map from axis units to pixels.
@@ -120,9 +131,14 @@ fn nice_step(span: f64, target: f64) -> f64 {
 /// Multiples of `step` in [lo, hi].
 fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     let eps = 1e-9 * step;
-    let first = ((lo - eps) / step).ceil() as i64;
-    let last = ((hi + eps) / step).floor() as i64;
-    (first..=last).map(|i| i as f64 * step).collect()
+    let first = ((lo - eps) / step).ceil();
+    let last = ((hi + eps) / step).floor();
+    if !(first.is_finite() && last.is_finite()) || last - first > 1000.0 {
+        return Vec::new();
+    }
+    (first as i64..=last as i64)
+        .map(|i| i as f64 * step)
+        .collect()
 }
 
 fn superscript(n: i32) -> String {

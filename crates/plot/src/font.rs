@@ -54,7 +54,7 @@ mod tests {
     #[test]
     fn font_covers_the_symbols_of_the_labels() {
         let f = FontRef::try_from_slice(FONT_BYTES).unwrap();
-        let text = "ΩωαβγδεζημκλπσφΔ |y₀₁₂₃| x²³⁰¹⁴⁵⁶⁷⁸⁹⁻ ×−·∞≈° (m/N) (Hz) ∇•";
+        let text = "ΩωαβγδεζημκλπσφΔ |y₀₁₂₃| αₒₚₜ x²³⁰¹⁴⁵⁶⁷⁸⁹⁻ ×−·∞≈° (m/N) (Hz) ∇•";
         let missing: Vec<char> = text
             .chars()
             .filter(|&c| c != ' ' && f.glyph_id(c).0 == 0)

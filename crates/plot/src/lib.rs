@@ -14,6 +14,8 @@
 //! # Ok::<(), nppf_plot::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 mod axis;
 mod error;
 mod figure;

@@ -25,6 +25,8 @@ const DESCENT: f64 = 0.24;
 const DIGITS: f64 = 0.73;
 const GRID: Rgb = Rgb(0xdc, 0xdc, 0xdc);
 const GRID_MINOR: Rgb = Rgb(0xef, 0xef, 0xef);
+/// Distance of the legend from the plot frame.
+const LEGEND_INSET: f64 = 8.0;
 const LEGEND_FRAME: Rgb = Rgb(0xb0, 0xb0, 0xb0);
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,6 +81,10 @@ pub(crate) struct Scene {
     pub legend: Option<Rect>,
     /// Number of data samples under the legend box.
     pub legend_overlap: usize,
+    /// Pixel samples of the drawn data.
+    pub samples: Vec<P>,
+    /// The y map.
+    pub ym: Map,
 }
 
 /// A line's drawable points: runs of (x, y, stable) split at undrawable points.
@@ -333,21 +339,51 @@ enum Sample {
 }
 
 /// Lay the figure out. If an automatic legend covers data in every corner
-/// and the y range is automatic, the range is raised to make room above the data.
+/// and the y range is automatic, the top of the range is raised just enough
+/// for the data under an upper corner's legend to pass below it.
 pub(crate) fn build(fig: &Figure) -> Result<Scene, Error> {
-    let scene = layout(fig, 0.0)?;
-    if let (Legend::Auto, None, Some(r)) = (fig.legend, fig.y.range, scene.legend) {
-        let share = (r.y1 - r.y0 + 12.0) / (scene.plot.y1 - scene.plot.y0);
-        if scene.legend_overlap > 0 && share < 0.5 {
-            return layout(fig, share);
-        }
+    let scene = layout(fig, None)?;
+    let (Legend::Auto, None, Some(r)) = (fig.legend, fig.y.range, scene.legend) else {
+        return Ok(scene);
+    };
+    if scene.legend_overlap == 0 {
+        return Ok(scene);
     }
-    Ok(scene)
+    let (plot, ym) = (scene.plot, scene.ym);
+    // Fraction of the plot height left below the legend.
+    let q = (plot.y1 - (r.y1 - r.y0) - LEGEND_INSET - 6.0 - plot.y0) / (plot.y1 - plot.y0);
+    if q < 0.3 {
+        return Ok(scene);
+    }
+    let width = r.x1 - r.x0;
+    let spans = [
+        (plot.x1 - LEGEND_INSET - width, plot.x1 - LEGEND_INSET),
+        (plot.x0 + LEGEND_INSET, plot.x0 + LEGEND_INSET + width),
+    ];
+    let top = spans
+        .iter()
+        .map(|&(a, b)| {
+            let y = scene
+                .samples
+                .iter()
+                .filter(|p| p.0 >= a - 3.0 && p.0 <= b + 3.0)
+                .map(|p| p.1)
+                .fold(f64::INFINITY, f64::min);
+            // Axis value of the highest sample under the legend.
+            let t = ym.lo + (y - ym.p0) / (ym.p1 - ym.p0) * (ym.hi - ym.lo);
+            ym.lo + (t - ym.lo) / q
+        })
+        .fold(f64::INFINITY, f64::min);
+    if top.is_finite() && top > ym.hi {
+        layout(fig, Some(top))
+    } else {
+        Ok(scene)
+    }
 }
 
-/// Lay the figure out, leaving `headroom` (a fraction of the plot height)
-/// free above the data.
-fn layout(fig: &Figure, headroom: f64) -> Result<Scene, Error> {
+/// Lay the figure out, with the top of an automatic y range raised to `y_top`
+/// (axis units) if given.
+fn layout(fig: &Figure, y_top: Option<f64>) -> Result<Scene, Error> {
     let (w, h) = (fig.width as f64, fig.height as f64);
     let scale_ok = fig.png_scale.is_finite() && fig.png_scale > 0.0 && fig.png_scale <= 8.0;
     if !(100..=8000).contains(&fig.width) || !(100..=8000).contains(&fig.height) || !scale_ok {
@@ -360,7 +396,9 @@ fn layout(fig: &Figure, headroom: f64) -> Result<Scene, Error> {
     font::ensure()?;
     let data = prepare(fig)?;
     let [(xlo, xhi), (ylo, mut yhi)] = ranges(fig, &data)?;
-    yhi += (yhi - ylo) * headroom / (1.0 - headroom);
+    if let Some(t) = y_top {
+        yhi = yhi.max(t);
+    }
 
     // Margins, iterated because tick labels depend on the plot size and vice versa.
     let title_bottom = fig
@@ -656,6 +694,8 @@ fn layout(fig: &Figure, headroom: f64) -> Result<Scene, Error> {
         plot,
         legend,
         legend_overlap,
+        samples,
+        ym,
     })
 }
 
@@ -693,7 +733,7 @@ fn legend(
     plot: &Rect,
     samples: &[P],
 ) -> (Rect, usize) {
-    let (pad_x, pad_y, sample_w, gap, inset) = (7.0, 4.0, 28.0, 6.0, 8.0);
+    let (pad_x, pad_y, sample_w, gap, inset) = (7.0, 4.0, 28.0, 6.0, LEGEND_INSET);
     let row = 1.5 * EM_LEGEND;
     let text_w = entries
         .iter()
@@ -930,7 +970,8 @@ pub(crate) fn png(fig: &Figure) -> Result<Vec<u8>, Error> {
             scale: s,
         });
     }
-    let n = SUPERSAMPLE;
+    // Large images need no antialiasing, and their 2x buffer would be huge.
+    let n = if w * h <= 4_000_000 { SUPERSAMPLE } else { 1 };
     let (bw, bh) = (w * n, h * n);
     let mut big = vec![255u8; (bw * bh * 3) as usize];
     {
@@ -1106,6 +1147,27 @@ mod tests {
         let fig = fig.legend(Legend::LowerRight);
         let r = build(&fig).unwrap().legend.unwrap();
         assert!(r.x1 > (s.plot.x0 + s.plot.x1) / 2.0 && r.y1 > (s.plot.y0 + s.plot.y1) / 2.0);
+    }
+
+    #[test]
+    fn extreme_values_do_not_panic() {
+        let tiny = f64::MIN_POSITIVE;
+        let cases: [(&[f64], &[f64]); 6] = [
+            (&[0.0, 1.0], &[1e300, -1e300]),
+            (&[0.0, 1.0], &[f64::MAX, f64::MIN]),
+            (&[0.0, 1.0], &[tiny, 2.0 * tiny]),
+            (&[0.0, 1.0], &[1e10, 1e10 * (1.0 + 1e-11)]),
+            (&[1e-320, 1e300], &[1.0, 1.0]),
+            (&[-0.0, 0.0], &[5e-324, 5e-324]),
+        ];
+        for (x, y) in cases {
+            for scale in [Scale::Linear, Scale::Log10] {
+                let mut fig = Figure::new().x_scale(scale).y_scale(scale);
+                fig.add(Line::new(x, y).label("l"));
+                fig.add(Markers::new(x, y, Marker::Cross));
+                let _ = fig.to_svg(); // may fail with NoData or InvalidRange, never panic
+            }
+        }
     }
 
     #[test]
