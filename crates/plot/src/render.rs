@@ -1171,6 +1171,22 @@ mod tests {
     }
 
     #[test]
+    fn crowded_corners_raise_the_y_range() {
+        let x: Vec<f64> = (0..50).map(|i| i as f64).collect();
+        let mut fig = Figure::new();
+        fig.add(Line::new(&x, &vec![1.0; 50]).label("top"));
+        fig.add(Line::new(&x, &vec![0.0; 50]).label("bottom"));
+        let s = build(&fig).unwrap();
+        assert_eq!(s.legend_overlap, 0);
+        assert!(s.ym.hi > 1.1, "{}", s.ym.hi);
+        // Not with a fixed range or a fixed corner.
+        let s = build(&fig.clone().y_range(-0.1, 1.1)).unwrap();
+        assert!(s.legend_overlap > 0);
+        let s = build(&fig.legend(Legend::UpperLeft)).unwrap();
+        assert!(s.legend_overlap > 0 && s.ym.hi < 1.1);
+    }
+
+    #[test]
     fn downsample_averages_blocks() {
         let src = [0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 255];
         assert_eq!(downsample(&src, 2, 2, 2), vec![191, 191, 191]);
