@@ -23,6 +23,8 @@ enum Command {
     Tune(commands::tune::TuneArgs),
     /// Frequency response by harmonic balance + continuation, with Hill stability and bifurcations (section 2.4).
     Frf(commands::frf::FrfArgs),
+    /// Direct time integration: steady states, stepped and continuous sine sweeps.
+    Simulate(commands::simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
+        Command::Simulate(args) => commands::simulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,17 +1,72 @@
-//! Progress on stderr for long runs (drawn only when stderr is a terminal).
+//! Progress on stderr for long runs: drawn only once a run has lasted a second, and only
+//! when stderr is a terminal.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-/// A spinner with a message, for work of unknown length.
-pub fn spinner(prefix: &'static str) -> ProgressBar {
-    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {prefix}: {msg} [{elapsed}]")
-            .expect("valid template"),
-    );
-    bar.set_prefix(prefix);
-    bar.enable_steady_tick(Duration::from_millis(200));
-    bar
+/// A progress indicator that stays hidden for the first second.
+pub struct Progress {
+    bar: ProgressBar,
+    start: Instant,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(bar: ProgressBar, template: &str, prefix: &'static str) -> Self {
+        bar.set_style(
+            ProgressStyle::with_template(template)
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(prefix);
+        Self {
+            bar,
+            start: Instant::now(),
+            shown: false,
+        }
+    }
+
+    /// A spinner with a message, for work of unknown length.
+    pub fn spinner(prefix: &'static str) -> Self {
+        Self::new(
+            ProgressBar::hidden(),
+            "{spinner} {prefix}: {msg} [{elapsed}]",
+            prefix,
+        )
+    }
+
+    /// A bar for work measured as a fraction done.
+    pub fn bar(prefix: &'static str) -> Self {
+        Self::new(
+            ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden()),
+            "{prefix}: [{bar:40}] {percent}% ({elapsed}, eta {eta})",
+            prefix,
+        )
+    }
+
+    fn reveal(&mut self) {
+        if !self.shown && self.start.elapsed() > Duration::from_secs(1) {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown = true;
+        }
+    }
+
+    /// Sets the fraction done, in `[0, 1]`.
+    pub fn set_fraction(&mut self, fraction: f64) {
+        self.reveal();
+        self.bar
+            .set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    }
+
+    /// Sets the spinner's message.
+    pub fn set_message(&mut self, message: String) {
+        self.reveal();
+        self.bar.set_message(message);
+        self.bar.tick();
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }

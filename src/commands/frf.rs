@@ -9,126 +9,18 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
+use anyhow::{bail, Result};
+use clap::Args;
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
 use nppf_engine::system::MechanicalSystem;
-use nppf_ppf::model::Normalised;
-use nppf_ppf::system::{normalised_system, Control};
-use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::{json, Value};
 
-use crate::system_file;
+use crate::progress::Progress;
 
-/// Which controller acts on the Duffing oscillator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    Lppf,
-    Nppf,
-    None,
-}
-
-/// How β is chosen when `--beta` is not given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum BetaRule {
-    /// Eq. (37) as printed: β = 2g − 9/16 g².
-    Series,
-    /// The root of the equal-peak condition (36) at first order in δ.
-    Exact,
-}
-
-/// The PPF system's parameters, shared by `frf` and `simulate`.
-#[derive(Args, Debug, Clone)]
-pub struct PpfArgs {
-    /// Controller on the Duffing oscillator.
-    #[arg(long, value_enum, default_value = "nppf")]
-    pub controller: ControllerArg,
-    /// Normalised gain g (eq. 4), in (0, mu^2).
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
-    pub g: f64,
-    /// Normalised nonlinearity delta = k3 F_d^2 / k_t^3 (eq. 4).
-    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
-    pub delta: f64,
-    /// Cubic coefficient beta of the NPPF (eq. 6); default from --beta-rule.
-    #[arg(long, allow_negative_numbers = true, conflicts_with = "beta_rule")]
-    pub beta: Option<f64>,
-    /// Rule for beta when --beta is not given.
-    #[arg(long, value_enum, default_value = "series")]
-    pub beta_rule: BetaRule,
-    /// Frequency ratio mu; default eq. (11): 1.
-    #[arg(long, allow_negative_numbers = true)]
-    pub mu: Option<f64>,
-    /// Controller damping alpha; default eq. (14).
-    #[arg(long, allow_negative_numbers = true)]
-    pub alpha: Option<f64>,
-    /// Modal damping ratio of the primary (section 2.4: 1 %).
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
-    pub zeta: f64,
-}
-
-impl PpfArgs {
-    /// The normalised parameters, tuned by eq. (11), (14) and (37)/(36) unless overridden.
-    pub fn normalised(&self) -> Result<Normalised> {
-        let finite = |name: &str, v: f64| -> Result<f64> {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                bail!("--{name}: must be a finite number, got {v}")
-            }
-        };
-        let g = finite("g", self.g)?;
-        let mu = finite("mu", self.mu.unwrap_or(1.0))?;
-        if mu <= 0.0 {
-            bail!("--mu: must be positive, got {mu}");
-        }
-        if self.controller != ControllerArg::None && !(g > 0.0 && g < mu * mu) {
-            bail!(
-                "--g: must be in (0, mu^2) = (0, {}) for a stable loop (eq. 20), got {g}",
-                mu * mu
-            );
-        }
-        let delta = finite("delta", self.delta)?;
-        if delta < 0.0 {
-            bail!("--delta: must be non-negative, got {delta}");
-        }
-        let zeta = finite("zeta", self.zeta)?;
-        if zeta < 0.0 {
-            bail!("--zeta: must be non-negative, got {zeta}");
-        }
-        let alpha = match self.alpha {
-            Some(a) => finite("alpha", a)?,
-            None if g > 0.0 && g < 1.0 => lppf::alpha_opt(g),
-            None => bail!("--alpha: eq. (14) needs 0 < g < 1; give --alpha"),
-        };
-        if alpha <= 0.0 {
-            bail!("--alpha: must be positive, got {alpha}");
-        }
-        let beta = match (self.beta, self.beta_rule) {
-            (Some(b), _) => finite("beta", b)?,
-            (None, BetaRule::Series) => nppf::beta_opt_series(g),
-            (None, BetaRule::Exact) => nppf::beta_opt_exact(g)?,
-        };
-        Ok(Normalised {
-            omega_1: 1.0,
-            mu,
-            g,
-            delta,
-            beta,
-            alpha,
-            zeta,
-        })
-    }
-
-    pub fn control(&self) -> Control {
-        match self.controller {
-            ControllerArg::Lppf => Control::Lppf,
-            ControllerArg::Nppf => Control::Nppf,
-            ControllerArg::None => Control::None,
-        }
-    }
-}
+use super::system_args::{parse_range, PpfArgs, SystemChoice};
+use super::write_file;
 
 /// Arguments of `nppf frf`.
 #[derive(Args, Debug)]
@@ -158,26 +50,6 @@ pub struct FrfArgs {
     pub json: bool,
 }
 
-/// Parses `MIN:MAX`.
-pub fn parse_range(flag: &str, text: &str) -> Result<[f64; 2]> {
-    let (a, b) = text
-        .split_once(':')
-        .with_context(|| format!("{flag}: expected MIN:MAX, got {text:?}"))?;
-    let parse = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .with_context(|| format!("{flag}: {s:?} is not a number"))
-    };
-    let (lo, hi) = (parse(a)?, parse(b)?);
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > 0.0) {
-        bail!("{flag}: both ends must be positive and finite, got {text}");
-    }
-    if lo == hi {
-        bail!("{flag}: the range {text} is empty");
-    }
-    Ok([lo, hi])
-}
-
 /// A system to analyse, with names for its DOFs and the analysis settings.
 pub struct Problem {
     pub system: MechanicalSystem,
@@ -198,39 +70,19 @@ impl Problem {
         output_dof: Option<usize>,
     ) -> Result<Self> {
         let omega_flag = omega.map(|o| parse_range("--omega", o)).transpose()?;
-        let (system, dof_names, analysis, description) = match system {
-            Some(path) => {
-                let loaded = system_file::load(path)?;
-                let names = (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect();
-                let desc = json!({ "system_file": path.display().to_string() });
-                (loaded.system, names, loaded.analysis, desc)
-            }
-            None => {
-                let p = ppf.normalised()?;
-                let control = ppf.control();
-                let system = normalised_system(&p, control)?;
-                let names = if control == Control::None {
-                    vec!["y1".into()]
-                } else {
-                    vec!["y1".into(), "y2".into()]
-                };
-                let desc = json!({
-                    "controller": format!("{:?}", ppf.controller).to_lowercase(),
-                    "g": p.g, "mu": p.mu, "alpha": p.alpha, "delta": p.delta,
-                    "beta": if control == Control::Nppf { p.beta } else { 0.0 }, "zeta": p.zeta,
-                });
-                (system, names, system_file::Analysis::default(), desc)
-            }
-        };
-        let harmonics = harmonics.or(analysis.harmonics).unwrap_or(5);
+        let choice = SystemChoice::from_args(ppf, system)?;
+        let output_dof = choice.output_dof(output_dof)?;
+        let harmonics = harmonics.or(choice.analysis.harmonics).unwrap_or(5);
         if harmonics == 0 {
             bail!("--harmonics: must be at least 1");
         }
-        let omega = omega_flag.or(analysis.omega).unwrap_or([0.6, 1.5]);
-        let output_dof = output_dof.or(analysis.output_dof).unwrap_or(0);
-        if output_dof >= system.dofs() {
-            bail!("--output-dof: {output_dof} is out of range (the system has {} DOFs, counted from 0)", system.dofs());
-        }
+        let omega = omega_flag.or(choice.analysis.omega).unwrap_or([0.6, 1.5]);
+        let SystemChoice {
+            system,
+            dof_names,
+            description,
+            ..
+        } = choice;
         Ok(Self {
             system,
             dof_names,
@@ -271,12 +123,11 @@ pub struct Computed {
 
 /// Runs the analysis of a problem, with a spinner on stderr.
 pub fn compute(problem: &Problem, options: &FrfOptions) -> Result<Computed> {
-    let bar = crate::progress::spinner("continuation");
+    let mut progress = Progress::spinner("continuation");
     let response = frequency_response(&problem.system, options, |p| {
-        bar.set_message(format!("Omega = {:.4}", p.omega));
-        bar.tick();
+        progress.set_message(format!("Omega = {:.4}", p.omega))
     })?;
-    bar.finish_and_clear();
+    progress.finish();
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))?;
     Ok(Computed { response, peaks })
@@ -331,7 +182,7 @@ pub fn to_json(problem: &Problem, c: &Computed) -> Value {
 }
 
 /// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
-pub fn write_csv(mut w: impl Write, problem: &Problem, c: &Computed) -> Result<()> {
+pub fn write_csv(w: &mut dyn Write, problem: &Problem, c: &Computed) -> std::io::Result<()> {
     let (n, h) = (problem.system.dofs(), problem.harmonics);
     let names = &problem.dof_names;
     let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -378,11 +229,9 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             serde_json::to_string_pretty(&to_json(&problem, &computed))?
         );
     } else if let Some(path) = &args.out {
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
-        write_csv(std::io::BufWriter::new(file), &problem, &computed)?;
+        write_file(path, |w| write_csv(w, &problem, &computed))?;
     } else {
-        write_csv(std::io::stdout().lock(), &problem, &computed)?;
+        write_csv(&mut std::io::stdout().lock(), &problem, &computed)?;
     }
     Ok(())
 }

@@ -1,9 +1,15 @@
 //! The subcommands of `nppf`, one file each, and what they share.
 
 pub mod frf;
+pub mod simulate;
+pub mod system_args;
 pub mod tune;
 
+use std::io::Write;
+use std::path::Path;
 use std::process::ExitCode;
+
+use anyhow::{Context, Result};
 
 /// Reports a command-line parsing error: help and version go to stdout in full; a real
 /// error is reduced to its first line (it names the argument) with exit code 2.
@@ -44,4 +50,17 @@ pub fn num(x: f64) -> String {
     } else {
         format!("{x:.5e}")
     }
+}
+
+/// Writes a file through a buffered writer, with the path in any error.
+pub fn write_file(
+    path: &Path,
+    body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    body(&mut w)
+        .and_then(|()| w.flush())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
