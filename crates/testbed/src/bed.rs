@@ -8,6 +8,9 @@ use crate::error::TestbedError;
 use crate::plant::ZohPlant;
 use crate::rng::Rng;
 
+/// The longest run the bed records: 2e8 samples (5.6 hours at 10 kHz, 4.8 GB of signals).
+pub const MAX_SAMPLES: usize = 200_000_000;
+
 /// The signals a run records, one value per loop sample `t_n = n / sample_rate`, as the
 /// dSpace system of section 3 records them at the loop rate.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -39,13 +42,27 @@ impl Signals {
         n as f64 / self.sample_rate
     }
 
-    fn with_capacity(sample_rate: f64, n: usize) -> Self {
-        Self {
-            sample_rate,
-            disturbance: Vec::with_capacity(n),
-            displacement: Vec::with_capacity(n),
-            control_force: Vec::with_capacity(n),
+    /// Empty signals with room for `n` samples, or an error if memory refuses them.
+    fn with_capacity(sample_rate: f64, n: usize) -> Result<Self, TestbedError> {
+        let too_long = TestbedError::TooLong {
+            samples: n,
+            max: MAX_SAMPLES,
+        };
+        if n > MAX_SAMPLES {
+            return Err(too_long);
         }
+        let mut s = Self {
+            sample_rate,
+            ..Self::default()
+        };
+        for v in [
+            &mut s.disturbance,
+            &mut s.displacement,
+            &mut s.control_force,
+        ] {
+            v.try_reserve_exact(n).map_err(|_| too_long.clone())?;
+        }
+        Ok(s)
     }
 }
 
@@ -196,7 +213,7 @@ impl TestBed {
             self.controller.clone()
         };
         let mut sensor = SensorModel::new(c);
-        let mut out = Signals::with_capacity(fs, samples);
+        let mut out = Signals::with_capacity(fs, samples)?;
         let mut s = [0.0f64; 2];
         let mut previous = None;
         let mut velocity = 0.0;
@@ -496,7 +513,25 @@ mod tests {
             panic!("the unstable loop ran to the end")
         };
         assert!(matches!(e, TestbedError::Unstable { .. }), "{e}");
-        assert!(e.to_string().starts_with("simulation: the response"), "{e}");
+        assert!(e.to_string().starts_with("simulation: |x| exceeds"), "{e}");
+    }
+
+    #[test]
+    fn an_absurd_duration_is_an_error() {
+        let e = nppf_bed()
+            .simulate(usize::MAX, |_| 0.0, |_| {})
+            .unwrap_err();
+        assert!(e.to_string().starts_with("duration: "), "{e}");
+    }
+
+    #[test]
+    fn progress_rises_to_one() {
+        let mut seen = Vec::new();
+        nppf_bed()
+            .simulate(50_000, |_| 0.0, |f| seen.push(f))
+            .unwrap();
+        assert!(seen.len() > 100 && seen.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(*seen.last().unwrap(), 1.0);
     }
 
     #[test]

@@ -5,6 +5,7 @@
 use nppf_controller::Params;
 use nppf_ppf::model::{ControllerGain, Setup};
 use nppf_ppf::tuning::design::Design;
+use nppf_ppf::PpfError;
 
 use crate::error::TestbedError;
 
@@ -108,10 +109,9 @@ impl ControllerConfig {
                 g1: TestbedError::positive("tuning.g1", g1)?,
             };
         }
-        let design = Design::from_setup(&setup)?;
-        let Some(dim) = design.dimensional else {
-            unreachable!("Design::from_setup always gives the dimensional design")
-        };
+        let dim = Design::from_setup(&setup)?
+            .dimensional
+            .ok_or_else(|| PpfError::Config("tuning: the design has no dimensional part".into()))?;
         let kappa_opt = match tuning.beta {
             BetaRule::Series => dim.kappa_series,
             BetaRule::Exact => dim.kappa_exact,

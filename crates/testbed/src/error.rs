@@ -27,8 +27,12 @@ pub enum TestbedError {
     /// The signal processing of the engine refused a record.
     #[error("analysis: {0}")]
     Signal(#[from] EngineError),
-    /// The simulated response left the finite numbers: the loop is unstable.
-    #[error("simulation: the response is not finite at t = {time} s (unstable loop)")]
+    /// A run longer than the bed records (see [`crate::MAX_SAMPLES`]) or than memory holds.
+    #[error("duration: {samples} samples are more than the bed can record (at most {max})")]
+    TooLong { samples: usize, max: usize },
+    /// The simulated displacement left the finite numbers or exceeded
+    /// `max_displacement`: the loop is unstable.
+    #[error("simulation: |x| exceeds max_displacement at t = {time} s (unstable loop?)")]
     Unstable { time: f64 },
 }
 

@@ -136,3 +136,48 @@ impl TestBed {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ControllerKind;
+
+    #[test]
+    fn weak_sine_on_the_linear_bed_is_one_line_at_the_receptance() {
+        // 1 mN at 6 Hz, LPPF: the response is one line of amplitude |x / F| F_d.
+        let bed = TestBed::table1(ControllerKind::Lppf).unwrap();
+        let o = SineOptions {
+            force: 1e-3,
+            frequency_hz: 6.0,
+            duration: 30.0,
+            settle: 10.0,
+            ..Default::default()
+        };
+        let r = bed.sine(&o, |_| {}).unwrap();
+        let expected = bed.linear_receptance(6.0).norm();
+        assert_eq!(r.summary.frequencies_hz.len(), 1, "{:?}", r.summary);
+        assert!((r.summary.frequencies_hz[0] - 6.0).abs() < 1e-6);
+        assert!((r.summary.max_normalised / expected - 1.0).abs() < 0.01);
+        assert!((r.summary.amplitudes[0] / 1e-3 / expected - 1.0).abs() < 0.01);
+        assert_eq!(r.settled_from, 100_000);
+    }
+
+    #[test]
+    fn invalid_options_name_the_field() {
+        let bed = TestBed::table1(ControllerKind::Lppf).unwrap();
+        let msg = |o: SineOptions| bed.sine(&o, |_| {}).unwrap_err().to_string();
+        let d = SineOptions::default();
+        assert!(msg(SineOptions { force: -1.0, ..d }).starts_with("force"));
+        assert!(msg(SineOptions {
+            frequency_hz: 0.0,
+            ..d
+        })
+        .starts_with("frequency_hz"));
+        assert!(msg(SineOptions { settle: 200.0, ..d }).starts_with("settle"));
+        assert!(msg(SineOptions {
+            max_frequencies: 0,
+            ..d
+        })
+        .starts_with("max_frequencies"));
+    }
+}

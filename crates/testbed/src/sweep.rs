@@ -86,6 +86,7 @@ pub struct SweepResult {
     pub envelope: Vec<f64>,
     /// The summary.
     pub summary: SweepSummary,
+    force: f64,
     from_hz: f64,
     signed_rate: f64,
 }
@@ -96,14 +97,14 @@ impl SweepResult {
         self.from_hz + self.signed_rate * self.signals.time(n)
     }
 
-    /// The normalised displacement `x / F_d` (m/N) at sample `n`.
+    /// The force amplitude F_d (N).
+    pub fn force(&self) -> f64 {
+        self.force
+    }
+
+    /// The normalised displacement `x / F_d` (m/N) at sample `n` (Figures 10-13(a)).
     pub fn normalised_displacement(&self, n: usize) -> f64 {
-        let force = self
-            .signals
-            .disturbance
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        self.signals.displacement[n] / force
+        self.signals.displacement[n] / self.force
     }
 }
 
@@ -179,6 +180,7 @@ impl TestBed {
             signals,
             envelope: env,
             summary,
+            force,
             from_hz: f0,
             signed_rate: rate,
         })
@@ -230,5 +232,69 @@ fn summarise(env: &[f64], fs: f64, f0: f64, rate: f64, o: &SweepOptions) -> Swee
         jump_frequency_hz: jump.then(|| freq(at)),
         largest_change,
         peaks,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ControllerKind;
+
+    #[test]
+    fn summary_of_a_synthetic_envelope() {
+        // 4 to 15 Hz at 0.02 Hz/s, sampled at 100 Hz: a resonance-like bump at 8 Hz and,
+        // in a second record, a plateau that drops at 10 Hz.
+        let (fs, f0, rate) = (100.0, 4.0, 0.02);
+        let n = (11.0 / rate * fs) as usize + 1;
+        let f = |i: usize| f0 + rate * i as f64 / fs;
+        let smooth: Vec<f64> = (0..n)
+            .map(|i| 0.02 / (1.0 + ((f(i) - 8.0) / 0.7).powi(2)))
+            .collect();
+        let o = SweepOptions::default();
+        let s = summarise(&smooth, fs, f0, rate, &o);
+        assert!(!s.jump && s.jump_frequency_hz.is_none());
+        assert!((s.envelope_max_frequency_hz - 8.0).abs() < 1e-3);
+        assert_eq!(s.peaks.len(), 1);
+        assert!((s.peaks[0].frequency_hz - 8.0).abs() < 0.01);
+        let dropped: Vec<f64> = (0..n)
+            .map(|i| smooth[i] + if f(i) < 10.0 { 0.03 } else { 0.0 })
+            .collect();
+        let s = summarise(&dropped, fs, f0, rate, &o);
+        assert!(s.jump && s.largest_change > 0.5);
+        assert!((s.jump_frequency_hz.unwrap() - 10.0).abs() < 0.06);
+        // Sweeping down reads the same curve backwards.
+        let backwards: Vec<f64> = dropped.iter().rev().copied().collect();
+        let s = summarise(&backwards, fs, 15.0, -rate, &o);
+        assert!(s.jump && (s.jump_frequency_hz.unwrap() - 10.0).abs() < 0.06);
+        assert!((s.peaks[0].frequency_hz - 8.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn invalid_options_name_the_field() {
+        let bed = TestBed::table1(ControllerKind::Lppf).unwrap();
+        let msg = |o: SweepOptions| bed.sweep(&o, |_| {}).unwrap_err().to_string();
+        let d = SweepOptions::default();
+        assert!(msg(SweepOptions { force: 0.0, ..d }).starts_with("force"));
+        assert!(msg(SweepOptions { to_hz: 4.0, ..d }).starts_with("to_hz: must be different"));
+        assert!(msg(SweepOptions {
+            from_hz: 6000.0,
+            ..d
+        })
+        .starts_with("from_hz"));
+        assert!(msg(SweepOptions {
+            rate_hz_per_s: -1.0,
+            ..d
+        })
+        .starts_with("rate_hz_per_s"));
+        assert!(msg(SweepOptions {
+            jump_threshold: 2.0,
+            ..d
+        })
+        .starts_with("jump_threshold"));
+        let e = msg(SweepOptions {
+            rate_hz_per_s: 1e-12,
+            ..d
+        });
+        assert!(e.starts_with("duration: "), "{e}");
     }
 }

@@ -178,3 +178,51 @@ fn band_limited_noise(samples: usize, fs: f64, options: &WhiteNoiseOptions) -> V
     }
     noise
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ControllerKind;
+
+    #[test]
+    fn band_limited_noise_has_the_rms_and_the_band() {
+        let fs = 10_000.0;
+        let o = WhiteNoiseOptions::default();
+        let noise = band_limited_noise(400_000, fs, &o);
+        let rms = (noise.iter().map(|v| v * v).sum::<f64>() / noise.len() as f64).sqrt();
+        assert!((rms / o.force_rms - 1.0).abs() < 1e-12);
+        // Most of the power is in the band: the mean square of the first difference
+        // (a high-pass) is small against the signal's.
+        let diff = noise.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>();
+        assert!(diff / noise.len() as f64 / (rms * rms) < 1e-3);
+        assert_eq!(noise, band_limited_noise(400_000, fs, &o));
+    }
+
+    #[test]
+    fn invalid_options_name_the_field() {
+        let bed = TestBed::table1(ControllerKind::Lppf).unwrap();
+        let msg = |o: WhiteNoiseOptions| bed.white_noise(&o, |_| {}).unwrap_err().to_string();
+        let d = WhiteNoiseOptions::default();
+        assert!(msg(WhiteNoiseOptions {
+            duration: -1.0,
+            ..d
+        })
+        .starts_with("duration"));
+        assert!(msg(WhiteNoiseOptions {
+            band_hz: [0.0, 20.0],
+            ..d
+        })
+        .starts_with("band_hz[0]"));
+        assert!(msg(WhiteNoiseOptions {
+            band_hz: [2.0, 6e3],
+            ..d
+        })
+        .starts_with("band_hz[1]"));
+        let long = WhiteNoiseOptions {
+            segment_duration: 300.0,
+            ..d
+        };
+        assert!(msg(long).starts_with("segment_duration"));
+        assert!(msg(WhiteNoiseOptions { overlap: 1.0, ..d }).starts_with("overlap"));
+    }
+}
