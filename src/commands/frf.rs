@@ -48,6 +48,9 @@ pub struct FrfArgs {
     /// Print one JSON object instead of CSV.
     #[arg(long)]
     pub json: bool,
+    /// Also draw the response to this file (.svg or .png).
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// A system to analyse, with names for its DOFs and the analysis settings.
@@ -175,6 +178,7 @@ pub fn to_json(problem: &Problem, c: &Computed) -> Value {
             "branch": 0,
             "omega": b.omega,
             "amplitude": max_abs(&b.x, n, h, d),
+            "located": b.located,
             "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "peaks": c.peaks.iter().map(|p| json!({ "branch": 0, "omega": p.omega, "amplitude": p.amplitude })).collect::<Vec<_>>(),
@@ -206,6 +210,16 @@ pub fn write_csv(w: &mut dyn Write, problem: &Problem, c: &Computed) -> std::io:
     Ok(())
 }
 
+/// The response of the output DOF against Ω, with its bifurcations.
+pub fn figure(problem: &Problem, c: &Computed) -> nppf_plot::Figure {
+    let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
+    let name = &problem.dof_names[d];
+    let mut plot =
+        crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(name)));
+    plot.add_response(&c.response, |x| max_abs(x, n, h, d), &format!("H = {h}"));
+    plot.finish()
+}
+
 /// Runs `nppf frf`.
 pub fn run(args: &FrfArgs) -> Result<()> {
     let problem = Problem::from_args(
@@ -222,6 +236,9 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             "warning: the branch is incomplete ({}); the output holds what was computed",
             termination(&computed.response.branch.termination)
         );
+    }
+    if let Some(path) = &args.plot {
+        crate::plots::save(&figure(&problem, &computed), path)?;
     }
     if args.json {
         println!(

@@ -51,6 +51,9 @@ pub struct Bifurcation {
     pub critical_multipliers: Vec<Complex<f64>>,
     /// |test function| at the located point (scaled; small when located).
     pub residual: f64,
+    /// False when location failed: the bifurcation is then reported at the bracketing
+    /// branch point with the smaller test function.
+    pub located: bool,
 }
 
 /// Width, as a fraction of Ω, of the band around `Im λ = 0` and `|Im λ| = Ω/2` that
@@ -92,9 +95,15 @@ pub fn detect_and_locate(
         let (a, b) = (&points[i], &points[i + 1]);
         let (fa, fb) = (&floquet[i], &floquet[i + 1]);
         if a.omega_slope() * b.omega_slope() < 0.0 {
-            if let Ok(bif) = locate(corrector, i, a, b, BifurcationKind::Fold) {
-                found.push(bif);
-            }
+            found.push(locate_or_bracket(
+                corrector,
+                i,
+                a,
+                b,
+                fa,
+                fb,
+                BifurcationKind::Fold,
+            ));
         }
         for kind in [
             BifurcationKind::NeimarkSacker,
@@ -107,14 +116,46 @@ pub fn detect_and_locate(
             };
             if let (Some(ga), Some(gb)) = (test(fa, a.omega), test(fb, b.omega)) {
                 if ga * gb < 0.0 {
-                    if let Ok(bif) = locate(corrector, i, a, b, kind) {
-                        found.push(bif);
-                    }
+                    found.push(locate_or_bracket(corrector, i, a, b, fa, fb, kind));
                 }
             }
         }
     }
     found
+}
+
+/// The located bifurcation, or, if location fails, the bracketing point nearer to it.
+fn locate_or_bracket(
+    corrector: &mut Corrector<'_, '_>,
+    index: usize,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    fa: &Floquet,
+    fb: &Floquet,
+    kind: BifurcationKind,
+) -> Bifurcation {
+    locate(corrector, index, a, b, kind).unwrap_or_else(|_| {
+        let value = |p: &BranchPoint, f: &Floquet| match kind {
+            BifurcationKind::Fold => p.omega_slope(),
+            BifurcationKind::NeimarkSacker => complex_test(f, p.omega).unwrap_or(f64::INFINITY),
+            BifurcationKind::PeriodDoubling => doubling_test(f, p.omega).unwrap_or(f64::INFINITY),
+        };
+        let (ga, gb) = (value(a, fa), value(b, fb));
+        let (p, f, g) = if ga.abs() <= gb.abs() {
+            (a, fa, ga)
+        } else {
+            (b, fb, gb)
+        };
+        Bifurcation {
+            kind,
+            omega: p.omega,
+            x: p.x.clone(),
+            after_point: index,
+            critical_multipliers: critical(f),
+            residual: g.abs(),
+            located: false,
+        }
+    })
 }
 
 /// Test function of `kind` at a converged point: `(value, Floquet)`.
@@ -191,6 +232,7 @@ fn locate(
         after_point: index,
         critical_multipliers: critical(&f),
         residual: g.abs(),
+        located: true,
     })
 }
 

@@ -320,6 +320,17 @@ impl<'h, 'a> Corrector<'h, 'a> {
                 break;
             }
             if self.converged(&y, w)? {
+                // The arclength hyperplane can cut the branch more than once; a corrector
+                // that lands farther from the predictor than the step itself has jumped to
+                // another part of the branch (e.g. across a fold tip), so the step is
+                // refused and retried shorter.
+                let off: f64 = (0..len)
+                    .map(|i| ((y[i] - x[i] - ds * t[i]) / sx).powi(2))
+                    .sum::<f64>()
+                    + ((w - omega - ds * t[len]) / so).powi(2);
+                if off.sqrt() > ds {
+                    break;
+                }
                 return Ok((y, w, it));
             }
         }

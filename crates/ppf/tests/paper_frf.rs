@@ -25,12 +25,16 @@ fn paper_params(delta: f64, beta_ratio: f64) -> Normalised {
 }
 
 fn frf(p: &Normalised, control: Control) -> FrequencyResponse {
+    frf_range(p, control, 1.5)
+}
+
+fn frf_range(p: &Normalised, control: Control, omega_end: f64) -> FrequencyResponse {
     let sys = normalised_system(p, control).unwrap();
     let options = FrfOptions {
         hb: HbOptions::default(),
         continuation: ContinuationOptions {
             omega_start: 0.6,
-            omega_end: 1.5,
+            omega_end,
             ..Default::default()
         },
         skip_stability: false,
@@ -154,4 +158,40 @@ fn figure_5b_nppf_at_delta_0_008_has_a_neimark_sacker_pair() {
     // Figure 5(c)'s Ω = 1.16 lies between them, on the unstable stretch.
     let (lo, hi) = (ns[0].omega.min(ns[1].omega), ns[0].omega.max(ns[1].omega));
     assert!(lo < 1.16 && 1.16 < hi, "{lo} {hi}");
+}
+
+#[test]
+fn figure_5b_full_range_has_both_folds_of_the_merged_branch() {
+    // Over [0.6, 2.2] the δ = 0.008 NPPF branch climbs to its fold near Ω = 2.05 and comes
+    // back to a second fold near 1.18 (the "first fold" where the paper's quasi-periodic
+    // branch breaks): both must be found and located, and no step may jump across a tip.
+    let r = frf_range(&paper_params(0.008, 1.0), Control::Nppf, 2.2);
+    assert_eq!(count(&r, BifurcationKind::Fold), 2, "{:?}", r.bifurcations);
+    assert_eq!(count(&r, BifurcationKind::NeimarkSacker), 2);
+    assert!(r.bifurcations.iter().all(|b| b.located));
+    let folds: Vec<f64> = r
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == BifurcationKind::Fold)
+        .map(|b| b.omega)
+        .collect();
+    assert!(
+        folds.iter().any(|&w| w > 2.0) && folds.iter().any(|&w| w < 1.3),
+        "{folds:?}"
+    );
+    // Consecutive points are close in the relative (scaled) sense of the continuation.
+    for w in r.points().windows(2) {
+        let scale = w[0].x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dx = w[0]
+            .x
+            .iter()
+            .zip(&w[1].x)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            dx < 0.25 * scale,
+            "jump between Omega {} and {}",
+            w[0].omega,
+            w[1].omega
+        );
+    }
 }

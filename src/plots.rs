@@ -1,0 +1,151 @@
+//! The figures the commands draw, built from engine results with `nppf-plot`: frequency
+//! responses (stable solid, unstable dashed, ● folds, ∇ Neimark-Sacker points, ■ period
+//! doubling, ◆-like squares for quasi-periodic maxima), time series and sweeps.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use nppf_engine::bifurcation::BifurcationKind;
+use nppf_engine::frf::FrequencyResponse;
+use nppf_plot::{Figure, Line, Marker, Markers, Rgb, CYCLE};
+
+/// A frequency-response figure being assembled: curves first, bifurcation markers (one
+/// legend entry per kind, whatever the number of curves) added by [`FrfPlot::finish`].
+pub struct FrfPlot {
+    figure: Figure,
+    curves: usize,
+    folds: (Vec<f64>, Vec<f64>),
+    neimark_sacker: (Vec<f64>, Vec<f64>),
+    doubling: (Vec<f64>, Vec<f64>),
+    quasi_periodic: (Vec<f64>, Vec<f64>),
+}
+
+impl FrfPlot {
+    pub fn new(x_label: &str, y_label: &str) -> Self {
+        Self {
+            figure: Figure::new().x_label(x_label).y_label(y_label),
+            curves: 0,
+            folds: Default::default(),
+            neimark_sacker: Default::default(),
+            doubling: Default::default(),
+            quasi_periodic: Default::default(),
+        }
+    }
+
+    /// The figure, for axis settings (`x_range`, `y_scale`, ...).
+    pub fn map_figure(mut self, f: impl FnOnce(Figure) -> Figure) -> Self {
+        self.figure = f(self.figure);
+        self
+    }
+
+    /// The next colour of the cycle.
+    pub fn next_colour(&self) -> Rgb {
+        CYCLE[self.curves % CYCLE.len()]
+    }
+
+    /// Adds a plain curve (no stability), e.g. a closed-form receptance.
+    pub fn add_curve(&mut self, x: &[f64], y: &[f64], label: &str) -> &mut Self {
+        let colour = self.next_colour();
+        self.figure.add(Line::new(x, y).label(label).colour(colour));
+        self.curves += 1;
+        self
+    }
+
+    /// Adds a continued branch with `amplitude(x)` on the y axis and its bifurcations.
+    pub fn add_response(
+        &mut self,
+        response: &FrequencyResponse,
+        amplitude: impl Fn(&[f64]) -> f64,
+        label: &str,
+    ) -> &mut Self {
+        let pts = response.points();
+        let x: Vec<f64> = pts.iter().map(|p| p.omega).collect();
+        let y: Vec<f64> = pts.iter().map(|p| amplitude(&p.x)).collect();
+        let colour = self.next_colour();
+        let mut line = Line::new(&x, &y).label(label).colour(colour);
+        if !response.floquet.is_empty() {
+            let stable: Vec<bool> = (0..pts.len())
+                .map(|i| response.stable(i).unwrap_or(true))
+                .collect();
+            line = line.stability(&stable);
+        }
+        self.figure.add(line);
+        for b in &response.bifurcations {
+            let set = match b.kind {
+                BifurcationKind::Fold => &mut self.folds,
+                BifurcationKind::NeimarkSacker => &mut self.neimark_sacker,
+                BifurcationKind::PeriodDoubling => &mut self.doubling,
+            };
+            set.0.push(b.omega);
+            set.1.push(amplitude(&b.x));
+        }
+        self.curves += 1;
+        self
+    }
+
+    /// Adds maxima of quasi-periodic responses found by time integration.
+    pub fn add_quasi_periodic(&mut self, omega: &[f64], max: &[f64]) -> &mut Self {
+        self.quasi_periodic.0.extend_from_slice(omega);
+        self.quasi_periodic.1.extend_from_slice(max);
+        self
+    }
+
+    /// The figure with its markers.
+    pub fn finish(mut self) -> Figure {
+        let sets = [
+            (&self.folds, Marker::Circle, "fold bifurcation", true),
+            (
+                &self.neimark_sacker,
+                Marker::TriangleDown,
+                "Neimark-Sacker bifurcation",
+                true,
+            ),
+            (&self.doubling, Marker::Square, "period doubling", true),
+            (
+                &self.quasi_periodic,
+                Marker::Square,
+                "quasi-periodic (max, time integration)",
+                false,
+            ),
+        ];
+        for (set, marker, label, filled) in sets {
+            if !set.0.is_empty() {
+                self.figure.add(
+                    Markers::new(&set.0, &set.1, marker)
+                        .label(label)
+                        .filled(filled)
+                        .size(if filled { 7.0 } else { 5.0 }),
+                );
+            }
+        }
+        self.figure
+    }
+}
+
+/// A plain x-y figure with one line per series `(label, x, y)`.
+pub fn lines(x_label: &str, y_label: &str, series: &[(&str, &[f64], &[f64])]) -> Figure {
+    let mut fig = Figure::new().x_label(x_label).y_label(y_label);
+    for (i, (label, x, y)) in series.iter().enumerate() {
+        let mut line = Line::new(x, y).colour(CYCLE[i % CYCLE.len()]);
+        if !label.is_empty() {
+            line = line.label(*label);
+        }
+        fig.add(line);
+    }
+    fig
+}
+
+/// Saves a figure (SVG or PNG by the extension), with the path in any error.
+pub fn save(figure: &Figure, path: &Path) -> Result<()> {
+    figure
+        .save(path)
+        .with_context(|| format!("cannot write the plot {}", path.display()))
+}
+
+/// A DOF name with a subscript digit for plots: `y1` → `y₁`, `q0` → `q₀`.
+pub fn pretty(name: &str) -> String {
+    const SUB: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
+    name.chars()
+        .map(|c| c.to_digit(10).map_or(c, |d| SUB[d as usize]))
+        .collect()
+}
