@@ -4,7 +4,8 @@
 //! `z = y / σ` (`σ_X` = the current largest coefficient, `σ_Ω` = the width of the range),
 //! so a step of length `ds` is a relative change of the response or of Ω. Each step is a
 //! tangent predictor and a Newton corrector on the bordered system
-//! `[∂R/∂X ∂R/∂Ω; τᵀ/σ] Δy = −[R; τ·(z − z_prev) − ds]`. The step grows when the
+//! `[∂R/∂X σ ; τᵀ] Δz = −[R; τ·(z − z_prev) − ds]` (solved in scaled unknowns, see
+//! [`Corrector`]); a corrected point farther from the predictor than `ds` is refused. The step grows when the
 //! corrector converges in few iterations and halves when it fails, within
 //! `[min_step, max_step]`; a step below `min_step` or more than `max_points` points ends
 //! the branch with a report, never a loop. Folds are passed in both directions because
@@ -27,8 +28,8 @@ pub struct ContinuationOptions {
     pub max_step: f64,
     /// Bound on the number of points of a branch.
     pub max_points: usize,
-    /// Newton converges when `‖R‖∞ ≤ tolerance · max(1, ‖f‖∞)` and the scaled update is
-    /// below `tolerance.sqrt()`.
+    /// Newton converges when `‖R‖∞ ≤ tolerance · ‖f‖∞` (the largest forcing amplitude) and
+    /// the scaled update is below `tolerance.sqrt()`.
     pub tolerance: f64,
     pub max_iterations: usize,
     /// Corrector iterations at which the step is kept; fewer grow it, more shrink it.
@@ -112,8 +113,10 @@ pub enum Termination {
 }
 
 impl Termination {
+    /// Only [`Termination::Completed`] covers the whole range: a branch that turned back
+    /// and left through its start has not reached the far end.
     pub fn is_complete(&self) -> bool {
-        matches!(self, Self::Completed | Self::LeftRange { .. })
+        matches!(self, Self::Completed)
     }
 }
 
@@ -127,6 +130,12 @@ pub struct Branch {
 
 /// Scratch memory and state of the corrector, reused for every step (no allocation per
 /// Newton iteration).
+///
+/// Every linear solve is done in scaled unknowns `z = y / σ` with the residual rows divided
+/// by `ρ` (the largest forcing amplitude): the bordered matrix is
+/// `[∂R/∂X σ_X/ρ  ∂R/∂Ω σ_Ω/ρ; τ]` with `τ` a unit vector of the scaled space, so its
+/// entries are of order one whatever the units of the system (a response of 1e-8 m is
+/// treated like one of 1).
 pub struct Corrector<'h, 'a> {
     hb: &'h mut HarmonicBalance<'a>,
     options: ContinuationOptions,
@@ -135,9 +144,10 @@ pub struct Corrector<'h, 'a> {
     jx: Vec<f64>,
     jo: Vec<f64>,
     lu: LuWorkspace,
+    row: Vec<f64>,
     rhs: Vec<f64>,
-    dy: Vec<f64>,
-    force_scale: f64,
+    dz: Vec<f64>,
+    residual_scale: f64,
     omega_scale: f64,
 }
 
@@ -148,11 +158,11 @@ impl<'h, 'a> Corrector<'h, 'a> {
     ) -> Result<Self, EngineError> {
         options.validate()?;
         let len = hb.len();
-        let force_scale = hb
+        let force = hb
             .system()
             .forcing()
             .iter()
-            .fold(1.0f64, |m, v| m.max(v.abs()));
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         Ok(Self {
             hb,
             options,
@@ -161,9 +171,10 @@ impl<'h, 'a> Corrector<'h, 'a> {
             jx: vec![0.0; len * len],
             jo: vec![0.0; len],
             lu: LuWorkspace::new(len + 1),
+            row: vec![0.0; len + 1],
             rhs: vec![0.0; len + 1],
-            dy: vec![0.0; len + 1],
-            force_scale,
+            dz: vec![0.0; len + 1],
+            residual_scale: if force > 0.0 { force } else { 1.0 },
             omega_scale: (options.omega_end - options.omega_start).abs(),
         })
     }
@@ -176,73 +187,111 @@ impl<'h, 'a> Corrector<'h, 'a> {
         &self.options
     }
 
-    /// Scale of the coefficients used in the arclength: the largest |coefficient|.
-    fn x_scale(x: &[f64]) -> f64 {
-        x.iter().fold(1e-12f64, |m, v| m.max(v.abs()))
+    /// `(σ_X, σ_Ω)` at `x`: the largest |coefficient| (1 for the zero vector) and the width
+    /// of the frequency range.
+    pub fn scales(&self, x: &[f64]) -> (f64, f64) {
+        let m = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        (
+            if m > 0.0 && m.is_finite() { m } else { 1.0 },
+            self.omega_scale,
+        )
     }
 
-    fn scales(&self, x: &[f64]) -> (f64, f64) {
-        (Self::x_scale(x), self.omega_scale)
+    /// `v / σ` (a direction in original variables, scaled) normalised to unit length.
+    fn scaled_unit(&self, v: &[f64], sx: f64, so: f64, out: &mut [f64]) -> Result<(), EngineError> {
+        let len = self.len;
+        for i in 0..len {
+            out[i] = v[i] / sx;
+        }
+        out[len] = v[len] / so;
+        let norm = out.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(EngineError::Singular("zero or non-finite direction".into()));
+        }
+        out.iter_mut().for_each(|c| *c /= norm);
+        Ok(())
     }
 
-    /// Fills the bordered matrix `[∂R/∂X ∂R/∂Ω; row]` into the LU workspace and factors it.
-    fn factor_bordered(&mut self, row: &[f64]) -> Result<(), EngineError> {
+    /// Evaluates `R`, `∂R/∂X`, `∂R/∂Ω` at `(x, Ω)`, fills the scaled bordered matrix with
+    /// `self.row` as last row and factors it.
+    fn factor_at(&mut self, x: &[f64], omega: f64, sx: f64, so: f64) -> Result<(), EngineError> {
+        self.hb
+            .residual_jacobian(x, omega, &mut self.r, &mut self.jx, &mut self.jo);
         let (len, m) = (self.len, self.len + 1);
+        let (cx, co) = (sx / self.residual_scale, so / self.residual_scale);
         let a = self.lu.matrix_mut();
         for i in 0..len {
-            a[i * m..i * m + len].copy_from_slice(&self.jx[i * len..(i + 1) * len]);
-            a[i * m + len] = self.jo[i];
+            for j in 0..len {
+                a[i * m + j] = self.jx[i * len + j] * cx;
+            }
+            a[i * m + len] = self.jo[i] * co;
         }
-        a[len * m..].copy_from_slice(row);
+        a[len * m..].copy_from_slice(&self.row);
         self.lu.factor()
     }
 
-    /// Newton at fixed Ω: solves `R(X, Ω) = 0` from `x` in place.
-    pub fn solve_fixed_omega(&mut self, x: &mut [f64], omega: f64) -> Result<usize, EngineError> {
+    /// Newton at fixed Ω, damped by backtracking on `‖R‖∞` (so that a start far from the
+    /// solution, e.g. the linear response of a strongly nonlinear system, still converges):
+    /// solves `R(X, Ω) = 0` from `x` in place within `max_iterations`.
+    pub fn solve_fixed_omega(
+        &mut self,
+        x: &mut [f64],
+        omega: f64,
+        max_iterations: usize,
+    ) -> Result<usize, EngineError> {
         let len = self.len;
-        let mut row = vec![0.0; len + 1];
-        row[len] = 1.0;
-        for it in 1..=self.options.max_iterations {
-            self.hb
-                .residual_jacobian(x, omega, &mut self.r, &mut self.jx, &mut self.jo);
-            self.factor_bordered(&row)?;
+        let mut trial = vec![0.0; len];
+        self.row.fill(0.0);
+        self.row[len] = 1.0;
+        for it in 1..=max_iterations {
+            let (sx, so) = self.scales(x);
+            self.factor_at(x, omega, sx, so)?;
+            let r0 = self.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             for i in 0..len {
-                self.rhs[i] = -self.r[i];
+                self.rhs[i] = -self.r[i] / self.residual_scale;
             }
             self.rhs[len] = 0.0;
-            self.lu.solve(&self.rhs, &mut self.dy);
-            for i in 0..len {
-                x[i] += self.dy[i];
+            self.lu.solve(&self.rhs, &mut self.dz);
+            let mut lambda = 1.0;
+            loop {
+                for i in 0..len {
+                    trial[i] = x[i] + lambda * sx * self.dz[i];
+                }
+                self.hb.residual(&trial, omega, &mut self.r);
+                let r1 = self.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if (r1.is_finite() && r1 < r0) || lambda < 1e-3 {
+                    break;
+                }
+                lambda *= 0.5;
             }
-            if !x.iter().all(|v| v.is_finite()) {
+            if !trial.iter().all(|v| v.is_finite()) {
                 break;
             }
+            x.copy_from_slice(&trial);
+            self.dz.iter_mut().for_each(|d| *d *= lambda);
             if self.converged(x, omega)? {
                 return Ok(it);
             }
         }
         Err(EngineError::Diverged(format!(
-            "Newton did not converge at Omega = {omega}"
+            "Newton did not converge at Omega = {omega:e}"
         )))
     }
 
+    /// Converged when the last scaled update is below `sqrt(tolerance)` and
+    /// `‖R‖∞ ≤ tolerance · ρ`.
     fn converged(&mut self, x: &[f64], omega: f64) -> Result<bool, EngineError> {
-        let sx = Self::x_scale(x);
-        let step = self.dy[..self.len]
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-            / sx;
-        let step = step.max(self.dy[self.len].abs() / self.omega_scale);
+        let step = self.dz.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if step > self.options.tolerance.sqrt() {
             return Ok(false);
         }
         self.hb.residual(x, omega, &mut self.r);
         let rn = self.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        Ok(rn <= self.options.tolerance * self.force_scale)
+        Ok(rn <= self.options.tolerance * self.residual_scale)
     }
 
-    /// Unit tangent at a converged `(x, Ω)` (original variables, normalised in scaled
-    /// variables), oriented to have a positive scaled product with `previous`.
+    /// Unit tangent at a converged `(x, Ω)` (original variables; unit length in the scaled
+    /// variables of `x`), oriented to have a positive scaled product with `previous`.
     pub fn tangent(
         &mut self,
         x: &[f64],
@@ -251,39 +300,48 @@ impl<'h, 'a> Corrector<'h, 'a> {
     ) -> Result<Vec<f64>, EngineError> {
         let len = self.len;
         let (sx, so) = self.scales(x);
-        self.hb
-            .residual_jacobian(x, omega, &mut self.r, &mut self.jx, &mut self.jo);
-        // Border with the previous direction in scaled variables.
-        let mut row = vec![0.0; len + 1];
-        for i in 0..len {
-            row[i] = previous[i] / (sx * sx);
-        }
-        row[len] = previous[len] / (so * so);
-        self.factor_bordered(&row)?;
+        let mut prev = std::mem::take(&mut self.row);
+        self.scaled_unit(previous, sx, so, &mut prev)?;
+        self.row = prev;
+        self.factor_at(x, omega, sx, so)?;
         self.rhs.fill(0.0);
         self.rhs[len] = 1.0;
-        let mut t = vec![0.0; len + 1];
-        self.lu.solve(&self.rhs, &mut t);
-        let norm =
-            (t[..len].iter().map(|v| (v / sx).powi(2)).sum::<f64>() + (t[len] / so).powi(2)).sqrt();
+        self.lu.solve(&self.rhs, &mut self.dz);
+        let norm = self.dz.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm.is_finite() && norm > 0.0) {
             return Err(EngineError::Singular(format!(
-                "no tangent at Omega = {omega}"
+                "no tangent at Omega = {omega:e}"
             )));
         }
-        let dot: f64 = (0..len)
-            .map(|i| t[i] * previous[i] / (sx * sx))
-            .sum::<f64>()
-            + t[len] * previous[len] / (so * so);
+        let dot: f64 = self.dz.iter().zip(&self.row).map(|(a, b)| a * b).sum();
         let sign = if dot < 0.0 { -1.0 } else { 1.0 };
-        for v in &mut t {
-            *v *= sign / norm;
+        let mut t = vec![0.0; len + 1];
+        for i in 0..len {
+            t[i] = sign * self.dz[i] / norm * sx;
         }
+        t[len] = sign * self.dz[len] / norm * so;
         Ok(t)
     }
 
+    /// Cosine of the angle between two directions (original variables), both measured in
+    /// the scaled variables of `x`.
+    pub fn cosine(&self, x: &[f64], a: &[f64], b: &[f64]) -> f64 {
+        let (sx, so) = self.scales(x);
+        let len = self.len;
+        let w = |i: usize| if i < len { sx } else { so };
+        let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+        for i in 0..=len {
+            let (p, q) = (a[i] / w(i), b[i] / w(i));
+            ab += p * q;
+            aa += p * p;
+            bb += q * q;
+        }
+        ab / (aa * bb).sqrt()
+    }
+
     /// One pseudo-arclength step of scaled length `ds` from the point `(x, Ω)` with unit
-    /// tangent `t`. Returns the corrected point and the corrector iterations.
+    /// tangent `t` (from [`Self::tangent`] at that point). Returns the corrected point and
+    /// the corrector iterations.
     pub fn step(
         &mut self,
         x: &[f64],
@@ -293,29 +351,27 @@ impl<'h, 'a> Corrector<'h, 'a> {
     ) -> Result<(Vec<f64>, f64, usize), EngineError> {
         let len = self.len;
         let (sx, so) = self.scales(x);
+        let mut tau = std::mem::take(&mut self.row);
+        self.scaled_unit(t, sx, so, &mut tau)?;
+        self.row = tau;
         let mut y: Vec<f64> = (0..len).map(|i| x[i] + ds * t[i]).collect();
         let mut w = omega + ds * t[len];
-        // Constraint row: τ·(z − z_prev) with z = y/σ, τ = t/σ.
-        let mut row = vec![0.0; len + 1];
-        for i in 0..len {
-            row[i] = t[i] / (sx * sx);
-        }
-        row[len] = t[len] / (so * so);
         for it in 1..=self.options.max_iterations {
-            self.hb
-                .residual_jacobian(&y, w, &mut self.r, &mut self.jx, &mut self.jo);
-            self.factor_bordered(&row)?;
-            let arc: f64 =
-                (0..len).map(|i| row[i] * (y[i] - x[i])).sum::<f64>() + row[len] * (w - omega) - ds;
+            self.factor_at(&y, w, sx, so)?;
+            let arc: f64 = (0..len)
+                .map(|i| self.row[i] * (y[i] - x[i]) / sx)
+                .sum::<f64>()
+                + self.row[len] * (w - omega) / so
+                - ds;
             for i in 0..len {
-                self.rhs[i] = -self.r[i];
+                self.rhs[i] = -self.r[i] / self.residual_scale;
             }
             self.rhs[len] = -arc;
-            self.lu.solve(&self.rhs, &mut self.dy);
+            self.lu.solve(&self.rhs, &mut self.dz);
             for i in 0..len {
-                y[i] += self.dy[i];
+                y[i] += sx * self.dz[i];
             }
-            w += self.dy[len];
+            w += so * self.dz[len];
             if !(w.is_finite() && w > 0.0 && y.iter().all(|v| v.is_finite())) {
                 break;
             }
@@ -335,9 +391,54 @@ impl<'h, 'a> Corrector<'h, 'a> {
             }
         }
         Err(EngineError::Diverged(format!(
-            "corrector did not converge near Omega = {omega}"
+            "corrector did not converge near Omega = {omega:e}"
         )))
     }
+}
+
+/// Newton iterations allowed for the first point from the linear response.
+const START_ITERATIONS: usize = 50;
+
+/// The periodic solution at `omega` from the linear one in `x`: damped Newton, and if that
+/// fails a homotopy that scales the nonlinear forces from 0 to 1 in adaptive increments,
+/// each stage corrected by Newton from the previous one.
+fn start(corrector: &mut Corrector<'_, '_>, x: &mut [f64], omega: f64) -> Result<(), EngineError> {
+    let linear = x.to_vec();
+    if corrector
+        .solve_fixed_omega(x, omega, START_ITERATIONS)
+        .is_ok()
+    {
+        return Ok(());
+    }
+    x.copy_from_slice(&linear);
+    let iterations = corrector.options().max_iterations;
+    let (mut lambda, mut increment) = (0.0f64, 0.1f64);
+    let mut last = linear;
+    let result = loop {
+        let next = (lambda + increment).min(1.0);
+        corrector.hb().set_nonlinear_scale(next);
+        if corrector.solve_fixed_omega(x, omega, iterations).is_ok() {
+            lambda = next;
+            last.copy_from_slice(x);
+            if lambda >= 1.0 {
+                break Ok(());
+            }
+            increment *= 1.5;
+        } else {
+            x.copy_from_slice(&last);
+            increment *= 0.5;
+            if increment < 1e-4 {
+                break Err(EngineError::Diverged(format!(
+                    "no periodic solution found at the start Omega = {omega:e}: the homotopy from \
+                     the linear response stalled at {:.0} % of the nonlinear forces (start the \
+                     range where the response is weaker)",
+                    100.0 * lambda
+                )));
+            }
+        }
+    };
+    corrector.hb().set_nonlinear_scale(1.0);
+    result
 }
 
 /// Follows the branch that starts from the linear solution at `omega_start` (corrected by
@@ -347,9 +448,10 @@ pub fn trace_branch(
     options: ContinuationOptions,
     mut on_point: impl FnMut(&BranchPoint),
 ) -> Result<Branch, EngineError> {
+    options.validate()?;
     let mut x = hb.linear_solution(options.omega_start)?;
     let mut corrector = Corrector::new(hb, options)?;
-    corrector.solve_fixed_omega(&mut x, options.omega_start)?;
+    start(&mut corrector, &mut x, options.omega_start)?;
     let len = x.len();
     let direction = (options.omega_end - options.omega_start).signum();
     let mut seed = vec![0.0; len + 1];
@@ -409,11 +511,7 @@ pub fn trace_from(
             }
         };
         // Reject steps that turn too sharply (cosine of the scaled angle below 0.9).
-        let (sx, so) = corrector.scales(&y);
-        let cos: f64 = (0..y.len())
-            .map(|i| tangent[i] * last.tangent[i] / (sx * sx))
-            .sum::<f64>()
-            + tangent[y.len()] * last.tangent[y.len()] / (so * so);
+        let cos = corrector.cosine(&y, &tangent, &last.tangent);
         if cos < 0.9 && ds > options.min_step * 2.0 {
             ds = (ds * 0.5).max(options.min_step);
             continue;
@@ -434,7 +532,10 @@ pub fn trace_from(
             let mut xe: Vec<f64> = (0..y.len())
                 .map(|i| last.x[i] + f * (y[i] - last.x[i]))
                 .collect();
-            if corrector.solve_fixed_omega(&mut xe, edge).is_ok() {
+            if corrector
+                .solve_fixed_omega(&mut xe, edge, options.max_iterations)
+                .is_ok()
+            {
                 let te = corrector
                     .tangent(&xe, edge, &tangent)
                     .unwrap_or(tangent.clone());

@@ -82,6 +82,7 @@ pub struct HarmonicBalance<'a> {
     qd_j: Vec<f64>,
     f_j: Vec<f64>,
     weights: Vec<f64>,
+    nonlinear_scale: f64,
 }
 
 impl<'a> HarmonicBalance<'a> {
@@ -156,6 +157,7 @@ impl<'a> HarmonicBalance<'a> {
             qd_j: vec![0.0; n],
             f_j: vec![0.0; n],
             weights: vec![0.0; ns],
+            nonlinear_scale: 1.0,
         })
     }
 
@@ -265,18 +267,27 @@ impl<'a> HarmonicBalance<'a> {
     pub fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
         r.fill(0.0);
         self.add_linear(x, omega, r);
-        if self.system.is_linear() {
-            return;
+        if !self.system.is_linear() {
+            self.synthesise(x, omega);
+            self.nonlinear_samples(false);
+            self.project_forces(r);
         }
-        self.synthesise(x, omega);
-        self.nonlinear_samples(false);
-        let n = self.system.dofs();
-        for i in 0..n {
-            let ns = self.ns;
+    }
+
+    /// Adds the Fourier coefficients of the sampled nonlinear forces `f_t` into `r`.
+    fn project_forces(&mut self, r: &mut [f64]) {
+        let ns = self.ns;
+        for i in 0..self.system.dofs() {
             self.samples
                 .copy_from_slice(&self.f_t[i * ns..(i + 1) * ns]);
             self.project_samples(i, r);
         }
+    }
+
+    /// Multiplies every nonlinear force by `scale` (1 by default): `scale = 0` is the
+    /// linear system, used as the start of a homotopy towards the nonlinear one.
+    pub fn set_nonlinear_scale(&mut self, scale: f64) {
+        self.nonlinear_scale = scale;
     }
 
     /// Evaluates `f_nl` (and, with `jacobian`, its derivatives) at every time sample.
@@ -291,7 +302,7 @@ impl<'a> HarmonicBalance<'a> {
             self.system
                 .nonlinear_force(&self.q_j, &self.qd_j, &mut self.f_j);
             for i in 0..n {
-                self.f_t[i * ns + j] = self.f_j[i];
+                self.f_t[i * ns + j] = self.nonlinear_scale * self.f_j[i];
             }
             if jacobian {
                 let nn = n * n;
@@ -301,6 +312,10 @@ impl<'a> HarmonicBalance<'a> {
                 );
                 self.system
                     .nonlinear_jacobian(&self.q_j, &self.qd_j, dq, dqd);
+                if self.nonlinear_scale != 1.0 {
+                    let c = self.nonlinear_scale;
+                    dq.iter_mut().chain(dqd.iter_mut()).for_each(|v| *v *= c);
+                }
             }
         }
     }
@@ -317,13 +332,15 @@ impl<'a> HarmonicBalance<'a> {
     ) {
         let n = self.system.dofs();
         let len = self.len();
-        self.residual(x, omega, r);
+        r.fill(0.0);
+        self.add_linear(x, omega, r);
         self.linear_jacobian(omega, jx, jo, x);
         if self.system.is_linear() {
             return;
         }
-        // `residual` synthesised q_t, qd_t at this X; add the derivatives.
+        self.synthesise(x, omega);
         self.nonlinear_samples(true);
+        self.project_forces(r);
         let ns = self.ns;
         let slots = 2 * self.h + 1;
         let nn = n * n;
