@@ -26,6 +26,8 @@ enum Command {
     Frf(commands::frf::FrfArgs),
     /// Direct time integration: steady states, stepped and continuous sine sweeps.
     Simulate(commands::simulate::SimulateArgs),
+    /// The experiment of section 3 on the virtual test bed: white noise, sweeps, sine (Figures 8-13).
+    Testbed(commands::testbed::TestbedArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Testbed(args) => commands::testbed::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod frf;
 pub mod simulate;
 pub mod system_args;
+pub mod testbed;
 pub mod tune;
 
 use std::io::Write;
