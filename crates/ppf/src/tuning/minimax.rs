@@ -2,14 +2,28 @@
 //! that minimise `max_Omega |y1(Omega)|` (eq. 8) for a given gain `0 < g < 1`, which the
 //! paper leaves out (it uses the approximate fixed-point method, eq. 11-14).
 //!
+//! Scaled variables. With `s = sqrt(g)`, the loop is described by
+//! `v = (Omega^2 - 1) / s`, `d = (1 - mu^2) / s` and `c = (2 alpha mu / s)^2`, in which
+//! `|y1|^2 = N(v) / (s^2 D(v))` with
+//! `N = v^2 + (2 d + s c) v + d^2 + c` and `D = (v^2 + d v - 1)^2 + c v^2 (1 + s v)`
+//! (eq. 8 rewritten exactly, no approximation). Near the optimum `v`, `d`, `c` are of
+//! order one for every gain (`c -> 3/2`, `d -> 0` as `g -> 0`), so the peak values and
+//! their gradients keep full relative precision however small g is. In `Omega`, `mu`,
+//! `alpha` they do not: `1 - Omega^2` is of order `sqrt(g)`, so evaluating eq. (7) at a
+//! rounded Omega loses a factor `1/sqrt(g)` in the peak values and `1/g` in the angle
+//! between the gradients, which made the equality test below unreachable for
+//! `g < 1e-12`. The search runs in `(d, c)`; the result is reported as `(mu, alpha)` and
+//! checked there.
+//!
 //! Method.
 //! 1. The maximum over Omega is exact: [`peaks`] finds every local maximum from the real
-//!    roots of a quintic (no frequency grid).
-//! 2. Each peak value `P_i(mu, alpha)` is smooth while the peak persists, and by the
-//!    envelope theorem its gradient is the partial derivative of `|y1|` at the fixed peak
-//!    frequency, computed analytically from eq. (7) ([`Lppf::receptance_derivatives`]).
+//!    roots of a quintic in `v` (no frequency grid).
+//! 2. Each peak value `P_i(d, c)` is smooth while the peak persists, and by the envelope
+//!    theorem its gradient is the partial derivative of `ln |y1|` at the fixed peak
+//!    frequency, computed analytically from `N` and `D` above.
 //! 3. At the minimax with two active peaks, they are equal and their gradients are
-//!    anti-parallel (0 lies in the convex hull of the active gradients):
+//!    anti-parallel (0 lies in the convex hull of the active gradients; this does not
+//!    depend on the parametrisation, `(mu, alpha)` or `(d, c)`):
 //!    `G = [P2 - P1, det(grad P1, grad P2)] = 0` (both normalised: relative difference,
 //!    sine of the angle). With three active peaks (for large g
 //!    the static response `|y1(0)| = mu^2 / (mu^2 - g)` can join the two resonant peaks)
@@ -21,20 +35,35 @@
 //!    search on the maximum peak (with restarts) locates the optimum, and Newton is
 //!    rerun from there with each candidate active set (pairs and the triple among the
 //!    peaks near the maximum).
-//! 5. A result is returned only if it passes the check: the active peaks are equal to
-//!    `1e-10` relative, no other peak exceeds them, and 0 is in the convex hull of the
-//!    active gradients (the first-order condition of a minimax, which for these peaks is
-//!    also what a random perturbation test probes).
+//! 5. A result is returned only if it passes the check on the reported `(mu, alpha)`:
+//!    the active peaks are equal to [`EQUAL_PEAKS`] (relative), no other peak exceeds
+//!    them, and 0 is in the convex hull of the active gradients (the first-order
+//!    condition of a minimax, which for these peaks is also what a random perturbation
+//!    test probes). The tolerance is reachable for every gain: rounding `mu` to a double
+//!    moves `d` by at most `eps / s`, but `1 - mu` is below `eps` (so `mu` rounds to 1
+//!    and `d` to 0, its optimum being `O(g^(3/2))`) whenever `eps / s` is large; the
+//!    peaks then differ by less than `1e-12` relative.
+//! 6. The fixed-point design is within `O(g^(3/2))` (relative) of the minimax, below
+//!    rounding for `g < 1e-10`: if the fixed-point design also passes the check and its
+//!    computed maximum is not larger, it is returned, so the reported minimax peak never
+//!    exceeds [`fixed_point_peak`].
 //!
 //! Findings: for `g >= 1/2` the fixed-point design's static response `1 / (1 - g)`
 //! reaches its fixed-point value `sqrt(2/g)`, so its true maximum is at low frequency
 //! (at `Omega = 0` for g near 1); the minimax then moves `mu` above 1 (about 1.26 at
-//! g = 0.9). For every gain tried, from 1e-9 to 0.999999, two resonant peaks were active.
+//! g = 0.9). For every gain tried, from 1e-300 to 0.999999, two resonant peaks were
+//! active. For small g an independent 80-digit solution of the conditions of step 3
+//! gives `mu = 1 - (9/256) g^2`, `alpha = alpha_opt (1 - (5/64) g)` and the peak
+//! `sqrt(2/g) (1 + (9/64) g)`, each to the next order in g, and the fixed-point design's
+//! maximum `0.0124 g^(3/2)` (relative) above the minimax.
 
 use nppf_engine::poly::Polynomial;
 
-use super::lppf::{alpha_opt, fixed_points, Lppf, MU_OPT};
+use super::lppf::{alpha_opt, Lppf, MU_OPT};
 use crate::error::PpfError;
+
+/// The relative tolerance to which the active peaks of a [`Minimax`] are equal.
+pub const EQUAL_PEAKS: f64 = 1e-10;
 
 /// A local maximum of `|y1(Omega)|` over `Omega >= 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,41 +74,164 @@ pub struct Peak {
     pub value: f64,
 }
 
-/// Every local maximum of `|y1(Omega)|` (eq. 8) over `Omega >= 0`, ascending in Omega,
-/// found exactly: with `u = Omega^2 - 1`, `|y1|^2 = N(u) / D(u)` where
-/// `N = u^2 + (2 (1 - mu^2) + 4 alpha^2 mu^2) u + (1 - mu^2)^2 + 4 alpha^2 mu^2` and
-/// `D = (u^2 + (1 - mu^2) u - g)^2 + 4 alpha^2 mu^2 u^2 (1 + u)` (eq. 8 in `w = Omega^2`,
-/// shifted so that the coefficients stay well scaled near resonance for small g), so the
-/// interior maxima are the roots `u > -1` of the quintic `N' D - N D'` where it falls
-/// through zero; `Omega = 0` (`u = -1`) is one when that quintic is negative there.
-pub fn peaks(l: &Lppf) -> Vec<Peak> {
-    let (m2, a2) = (l.mu * l.mu, l.alpha * l.alpha);
-    let detune = (1.0 - l.mu) * (1.0 + l.mu);
-    let damp = 4.0 * a2 * m2;
-    let n = Polynomial::new(vec![detune * detune + damp, 2.0 * detune + damp, 1.0]);
-    let r = Polynomial::new(vec![-l.g, detune, 1.0]);
-    let d = &(&r * &r) - &Polynomial::new(vec![0.0, 0.0, -damp, -damp]);
-    let q = &(&n.derivative() * &d) - &(&n * &d.derivative());
-    let dq = q.derivative();
-    let mut out = Vec::new();
-    if q.eval(-1.0) < 0.0 {
-        out.push(-1.0);
+/// The closed loop in the scaled variables of the module docs: `s = sqrt(g)`,
+/// `d = (1 - mu^2) / s`, `c = (2 alpha mu / s)^2`, and `gamma = g / s^2` (1 to rounding;
+/// for `g <= 0`, where there is nothing to scale, `s = 1` and `gamma = g`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scaled {
+    s: f64,
+    gamma: f64,
+    d: f64,
+    c: f64,
+}
+
+/// A peak in the scaled frequency `v = (Omega^2 - 1) / s`; `v = -1 / s` is `Omega = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ScaledPeak {
+    v: f64,
+    value: f64,
+    is_static: bool,
+}
+
+impl Scaled {
+    fn of(l: &Lppf) -> Self {
+        let s = if l.g > 0.0 && l.g.is_finite() {
+            l.g.sqrt()
+        } else {
+            1.0
+        };
+        Self {
+            s,
+            gamma: l.g / (s * s),
+            d: (1.0 - l.mu) * (1.0 + l.mu) / s,
+            c: (2.0 * l.alpha * l.mu / s).powi(2),
+        }
     }
-    out.extend(
-        q.real_roots_in(-1.0, f64::INFINITY)
-            .into_iter()
-            .filter(|&u| dq.eval(u) < 0.0),
-    );
-    out.dedup();
-    out.into_iter()
-        .map(|u| {
-            let omega = (1.0 + u).max(0.0).sqrt();
-            Peak {
-                omega,
-                value: l.receptance(omega).norm(),
+
+    fn with(&self, x: [f64; 2]) -> Self {
+        Self {
+            d: x[0],
+            c: x[1],
+            ..*self
+        }
+    }
+
+    fn params(&self) -> [f64; 2] {
+        [self.d, self.c]
+    }
+
+    /// Back to `(mu, alpha)` for gain `g`; `None` where `mu^2 = 1 - s d <= 0` or `c <= 0`.
+    fn lppf(&self, g: f64) -> Option<Lppf> {
+        let m2 = 1.0 - self.s * self.d;
+        (m2 > 0.0 && self.c > 0.0 && m2.is_finite() && self.c.is_finite()).then(|| {
+            let mu = m2.sqrt();
+            Lppf {
+                mu,
+                alpha: self.s * self.c.sqrt() / (2.0 * mu),
+                g,
             }
         })
-        .collect()
+    }
+
+    fn numerator(&self) -> Polynomial {
+        let (s, d, c) = (self.s, self.d, self.c);
+        Polynomial::new(vec![d * d + c, 2.0 * d + s * c, 1.0])
+    }
+
+    fn denominator(&self) -> Polynomial {
+        let (s, d, c) = (self.s, self.d, self.c);
+        let r = Polynomial::new(vec![-self.gamma, d, 1.0]);
+        &(&r * &r) + &Polynomial::new(vec![0.0, 0.0, c, s * c])
+    }
+
+    /// `|y1(0)| = mu^2 / (mu^2 - g)` with `mu^2 = 1 - s d`.
+    fn static_value(&self) -> f64 {
+        let m2 = 1.0 - self.s * self.d;
+        (m2 / (m2 - self.gamma * self.s * self.s)).abs()
+    }
+
+    /// `|y1|` at a resonant peak `v`.
+    fn value(&self, v: f64) -> f64 {
+        (self.numerator().eval(v) / self.denominator().eval(v)).sqrt() / self.s
+    }
+
+    /// The gradient of `ln |y1|` in `(d, c)` at a peak's fixed frequency.
+    fn gradient(&self, p: &ScaledPeak) -> [f64; 2] {
+        let (s, d, v) = (self.s, self.d, p.v);
+        if p.is_static {
+            // ln |y1(0)| = ln m - ln (m - G), m = 1 - s d, G = gamma s^2.
+            let m = 1.0 - s * d;
+            let big_g = self.gamma * s * s;
+            return [-s / m + s / (m - big_g), 0.0];
+        }
+        let (n, den) = (self.numerator().eval(v), self.denominator().eval(v));
+        let r = v * v + d * v - self.gamma;
+        let (n_d, n_c) = (2.0 * (v + d), 1.0 + s * v);
+        let (den_d, den_c) = (2.0 * r * v, v * v * (1.0 + s * v));
+        [0.5 * (n_d / n - den_d / den), 0.5 * (n_c / n - den_c / den)]
+    }
+
+    /// Every local maximum of `|y1|` over `Omega >= 0`, ascending (see [`peaks`]).
+    fn peaks(&self) -> Vec<ScaledPeak> {
+        let (n, den) = (self.numerator(), self.denominator());
+        let q = &(&n.derivative() * &den) - &(&n * &den.derivative());
+        let dq = q.derivative();
+        let lowest = -1.0 / self.s;
+        // The sign of q at v = -1/s (Omega = 0) as that of s^5 q(-1/s), a polynomial in
+        // s that cannot overflow.
+        let degree = q.coeffs().len().saturating_sub(1);
+        let at_rest = Polynomial::new(
+            (0..=degree)
+                .map(|j| {
+                    let k = degree - j;
+                    q.coeffs()[k] * if k % 2 == 0 { 1.0 } else { -1.0 }
+                })
+                .collect(),
+        )
+        .eval(self.s);
+        let mut out = Vec::new();
+        if at_rest < 0.0 {
+            out.push(ScaledPeak {
+                v: lowest,
+                value: self.static_value(),
+                is_static: true,
+            });
+        }
+        let mut roots = q.real_roots_in(lowest, f64::INFINITY);
+        roots.retain(|&v| v > lowest && dq.eval(v) < 0.0);
+        roots.dedup();
+        out.extend(roots.into_iter().map(|v| ScaledPeak {
+            v,
+            value: self.value(v),
+            is_static: false,
+        }));
+        out
+    }
+
+    fn omega(&self, p: &ScaledPeak) -> f64 {
+        if p.is_static {
+            0.0
+        } else {
+            (1.0 + self.s * p.v).max(0.0).sqrt()
+        }
+    }
+
+    fn peak(&self, p: &ScaledPeak) -> Peak {
+        Peak {
+            omega: self.omega(p),
+            value: p.value,
+        }
+    }
+}
+
+/// Every local maximum of `|y1(Omega)|` (eq. 8) over `Omega >= 0`, ascending in Omega,
+/// found exactly: in the scaled variables of the module docs, the interior maxima are the
+/// roots `v > -1/s` of the quintic `N' D - N D'` where it falls through zero;
+/// `Omega = 0` (`v = -1/s`) is one when that quintic is negative there. The values are
+/// `sqrt(N / D) / s`, accurate to rounding for every gain.
+pub fn peaks(l: &Lppf) -> Vec<Peak> {
+    let x = Scaled::of(l);
+    x.peaks().iter().map(|p| x.peak(p)).collect()
 }
 
 /// `max_Omega |y1(Omega)|` over `Omega >= 0` (eq. 8), exactly: the largest of [`peaks`]
@@ -87,7 +239,7 @@ pub fn peaks(l: &Lppf) -> Vec<Peak> {
 pub fn max_response(l: &Lppf) -> Peak {
     let static_response = Peak {
         omega: 0.0,
-        value: l.receptance(0.0).norm(),
+        value: Scaled::of(l).static_value(),
     };
     peaks(l).into_iter().fold(
         static_response,
@@ -114,38 +266,41 @@ pub struct Minimax {
     pub alpha: f64,
     /// The minimal maximum of `|y1|`.
     pub peak: f64,
-    /// The active (equal) peaks, ascending in frequency: two resonant peaks, or for large
-    /// g possibly three with the static response (Omega = 0) among them.
+    /// The active (equal to [`EQUAL_PEAKS`]) peaks, ascending in frequency: two resonant
+    /// peaks, or for large g possibly three with the static response (Omega = 0) among
+    /// them.
     pub active: Vec<Peak>,
 }
 
-/// `d|y1|/d(mu, alpha)` at fixed Omega: the gradient of a peak by the envelope theorem.
-fn peak_gradient(l: &Lppf, omega: f64) -> [f64; 2] {
-    let y = l.receptance(omega);
-    let [_, d_mu, d_alpha] = l.receptance_derivatives(omega);
-    let n = y.norm();
-    [(y.conj() * d_mu).re / n, (y.conj() * d_alpha).re / n]
+impl Scaled {
+    /// Damped (`c > 0`) and stable: for `alpha > 0` the Routh-Hurwitz conditions (17)-(19)
+    /// reduce to `0 < g < mu^2` (eq. 20, NOTES.md), here `1 - s d - g > 0`. Checked in
+    /// that form because eq. (19) evaluated as printed, `A1^2 (A2 - 1 - A0)`, cancels to
+    /// zero in double precision once `g` is below the rounding of `A0 = mu^2 - g`.
+    fn is_stable(&self) -> bool {
+        self.c > 0.0 && self.s > 0.0 && self.gamma > 0.0 && {
+            let m2 = 1.0 - self.s * self.d;
+            m2 - self.gamma * self.s * self.s > 0.0
+        }
+    }
 }
 
-/// The closed loop at `p = (mu, alpha)`, if it is stable (eq. 20) and damped.
-fn closed_loop(g: f64, p: [f64; 2]) -> Option<Lppf> {
-    let l = Lppf {
-        mu: p[0],
-        alpha: p[1],
-        g,
-    };
-    (p[1] > 0.0 && l.routh_hurwitz().is_ok()).then_some(l)
+/// The scaled loop at `x = (d, c)`, if it is stable (eq. 20) and damped.
+fn closed_loop(base: &Scaled, g: f64, x: [f64; 2]) -> Option<Scaled> {
+    let scaled = base.with(x);
+    scaled.lppf(g)?;
+    scaled.is_stable().then_some(scaled)
 }
 
-/// The peaks of `l` nearest in frequency to `reference`, one each and all distinct.
-fn tracked(l: &Lppf, reference: &[f64]) -> Option<Vec<Peak>> {
-    let all = peaks(l);
+/// The peaks of `x` nearest in scaled frequency v to `reference`, one each and distinct.
+fn tracked(x: &Scaled, reference: &[f64]) -> Option<Vec<ScaledPeak>> {
+    let all = x.peaks();
     let mut chosen: Vec<usize> = Vec::new();
     for &r in reference {
         let (i, _) = all
             .iter()
             .enumerate()
-            .min_by(|a, b| (a.1.omega - r).abs().total_cmp(&(b.1.omega - r).abs()))?;
+            .min_by(|a, b| (a.1.v - r).abs().total_cmp(&(b.1.v - r).abs()))?;
         if chosen.contains(&i) {
             return None;
         }
@@ -156,15 +311,17 @@ fn tracked(l: &Lppf, reference: &[f64]) -> Option<Vec<Peak>> {
 
 /// The optimality conditions for the tracked active peaks: `[P2 - P1, sin(angle between
 /// grad P1 and grad P2)]` for two, `[P2 - P1, P3 - P1]` for three, relative to `P1`.
-fn residual(g: f64, p: [f64; 2], reference: &[f64]) -> Option<([f64; 2], Vec<Peak>)> {
-    let l = closed_loop(g, p)?;
-    let pk = tracked(&l, reference)?;
+fn residual(
+    base: &Scaled,
+    g: f64,
+    x: [f64; 2],
+    reference: &[f64],
+) -> Option<([f64; 2], Vec<ScaledPeak>)> {
+    let scaled = closed_loop(base, g, x)?;
+    let pk = tracked(&scaled, reference)?;
     let p1 = pk[0].value;
     let r = if pk.len() == 2 {
-        let (a, b) = (
-            peak_gradient(&l, pk[0].omega),
-            peak_gradient(&l, pk[1].omega),
-        );
+        let (a, b) = (scaled.gradient(&pk[0]), scaled.gradient(&pk[1]));
         let det = a[0] * b[1] - a[1] * b[0];
         [
             (pk[1].value - p1) / p1,
@@ -176,25 +333,26 @@ fn residual(g: f64, p: [f64; 2], reference: &[f64]) -> Option<([f64; 2], Vec<Pea
     Some((r, pk))
 }
 
-/// Newton's method on [`residual`] with a central-difference Jacobian and step halving,
-/// from `p` with active peaks near the frequencies `reference`.
-fn newton(g: f64, mut p: [f64; 2], reference: &[f64]) -> Option<[f64; 2]> {
+/// Newton's method on [`residual`] in `x = (d, c)` with a central-difference Jacobian and
+/// step halving, from `x` with active peaks near the scaled frequencies `reference`.
+fn newton(base: &Scaled, g: f64, mut x: [f64; 2], reference: &[f64]) -> Option<[f64; 2]> {
     let mut reference = reference.to_vec();
     let norm = |r: [f64; 2]| r[0].hypot(r[1]);
     for _ in 0..60 {
-        let (r, pk) = residual(g, p, &reference)?;
-        reference = pk.iter().map(|q| q.omega).collect();
+        let (r, pk) = residual(base, g, x, &reference)?;
+        reference = pk.iter().map(|q| q.v).collect();
         if norm(r) < 1e-15 {
-            return Some(p);
+            return Some(x);
         }
         let mut jac = [[0.0; 2]; 2];
         for j in 0..2 {
-            let h = 1e-7 * p[j].abs().max(1e-3);
-            let (mut plus, mut minus) = (p, p);
+            // d is of order one (a shift of the fixed points by O(1) in v), c > 0.
+            let h = 1e-7 * if j == 0 { x[0].abs().max(1.0) } else { x[1] };
+            let (mut plus, mut minus) = (x, x);
             plus[j] += h;
             minus[j] -= h;
-            let (rp, _) = residual(g, plus, &reference)?;
-            let (rm, _) = residual(g, minus, &reference)?;
+            let (rp, _) = residual(base, g, plus, &reference)?;
+            let (rm, _) = residual(base, g, minus, &reference)?;
             for i in 0..2 {
                 jac[i][j] = (rp[i] - rm[i]) / (2.0 * h);
             }
@@ -209,10 +367,10 @@ fn newton(g: f64, mut p: [f64; 2], reference: &[f64]) -> Option<[f64; 2]> {
         ];
         let mut t = 1.0;
         loop {
-            let trial = [p[0] + t * step[0], p[1] + t * step[1]];
-            if let Some((rt, _)) = residual(g, trial, &reference) {
+            let trial = [x[0] + t * step[0], x[1] + t * step[1]];
+            if let Some((rt, _)) = residual(base, g, trial, &reference) {
                 if norm(rt) < norm(r) || t < 1e-3 {
-                    p = trial;
+                    x = trial;
                     break;
                 }
             }
@@ -221,37 +379,42 @@ fn newton(g: f64, mut p: [f64; 2], reference: &[f64]) -> Option<[f64; 2]> {
                 return None;
             }
         }
-        if step[0].hypot(step[1]) * t < 1e-15 * p[0].hypot(p[1]) {
-            return Some(p);
+        if step[0].hypot(step[1]) * t < 1e-15 * x[0].hypot(x[1]) {
+            return Some(x);
         }
     }
     None
 }
 
-/// The active peaks at `p` if `p` satisfies the first-order minimax condition: the
-/// peaks within `1e-10` (relative) of the maximum are the active set, and 0 must lie in
+/// The active peaks of `l` if it satisfies the first-order minimax condition: the peaks
+/// within [`EQUAL_PEAKS`] (relative) of the maximum are the active set, and 0 must lie in
 /// the convex hull of their gradients.
-fn check_optimal(g: f64, p: [f64; 2]) -> Option<Vec<Peak>> {
-    let l = closed_loop(g, p)?;
-    let top = max_response(&l).value;
-    let mut active = peaks(&l);
-    if l.receptance(0.0).norm() >= top * (1.0 - 1e-10) && active.first()?.omega > 0.0 {
+fn check_optimal(l: &Lppf) -> Option<Vec<Peak>> {
+    let x = Scaled::of(l);
+    if !(l.alpha > 0.0 && l.mu > 0.0 && x.is_stable()) {
+        return None;
+    }
+    let mut active = x.peaks();
+    let rest = x.static_value();
+    let top = active.iter().map(|q| q.value).fold(rest, f64::max);
+    if rest >= top * (1.0 - EQUAL_PEAKS) && !active.first()?.is_static {
         active.insert(
             0,
-            Peak {
-                omega: 0.0,
-                value: l.receptance(0.0).norm(),
+            ScaledPeak {
+                v: -1.0 / x.s,
+                value: rest,
+                is_static: true,
             },
         );
     }
-    active.retain(|q| q.value >= top * (1.0 - 1e-10));
-    let grads: Vec<[f64; 2]> = active.iter().map(|q| peak_gradient(&l, q.omega)).collect();
+    active.retain(|q| q.value >= top * (1.0 - EQUAL_PEAKS));
+    let grads: Vec<[f64; 2]> = active.iter().map(|q| x.gradient(q)).collect();
     let unit = |a: [f64; 2]| {
         let n = a[0].hypot(a[1]);
         [a[0] / n, a[1] / n]
     };
     let ok = match grads.as_slice() {
-        [a] => a[0].hypot(a[1]) <= 1e-8 * top,
+        [a] => a[0].hypot(a[1]) <= 1e-8,
         [a, b] => {
             let (a, b) = (unit(*a), unit(*b));
             a[0] * b[0] + a[1] * b[1] < 0.0 && (a[0] * b[1] - a[1] * b[0]).abs() <= 1e-7
@@ -266,7 +429,7 @@ fn check_optimal(g: f64, p: [f64; 2]) -> Option<Vec<Peak>> {
         }
         _ => false,
     };
-    ok.then_some(active)
+    ok.then(|| active.iter().map(|q| x.peak(q)).collect())
 }
 
 /// A minimal Nelder-Mead search on `f` in the plane from `x0` with initial steps `step`.
@@ -324,51 +487,67 @@ fn nelder_mead(f: &impl Fn([f64; 2]) -> f64, x0: [f64; 2], step: [f64; 2]) -> [f
 /// in the module docs); `g` must be in `(0, 1)`.
 pub fn minimax(g: f64) -> Result<Minimax, PpfError> {
     let g = super::lppf::check_gain(g)?;
-    let done = |p: [f64; 2]| {
-        check_optimal(g, p).map(|active| Minimax {
-            mu: p[0],
-            alpha: p[1],
+    let fixed_point = Lppf {
+        mu: MU_OPT,
+        alpha: alpha_opt(g),
+        g,
+    };
+    let base = Scaled::of(&fixed_point);
+    let result = |l: Lppf| {
+        check_optimal(&l).map(|active| Minimax {
+            mu: l.mu,
+            alpha: l.alpha,
             peak: active.iter().map(|q| q.value).fold(0.0, f64::max),
             active,
         })
     };
-    // Newton from the fixed-point design with its two highest peaks.
-    let p0 = [MU_OPT, alpha_opt(g)];
-    let l0 = Lppf {
-        mu: p0[0],
-        alpha: p0[1],
-        g,
+    // Step 6: never report more than the fixed-point design, where it is optimal too.
+    let at_most_fixed_point = |m: Minimax| match result(fixed_point) {
+        Some(f) if f.peak <= m.peak => f,
+        _ => m,
     };
-    let mut start = peaks(&l0);
+    let done = |x: [f64; 2]| base.with(x).lppf(g).and_then(result);
+    // Newton from the fixed-point design with its two highest peaks.
+    let x0 = base.params();
+    let mut start = base.peaks();
     start.sort_by(|a, b| b.value.total_cmp(&a.value));
-    let mut reference: Vec<f64> = start.iter().take(2).map(|q| q.omega).collect();
+    let mut reference: Vec<f64> = start.iter().take(2).map(|q| q.v).collect();
     if reference.len() < 2 {
-        reference = vec![fixed_points(MU_OPT, g).0, fixed_points(MU_OPT, g).1];
+        // Omega^2 = 1 -/+ sqrt(g / 2) (eq. 9-10 with mu = 1), that is v = -/+ 1 / sqrt 2.
+        let v = std::f64::consts::FRAC_1_SQRT_2;
+        reference = vec![-v, v];
     }
     reference.sort_by(f64::total_cmp);
-    if let Some(m) = newton(g, p0, &reference).and_then(done) {
-        return Ok(m);
+    if let Some(m) = newton(&base, g, x0, &reference).and_then(done) {
+        return Ok(at_most_fixed_point(m));
     }
     // Fallback: Nelder-Mead on the maximum peak, then Newton on each candidate active set.
-    let objective =
-        |p: [f64; 2]| closed_loop(g, p).map_or(f64::INFINITY, |l| max_response(&l).value);
-    let mut x = p0;
+    let objective = |x: [f64; 2]| {
+        closed_loop(&base, g, x).map_or(f64::INFINITY, |s| {
+            s.peaks()
+                .iter()
+                .map(|q| q.value)
+                .fold(s.static_value(), f64::max)
+        })
+    };
+    let mut x = x0;
     for _ in 0..4 {
-        x = nelder_mead(&objective, x, [0.02 * x[0], 0.1 * x[1]]);
+        x = nelder_mead(&objective, x, [0.05 * x[0].abs().max(1.0), 0.2 * x[1]]);
     }
-    let l =
-        closed_loop(g, x).ok_or_else(|| no_convergence("Nelder-Mead left the stable region"))?;
-    let top = max_response(&l).value;
-    let mut near: Vec<Peak> = peaks(&l);
-    near.push(Peak {
-        omega: 0.0,
-        value: l.receptance(0.0).norm(),
+    let found = closed_loop(&base, g, x)
+        .ok_or_else(|| no_convergence("Nelder-Mead left the stable region"))?;
+    let top = objective(x);
+    let mut near = found.peaks();
+    near.push(ScaledPeak {
+        v: -1.0 / found.s,
+        value: found.static_value(),
+        is_static: true,
     });
     near.retain(|q| q.value >= top * (1.0 - 1e-3));
     near.sort_by(|a, b| b.value.total_cmp(&a.value));
-    near.dedup_by(|a, b| a.omega == b.omega);
+    near.dedup_by(|a, b| a.v == b.v);
     near.truncate(3);
-    let freqs: Vec<f64> = near.iter().map(|q| q.omega).collect();
+    let freqs: Vec<f64> = near.iter().map(|q| q.v).collect();
     let mut sets: Vec<Vec<f64>> = Vec::new();
     for i in 0..freqs.len() {
         for j in i + 1..freqs.len() {
@@ -380,8 +559,8 @@ pub fn minimax(g: f64) -> Result<Minimax, PpfError> {
     }
     for mut set in sets {
         set.sort_by(f64::total_cmp);
-        if let Some(m) = newton(g, x, &set).and_then(done) {
-            return Ok(m);
+        if let Some(m) = newton(&base, g, x, &set).and_then(done) {
+            return Ok(at_most_fixed_point(m));
         }
     }
     Err(no_convergence(
@@ -507,6 +686,114 @@ mod tests {
         let m = minimax(g).unwrap();
         assert!((m.mu - 1.0).abs() < 1e-3 && (m.alpha / alpha_opt(g) - 1.0).abs() < 1e-2);
         assert!((m.peak / fixed_point_peak(g).value - 1.0).abs() < 1e-4);
+    }
+
+    /// Minimax designs from an independent 80-digit solution (mpmath) of the conditions
+    /// of step 3 in the original variables, peaks from the roots of the quintic in
+    /// `u = Omega^2 - 1` and derivatives by numerical differentiation: `(g, mu, alpha,
+    /// peak)`.
+    const REFERENCE: [(f64, f64, f64, f64); 5] = [
+        (
+            0.05,
+            0.999_911_771_110_388_17,
+            0.138_192_287_504_866_89,
+            6.370_994_820_872_086_3,
+        ),
+        (
+            1e-3,
+            0.999_999_964_839_384_19,
+            0.019_368_249_598_806_045,
+            44.727_653_754_251_400,
+        ),
+        (
+            1e-6,
+            0.999_999_999_999_964_84,
+            6.123_725_409_474_497_6e-4,
+            1_414.213_761_247_043_5,
+        ),
+        (1e-9, 1.0, 1.936_491_673_436_543e-5, 44_721.359_556_284_735),
+        (
+            1e-12,
+            1.0,
+            6.123_724_356_958_998e-7,
+            1_414_213.562_373_293_9,
+        ),
+    ];
+
+    #[test]
+    fn minimax_matches_an_independent_high_precision_solution() {
+        for (g, mu, alpha, peak) in REFERENCE {
+            let m = minimax(g).unwrap();
+            // alpha is (5/64) g from alpha_opt (relative): below g ~ 1e-10 the
+            // fixed-point design is returned (module docs, 6), within 1e-9 of it.
+            assert!((m.mu - mu).abs() <= 1e-15, "g {g}: mu {} vs {mu}", m.mu);
+            assert!(
+                (m.alpha / alpha - 1.0).abs() <= 1e-9,
+                "g {g}: alpha {}",
+                m.alpha
+            );
+            // Rounding mu to a double moves the peaks by up to ~1e-13 (module docs, 5).
+            assert!(
+                (m.peak / peak - 1.0).abs() <= 1e-12,
+                "g {g}: peak {}",
+                m.peak
+            );
+        }
+    }
+
+    #[test]
+    fn small_gains_have_equal_peaks_at_most_the_fixed_point_design() {
+        for g in [1e-6, 1e-9, 1e-12, 1e-13, 1e-20, 1e-300] {
+            let m = minimax(g).unwrap_or_else(|e| panic!("g {g}: {e}"));
+            let fp = fixed_point_peak(g).value;
+            assert!(m.peak <= fp, "g {g}: minimax {} > fixed-point {fp}", m.peak);
+            assert_eq!(m.active.len(), 2, "g {g}");
+            for q in &m.active {
+                assert!(
+                    (q.value - m.peak).abs() <= EQUAL_PEAKS * m.peak,
+                    "g {g}: {:?}",
+                    m.active
+                );
+            }
+            // The fixed-point design is 0.0124 g^(3/2) above the minimax (module docs),
+            // plus the ~1e-13 of rounding mu.
+            assert!(
+                (fp - m.peak) / m.peak <= 0.013 * g.powf(1.5) + 2e-13,
+                "g {g}"
+            );
+            // The peak is sqrt(2/g) (1 + 9 g / 64 + O(g^2)) (module docs).
+            let series = (2.0 / g).sqrt() * (1.0 + 9.0 / 64.0 * g);
+            assert!(
+                (m.peak / series - 1.0).abs() <= 0.2 * g * g + 1e-14,
+                "g {g}"
+            );
+            let l = Lppf {
+                mu: m.mu,
+                alpha: m.alpha,
+                g,
+            };
+            assert_eq!(max_response(&l).value, m.peak);
+        }
+    }
+
+    #[test]
+    fn peaks_keep_their_precision_at_small_gains() {
+        // With mu = 1 the fixed points Omega^2 = 1 -/+ sqrt(g/2) (eq. 9-10) carry
+        // |y1| = sqrt(2/g) (eq. 15) for any alpha, and alpha_1 (eq. 12) puts the lower peak
+        // exactly there (horizontal tangent): its value is sqrt(2/g) to rounding.
+        for g in [1e-4, 1e-10, 1e-16, 1e-40] {
+            let l = Lppf {
+                mu: 1.0,
+                alpha: super::super::lppf::alpha_1(g),
+                g,
+            };
+            let lower = peaks(&l)[0];
+            let want = (2.0 / g).sqrt();
+            assert!(
+                (lower.value / want - 1.0).abs() <= 1e-14,
+                "g {g}: {lower:?}"
+            );
+        }
     }
 
     #[test]

@@ -31,13 +31,27 @@ use crate::error::PpfError;
 ///
 /// The paper calls it the series of the root of eq. (36). The root computed here
 /// ([`beta_opt_exact`]) agrees on the leading term `2 g`, but its series has no `g^2`
-/// term: it is `2 g - (9/256) g^3 + O(g^4)` (numerically, the root equals
-/// `g (512 + 16 g - g^2) / (4 (g^2 + 2 g + 64))` to rounding). With the printed sign of
+/// term: it is `2 g - (9/256) g^3 + (9/8192) g^4 + O(g^5)`. Solving the two first-order
+/// balances at the fixed points symbolically (sympy, for this project) gives the root in
+/// closed form, `g (32 - g) (16 + g) / (4 (g^2 + 2 g + 64))`, which the numerical root
+/// matches to rounding (tested). With the printed sign of
 /// eq. (34) the root would be about `-28 g`, and with the printed cubic
 /// `A21^3 + 3 A21 B21^2` about `1.14 g`: only the corrected balance gives `2 g`.
 pub fn beta_opt_series(g: f64) -> f64 {
     2.0 * g - 9.0 / 16.0 * g * g
 }
+
+/// The gain below which [`beta_opt_exact`] is the asymptote `2 g` rather than the
+/// computed root.
+///
+/// The root is the ratio `(a2 - a1) / (b1 - b2)` of differences of first-order
+/// amplitude slopes at the two fixed points, each much larger than the difference: it
+/// loses about `0.15 eps / g` (relative) to cancellation (measured: 3e-5 at `g = 1e-12`,
+/// NaN from `0 / 0` below `g ~ 2e-17`). The asymptote `2 g` has the relative error
+/// `(9/512) g^2 + O(g^3)` (from the series of the closed form, see [`beta_opt_series`]).
+/// The two errors are equal near `g = (8.5 eps)^(1/3) ~ 1.2e-5`; switching at `1e-5`
+/// keeps the error of [`beta_opt_exact`] below about `2e-12` (relative) for every gain.
+pub const BETA_ASYMPTOTE_BELOW: f64 = 1e-5;
 
 /// The first-order expansion in delta of the one-term harmonic balance at one frequency:
 /// the solution of eq. (27)-(34) as corrected in the module docs.
@@ -116,10 +130,16 @@ impl FirstOrder {
 /// root depend on delta, whereas eq. 37 depends on g only): this is the condition as
 /// `delta -> 0`. Defined for `0 < g < 2`, where the fixed points are real (a stable
 /// design needs `g < 1`, eq. 20, but the root is reported up to `g = 1` like eq. 37).
+///
+/// Small gains: below [`BETA_ASYMPTOTE_BELOW`] the leading-order asymptote `2 g` is
+/// returned instead of the computed root (see there).
 pub fn beta_opt_exact(g: f64) -> Result<f64, PpfError> {
     let g = PpfError::check("g", g, "in (0, 2), where the fixed points exist", |g| {
         g > 0.0 && g < 2.0
     })?;
+    if g < BETA_ASYMPTOTE_BELOW {
+        return Ok(2.0 * g);
+    }
     let l = Lppf {
         mu: MU_OPT,
         alpha: alpha_opt(g),
@@ -299,6 +319,39 @@ mod tests {
         for &g in &[1e-3, 1e-4, 1e-5] {
             let ratio = beta_opt_exact(g).unwrap() / g;
             assert!((ratio - 2.0).abs() < 10.0 * g, "g {g}: beta/g = {ratio}");
+        }
+    }
+
+    /// The closed form of the root (derived symbolically, see [`beta_opt_series`]).
+    fn closed_form(g: f64) -> f64 {
+        g * (32.0 - g) * (16.0 + g) / (4.0 * (g * g + 2.0 * g + 64.0))
+    }
+
+    #[test]
+    fn exact_root_matches_the_closed_form_at_every_gain() {
+        for k in 0..=120 {
+            let g = 1.9 * 10f64.powf(-0.25 * k as f64);
+            let beta = beta_opt_exact(g).unwrap();
+            let want = closed_form(g);
+            assert!(
+                (beta / want - 1.0).abs() <= 3e-12,
+                "g {g:e}: {beta:e} vs {want:e}"
+            );
+        }
+        // Both sides of the switch to the asymptote: beta / g continuous to 4e-12.
+        let (lo, hi) = (BETA_ASYMPTOTE_BELOW * (1.0 - 1e-9), BETA_ASYMPTOTE_BELOW);
+        let (below, above) = (
+            beta_opt_exact(lo).unwrap() / lo,
+            beta_opt_exact(hi).unwrap() / hi,
+        );
+        assert!((above / below - 1.0).abs() <= 4e-12, "{below} vs {above}");
+    }
+
+    #[test]
+    fn exact_root_is_2g_at_tiny_gains() {
+        for g in [1e-12, 1e-20, 1e-300] {
+            let ratio = beta_opt_exact(g).unwrap() / g;
+            assert!((ratio - 2.0).abs() <= 1e-9, "g {g}: beta/g = {ratio}");
         }
     }
 
