@@ -1,22 +1,29 @@
 //! Detection and location of codimension-one bifurcations along a continued branch.
 //!
-//! Each kind has a test function that changes sign at the bifurcation:
-//! - **fold** (limit point): `dΩ/ds`, the Ω-component of the unit tangent;
-//! - **Neimark-Sacker**: the largest real part among Floquet exponents with
-//!   `0 < |Im λ| < Ω/2` (a complex pair of multipliers crossing the unit circle);
-//! - **period doubling**: the largest real part among exponents with `|Im λ| = Ω/2`
-//!   (a real multiplier through −1).
+//! - **Folds** (limit points) are the sign changes of `dΩ/ds`, the Ω-component of the
+//!   unit tangent.
+//! - **Neimark-Sacker** and **period-doubling** points are where the number of unstable
+//!   Floquet exponents (real part above `STABILITY_TOLERANCE · Ω`) changes between two
+//!   points. If `k` exponents are unstable on the more stable side, the test function is
+//!   the `(k+1)`-th largest real part, which is continuous along the branch even where two
+//!   exponents collide (a complex pair meeting on the axis `Im λ = Ω/2`, as on the way to
+//!   a period doubling). At the located zero the critical exponent tells the kind:
+//!   `|Im λ| = Ω/2` (a multiplier through −1) is a period doubling, `0 < |Im λ| < Ω/2` (a
+//!   complex pair through the unit circle) a Neimark-Sacker point; a real exponent (a
+//!   multiplier through +1) belongs to a fold, reported by its tangent, or to a branch
+//!   point, which is not classified here.
 //!
-//! A sign change between two consecutive points is located by the Illinois variant of
+//! Each sign change between two consecutive points is located by the Illinois variant of
 //! regula falsi on the arclength `s` from the first point: each trial point is a
 //! pseudo-arclength step of length `s` from it, corrected to the branch. Location stops
 //! when the test function is below `1e-10` in scaled units or the bracket is below
-//! `1e-9` of the step.
+//! `1e-9` of the step; a located point whose test function is not well below its values
+//! at the ends (a jump, not a crossing) is reported as not located.
 
 use num_complex::Complex;
 
 use crate::continuation::{BranchPoint, Corrector};
-use crate::stability::{hill, Floquet};
+use crate::stability::{hill, Floquet, STABILITY_TOLERANCE};
 use crate::EngineError;
 
 /// Kind of a bifurcation of periodic solutions.
@@ -56,26 +63,19 @@ pub struct Bifurcation {
     pub located: bool,
 }
 
-/// Width, as a fraction of Ω, of the band around `Im λ = 0` and `|Im λ| = Ω/2` that
-/// separates real from complex exponents.
+/// Width, as a fraction of Ω, of the band around `Im λ = 0` and `|Im λ| = Ω/2` within
+/// which an exponent counts as real or as a period-doubling one.
 const IMAG_BAND: f64 = 1e-6;
 
-fn complex_test(f: &Floquet, omega: f64) -> Option<f64> {
+/// Number of exponents with real part above `STABILITY_TOLERANCE · Ω`.
+fn unstable_count(f: &Floquet, omega: f64) -> usize {
     f.exponents
         .iter()
-        .filter(|l| l.im.abs() > IMAG_BAND * omega && l.im.abs() < (0.5 - IMAG_BAND) * omega)
-        .map(|l| l.re / omega)
-        .reduce(f64::max)
+        .filter(|l| l.re > STABILITY_TOLERANCE * omega)
+        .count()
 }
 
-fn doubling_test(f: &Floquet, omega: f64) -> Option<f64> {
-    f.exponents
-        .iter()
-        .filter(|l| l.im.abs() >= (0.5 - IMAG_BAND) * omega)
-        .map(|l| l.re / omega)
-        .reduce(f64::max)
-}
-
+/// The multipliers closest to the unit circle.
 fn critical(f: &Floquet) -> Vec<Complex<f64>> {
     let mut m = f.multipliers.clone();
     m.sort_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()));
@@ -83,8 +83,18 @@ fn critical(f: &Floquet) -> Vec<Complex<f64>> {
     m
 }
 
-/// Finds every sign change of the three test functions between consecutive points of a
-/// branch (`floquet[i]` belongs to `points[i]`) and locates each.
+/// What is located between two points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Test {
+    /// `dΩ/ds`.
+    Fold,
+    /// `Re λ_k / Ω` with the exponents sorted by decreasing real part.
+    RealPart(usize),
+}
+
+/// Finds every fold and every change of stability by a complex pair or a multiplier −1
+/// between consecutive points of a branch (`floquet[i]` belongs to `points[i]`), and
+/// locates each.
 pub fn detect_and_locate(
     corrector: &mut Corrector<'_, '_>,
     points: &[BranchPoint],
@@ -102,21 +112,19 @@ pub fn detect_and_locate(
                 b,
                 fa,
                 fb,
-                BifurcationKind::Fold,
+                Test::Fold,
+                Some(BifurcationKind::Fold),
             ));
         }
-        for kind in [
-            BifurcationKind::NeimarkSacker,
-            BifurcationKind::PeriodDoubling,
-        ] {
-            let test = if kind == BifurcationKind::NeimarkSacker {
-                complex_test
-            } else {
-                doubling_test
-            };
-            if let (Some(ga), Some(gb)) = (test(fa, a.omega), test(fb, b.omega)) {
-                if ga * gb < 0.0 {
-                    found.push(locate_or_bracket(corrector, i, a, b, fa, fb, kind));
+        let (na, nb) = (unstable_count(fa, a.omega), unstable_count(fb, b.omega));
+        if na != nb {
+            let k = na.min(nb);
+            if k < fa.exponents.len() {
+                // The kind is read off the critical exponent once located; a real one is a
+                // fold's (reported above) or a branch point's, and is left out.
+                let bif = locate_or_bracket(corrector, i, a, b, fa, fb, Test::RealPart(k), None);
+                if bif.kind != BifurcationKind::Fold {
+                    found.push(bif);
                 }
             }
         }
@@ -124,7 +132,45 @@ pub fn detect_and_locate(
     found
 }
 
+fn value(test: Test, p_slope: f64, f: &Floquet, omega: f64) -> f64 {
+    match test {
+        Test::Fold => p_slope,
+        Test::RealPart(k) => f.exponents.get(k).map_or(f64::NAN, |l| l.re / omega),
+    }
+}
+
+/// The kind of a stability change from its critical exponent `λ_k`.
+fn classify(f: &Floquet, k: usize, omega: f64) -> BifurcationKind {
+    let im = f.exponents.get(k).map_or(0.0, |l| l.im.abs());
+    if im < IMAG_BAND * omega {
+        BifurcationKind::Fold
+    } else if im > (0.5 - IMAG_BAND) * omega {
+        BifurcationKind::PeriodDoubling
+    } else {
+        BifurcationKind::NeimarkSacker
+    }
+}
+
+/// Test value and Floquet data at a converged point (for a fold only the tangent is
+/// needed, so Hill's method runs only for stability changes).
+fn evaluate(
+    corrector: &mut Corrector<'_, '_>,
+    x: &[f64],
+    omega: f64,
+    reference_tangent: &[f64],
+    test: Test,
+) -> Result<(f64, Option<Floquet>), EngineError> {
+    if test == Test::Fold {
+        let t = corrector.tangent(x, omega, reference_tangent)?;
+        return Ok((*t.last().unwrap_or(&0.0), None));
+    }
+    let floquet = hill(corrector.hb(), x, omega)?;
+    Ok((value(test, 0.0, &floquet, omega), Some(floquet)))
+}
+
 /// The located bifurcation, or, if location fails, the bracketing point nearer to it.
+/// `kind` is given for folds; for stability changes it is read off the critical exponent.
+#[allow(clippy::too_many_arguments)]
 fn locate_or_bracket(
     corrector: &mut Corrector<'_, '_>,
     index: usize,
@@ -132,71 +178,61 @@ fn locate_or_bracket(
     b: &BranchPoint,
     fa: &Floquet,
     fb: &Floquet,
-    kind: BifurcationKind,
+    test: Test,
+    kind: Option<BifurcationKind>,
 ) -> Bifurcation {
-    locate(corrector, index, a, b, kind).unwrap_or_else(|_| {
-        let value = |p: &BranchPoint, f: &Floquet| match kind {
-            BifurcationKind::Fold => p.omega_slope(),
-            BifurcationKind::NeimarkSacker => complex_test(f, p.omega).unwrap_or(f64::INFINITY),
-            BifurcationKind::PeriodDoubling => doubling_test(f, p.omega).unwrap_or(f64::INFINITY),
-        };
-        let (ga, gb) = (value(a, fa), value(b, fb));
-        let (p, f, g) = if ga.abs() <= gb.abs() {
-            (a, fa, ga)
-        } else {
-            (b, fb, gb)
-        };
-        Bifurcation {
-            kind,
-            omega: p.omega,
-            x: p.x.clone(),
-            after_point: index,
-            critical_multipliers: critical(f),
-            residual: g.abs(),
-            located: false,
-        }
-    })
-}
-
-/// Test function of `kind` at a converged point: `(value, Floquet)`.
-fn evaluate(
-    corrector: &mut Corrector<'_, '_>,
-    x: &[f64],
-    omega: f64,
-    reference_tangent: &[f64],
-    kind: BifurcationKind,
-) -> Result<(f64, Floquet), EngineError> {
-    let floquet = hill(corrector.hb(), x, omega)?;
-    let value = match kind {
-        BifurcationKind::Fold => *corrector
-            .tangent(x, omega, reference_tangent)?
-            .last()
-            .unwrap_or(&0.0),
-        BifurcationKind::NeimarkSacker => complex_test(&floquet, omega)
-            .ok_or_else(|| EngineError::Diverged("complex pair lost while locating".into()))?,
-        BifurcationKind::PeriodDoubling => doubling_test(&floquet, omega)
-            .ok_or_else(|| EngineError::Diverged("multiplier -1 lost while locating".into()))?,
+    let (ga, gb) = (
+        value(test, a.omega_slope(), fa, a.omega),
+        value(test, b.omega_slope(), fb, b.omega),
+    );
+    let kind_at = |f: &Floquet, omega: f64| match (kind, test) {
+        (Some(k), _) => k,
+        (None, Test::RealPart(k)) => classify(f, k, omega),
+        (None, Test::Fold) => BifurcationKind::Fold,
     };
-    Ok((value, floquet))
+    match locate(corrector, a, ga, gb, b.step, test) {
+        Ok((x, omega, g, f)) => Bifurcation {
+            kind: kind_at(&f, omega),
+            omega,
+            x,
+            after_point: index,
+            critical_multipliers: critical(&f),
+            residual: g.abs(),
+            located: true,
+        },
+        Err(_) => {
+            let (p, f, g) = if ga.abs() <= gb.abs() {
+                (a, fa, ga)
+            } else {
+                (b, fb, gb)
+            };
+            Bifurcation {
+                kind: kind_at(f, p.omega),
+                omega: p.omega,
+                x: p.x.clone(),
+                after_point: index,
+                critical_multipliers: critical(f),
+                residual: g.abs(),
+                located: false,
+            }
+        }
+    }
 }
 
+/// Illinois regula falsi on the arclength `s ∈ (0, ds)` from `a`, with test values
+/// `g_a` at `a` and `g_b` at the end. Returns the point, its test value and Floquet data.
 fn locate(
     corrector: &mut Corrector<'_, '_>,
-    index: usize,
     a: &BranchPoint,
-    b: &BranchPoint,
-    kind: BifurcationKind,
-) -> Result<Bifurcation, EngineError> {
-    let ds = b.step;
-    let (mut s_lo, mut s_hi) = (0.0, ds);
-    let (mut g_lo, _) = evaluate(corrector, &a.x, a.omega, &a.tangent, kind)?;
-    let (mut g_hi, f_b) = evaluate(corrector, &b.x, b.omega, &a.tangent, kind)?;
-    let mut best = (b.x.clone(), b.omega, g_hi, f_b);
+    g_a: f64,
+    g_b: f64,
+    ds: f64,
+    test: Test,
+) -> Result<(Vec<f64>, f64, f64, Floquet), EngineError> {
+    let (mut s_lo, mut s_hi, mut g_lo, mut g_hi) = (0.0, ds, g_a, g_b);
+    let mut best: Option<(Vec<f64>, f64, f64, Option<Floquet>)> = None;
     let mut side = 0i8;
     for _ in 0..60 {
-        if (s_hi - s_lo).abs() < 1e-9 * ds || best.2.abs() < 1e-10 {
-            break;
-        }
         let s = (s_lo * g_hi - s_hi * g_lo) / (g_hi - g_lo);
         let s = if s.is_finite() && s > s_lo && s < s_hi {
             s
@@ -204,9 +240,13 @@ fn locate(
             0.5 * (s_lo + s_hi)
         };
         let (x, omega, _) = corrector.step(&a.x, a.omega, &a.tangent, s)?;
-        let (g, f) = evaluate(corrector, &x, omega, &a.tangent, kind)?;
-        if g.abs() < best.2.abs() {
-            best = (x, omega, g, f.clone());
+        let (g, f) = evaluate(corrector, &x, omega, &a.tangent, test)?;
+        let done = g.abs() < 1e-10 || (s_hi - s_lo).abs() < 1e-9 * ds;
+        if best.as_ref().is_none_or(|b| g.abs() < b.2.abs()) {
+            best = Some((x, omega, g, f));
+        }
+        if done {
+            break;
         }
         if g * g_lo > 0.0 {
             s_lo = s;
@@ -224,16 +264,17 @@ fn locate(
             side = 1;
         }
     }
-    let (x, omega, g, f) = best;
-    Ok(Bifurcation {
-        kind,
-        omega,
-        x,
-        after_point: index,
-        critical_multipliers: critical(&f),
-        residual: g.abs(),
-        located: true,
-    })
+    let (x, omega, g, f) = best.ok_or_else(|| EngineError::Diverged("no trial point".into()))?;
+    if !(g.abs() <= 1e-3 * g_a.abs().min(g_b.abs()).max(1e-7)) {
+        return Err(EngineError::Diverged(
+            "the test function did not vanish".into(),
+        ));
+    }
+    let f = match f {
+        Some(f) => f,
+        None => hill(corrector.hb(), &x, omega)?,
+    };
+    Ok((x, omega, g, f))
 }
 
 #[cfg(test)]
@@ -241,10 +282,11 @@ mod tests {
     use super::*;
 
     fn floquet(exponents: &[(f64, f64)]) -> Floquet {
-        let exponents: Vec<Complex<f64>> = exponents
+        let mut exponents: Vec<Complex<f64>> = exponents
             .iter()
             .map(|&(re, im)| Complex::new(re, im))
             .collect();
+        exponents.sort_by(|p, q| q.re.total_cmp(&p.re));
         Floquet {
             multipliers: exponents
                 .iter()
@@ -256,26 +298,25 @@ mod tests {
     }
 
     #[test]
-    fn test_functions_separate_the_three_kinds() {
+    fn the_critical_exponent_tells_the_kind() {
         let omega = 1.0;
-        // A complex pair crossing: Neimark-Sacker test changes sign, doubling test absent.
-        let (a, b) = (
-            floquet(&[(-0.01, 0.2), (-0.01, -0.2)]),
-            floquet(&[(0.02, 0.21), (0.02, -0.21)]),
+        // A complex pair on the circle: Neimark-Sacker.
+        let ns = floquet(&[(0.0, 0.2), (0.0, -0.2), (-0.3, 0.0)]);
+        assert_eq!(classify(&ns, 0, omega), BifurcationKind::NeimarkSacker);
+        // An exponent at Im = Ω/2 (multiplier −1): period doubling.
+        let pd = floquet(&[(0.0, 0.5), (-0.2, 0.5)]);
+        assert_eq!(classify(&pd, 0, omega), BifurcationKind::PeriodDoubling);
+        assert!(pd.multipliers[0].re < -0.999);
+        // A real exponent (multiplier +1): the fold's own.
+        let fold = floquet(&[(0.0, 0.0), (-0.2, 0.0)]);
+        assert_eq!(classify(&fold, 0, omega), BifurcationKind::Fold);
+        // Neutral exponents (rounding-level real parts) do not count as unstable.
+        let neutral = floquet(&[(1e-16, 0.3), (1e-16, -0.3)]);
+        assert_eq!(unstable_count(&neutral, omega), 0);
+        assert_eq!(
+            unstable_count(&floquet(&[(0.01, 0.3), (0.01, -0.3)]), omega),
+            2
         );
-        assert!(complex_test(&a, omega).unwrap() < 0.0 && complex_test(&b, omega).unwrap() > 0.0);
-        assert!(doubling_test(&a, omega).is_none());
-        // A pair at Im = Ω/2 (multiplier −1) crossing: doubling test changes sign.
-        let (c, d) = (
-            floquet(&[(-0.01, 0.5), (-0.3, 0.0)]),
-            floquet(&[(0.01, -0.5), (-0.3, 0.0)]),
-        );
-        assert!(doubling_test(&c, omega).unwrap() < 0.0 && doubling_test(&d, omega).unwrap() > 0.0);
-        assert!(complex_test(&c, omega).is_none());
-        assert!(d.multipliers[0].re < -1.0);
-        // Real exponents belong to neither: folds are found from the tangent.
-        let e = floquet(&[(0.01, 0.0), (-0.2, 0.0)]);
-        assert!(complex_test(&e, omega).is_none() && doubling_test(&e, omega).is_none());
-        assert_eq!(critical(&e).len(), 2);
+        assert_eq!(critical(&fold).len(), 2);
     }
 }

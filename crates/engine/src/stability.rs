@@ -10,8 +10,11 @@
 //! disturbs the copies with large `|k|` most. The `2N` eigenvalues with the smallest
 //! `|Im λ|` are kept: they are the copies with `k` near zero, whose eigenvectors are
 //! dominated by the low harmonics that the truncation resolves best (the rule of
-//! Detroux et al. 2015, the paper's ref. [37]). Imaginary parts are thus in
-//! `[−Ω/2, Ω/2]`, and the Floquet multipliers are `e^{λT}`, `T = 2π/Ω`.
+//! Detroux et al. 2015, the paper's ref. [37]), with one refinement: an eigenvalue that is
+//! a copy `± iΩ` of one already kept is skipped, so each exponent counts once even at
+//! `|Im λ| = Ω/2`, where both copies are equally near (a negative real multiplier).
+//! Imaginary parts are thus in `[−Ω/2, Ω/2]`, and the Floquet multipliers are `e^{λT}`,
+//! `T = 2π/Ω`.
 
 use nalgebra::DMatrix;
 use num_complex::Complex;
@@ -80,9 +83,8 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
         )));
     }
     balance(&mut a);
-    let mut all: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
-    all.sort_by(|p, q| p.im.abs().total_cmp(&q.im.abs()));
-    let mut exponents: Vec<Complex<f64>> = all.into_iter().take(2 * n).collect();
+    let all: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    let mut exponents = select(all, 2 * n, omega);
     exponents.sort_by(|p, q| q.re.total_cmp(&p.re));
     let period = std::f64::consts::TAU / omega;
     let multipliers = exponents.iter().map(|l| (l * period).exp()).collect();
@@ -92,6 +94,38 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
         multipliers,
         stable,
     })
+}
+
+/// The `count` exponents of the Hill spectrum `all` that belong to the solution: by
+/// increasing `|Im λ|`, skipping any eigenvalue that is a copy `λ ± iΩ` of one already kept.
+/// At `|Im λ| = Ω/2` (a real negative multiplier) the spectrum holds `σ + iΩ/2` and
+/// `σ − iΩ/2`, one exponent twice; without the copy test a second such exponent could be
+/// crowded out. If fewer than `count` survive (coincident exponents), the nearest copies
+/// fill up.
+fn select(mut all: Vec<Complex<f64>>, count: usize, omega: f64) -> Vec<Complex<f64>> {
+    all.sort_by(|p, q| p.im.abs().total_cmp(&q.im.abs()));
+    let tol = 1e-6 * omega;
+    let is_copy = |l: &Complex<f64>, kept: &[Complex<f64>]| {
+        kept.iter().any(|k| {
+            (l.re - k.re).abs() < tol * (1.0 + k.re.abs())
+                && ((l.im - k.im).abs() - omega).abs() < tol
+        })
+    };
+    let mut kept: Vec<Complex<f64>> = Vec::with_capacity(count);
+    let mut skipped = Vec::new();
+    for l in all {
+        if kept.len() == count {
+            break;
+        }
+        if is_copy(&l, &kept) {
+            skipped.push(l);
+        } else {
+            kept.push(l);
+        }
+    }
+    let missing = count - kept.len();
+    kept.extend(skipped.into_iter().take(missing));
+    kept
 }
 
 /// Diagonal similarity scaling by powers of two that equalises row and column norms

@@ -19,6 +19,9 @@ pub trait NonlinearForce: Send + Sync {
     fn jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]);
 }
 
+/// Largest exponent of a polynomial element (the AFT needs `(exponent + 1) H` samples).
+pub const MAX_EXPONENT: u32 = 15;
+
 /// One nonlinear element of a system.
 #[derive(Clone)]
 pub enum NonlinearElement {
@@ -31,7 +34,9 @@ pub enum NonlinearElement {
         coefficient: f64,
         exponent: u32,
     },
-    /// A user-supplied force law (library API).
+    /// A user-supplied force law (library API). The AFT samples it as if it were cubic
+    /// (`4H + 1` samples per period at least); set `HbOptions::time_samples` for a law
+    /// with higher powers.
     Custom(Arc<dyn NonlinearForce>),
 }
 
@@ -172,7 +177,7 @@ impl MechanicalSystem {
                 dof,
                 to,
                 coefficient,
-                ..
+                exponent,
             } = e
             {
                 if *dof >= n || to.is_some_and(|j| j >= n) {
@@ -183,6 +188,11 @@ impl MechanicalSystem {
                 if *to == Some(*dof) {
                     return Err(EngineError::InvalidInput(format!(
                         "nonlinear element {i}: `to` must differ from `dof`"
+                    )));
+                }
+                if *exponent > MAX_EXPONENT {
+                    return Err(EngineError::InvalidInput(format!(
+                        "nonlinear element {i}: exponent {exponent} is above the supported {MAX_EXPONENT}"
                     )));
                 }
                 if !coefficient.is_finite() {
@@ -329,6 +339,15 @@ mod tests {
     #[test]
     fn rejects_bad_systems() {
         assert!(two_dof(vec![NonlinearElement::cubic(2, None, 1.0)]).is_err());
+        let huge = NonlinearElement::Polynomial {
+            dof: 0,
+            to: None,
+            coefficient: 1.0,
+            exponent: 4_000_000_000,
+        };
+        assert!(
+            matches!(two_dof(vec![huge]), Err(EngineError::InvalidInput(m)) if m.contains("exponent"))
+        );
         assert!(two_dof(vec![NonlinearElement::cubic(1, Some(1), 1.0)]).is_err());
         let singular = MechanicalSystem::new(
             DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]),

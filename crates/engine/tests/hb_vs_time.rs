@@ -183,3 +183,79 @@ fn hill_multipliers_equal_monodromy_multipliers() {
     }
     assert!(unstable_seen >= 2);
 }
+
+/// Two DOFs with a quadratic spring and a cubic coupling: its branch has negative real
+/// multipliers and two period doublings (the reviewer's case for the selection rule).
+fn doubling_system() -> MechanicalSystem {
+    MechanicalSystem::new(
+        DMatrix::identity(2, 2),
+        DMatrix::from_row_slice(2, 2, &[0.02, 0.0, 0.0, 0.03]),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 2.3]),
+        vec![0.3, 0.1],
+        vec![
+            NonlinearElement::Polynomial {
+                dof: 0,
+                to: None,
+                coefficient: 1.0,
+                exponent: 2,
+            },
+            NonlinearElement::cubic(0, Some(1), 0.5),
+        ],
+    )
+    .unwrap()
+}
+
+#[test]
+fn period_doubling_is_where_the_monodromy_has_a_multiplier_minus_one() {
+    let sys = doubling_system();
+    let h = 7;
+    let r = frf(&sys, h, 1.5, 2.5);
+    let mut hb = HarmonicBalance::new(
+        &sys,
+        HbOptions {
+            harmonics: h,
+            time_samples: None,
+        },
+    )
+    .unwrap();
+    let mono = |x: &[f64], omega: f64| {
+        let (q, qd) = initial_state(x, 2, h, omega);
+        let m = monodromy(
+            &sys,
+            omega,
+            &q,
+            &qd,
+            &Dop853Options::default().with_tolerances(1e-12, 1e-14),
+        )
+        .unwrap();
+        sorted(m.multipliers.iter().copied().collect())
+    };
+    // Hill agrees with the monodromy everywhere, negative real multipliers included.
+    for p in r.points().iter().step_by(3) {
+        let f = hill(&mut hb, &p.x, p.omega).unwrap();
+        let (a, b) = (sorted(f.multipliers.clone()), mono(&p.x, p.omega));
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x - y).norm() < 1e-5,
+                "Omega {}: Hill {a:?} vs monodromy {b:?}",
+                p.omega
+            );
+        }
+    }
+    let pd: Vec<_> = r
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == nppf_engine::bifurcation::BifurcationKind::PeriodDoubling)
+        .collect();
+    assert_eq!(pd.len(), 2, "{:?}", r.bifurcations);
+    for b in pd {
+        assert!(b.located);
+        // Independently: the variational equations at the located point have a multiplier −1.
+        let m = mono(&b.x, b.omega);
+        let nearest = m
+            .iter()
+            .map(|z| (z + 1.0).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-5, "Omega {}: monodromy {m:?}", b.omega);
+    }
+}

@@ -22,6 +22,9 @@ use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use crate::system::{MechanicalSystem, NonlinearElement};
 use crate::EngineError;
 
+/// Largest number of harmonics accepted.
+pub const MAX_HARMONICS: usize = 64;
+
 /// Options of the harmonic balance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HbOptions {
@@ -93,8 +96,10 @@ impl<'a> HarmonicBalance<'a> {
                 "harmonics: must be at least 1".into(),
             ));
         }
-        if h > 1000 {
-            return Err(EngineError::InvalidInput("harmonics: at most 1000".into()));
+        if h > MAX_HARMONICS {
+            return Err(EngineError::InvalidInput(format!(
+                "harmonics: at most {MAX_HARMONICS} (the dense Hill eigenproblem grows as H³)"
+            )));
         }
         let degree = system
             .nonlinear()
@@ -677,6 +682,14 @@ mod tests {
     #[test]
     fn rejects_bad_options() {
         let sys = duffing(0.01, 1.0, 1.0);
+        assert!(HarmonicBalance::new(
+            &sys,
+            HbOptions {
+                harmonics: MAX_HARMONICS + 1,
+                time_samples: None
+            }
+        )
+        .is_err());
         assert!(HarmonicBalance::new(
             &sys,
             HbOptions {
