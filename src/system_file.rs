@@ -1,4 +1,5 @@
-//! The general-system file of `nppf frf --system FILE.toml` and `nppf simulate --system`:
+//! The general-system file read by `nppf frf --system FILE.toml` and
+//! `nppf simulate --system FILE.toml`:
 //! `M q'' + C q' + K q + Σ cubic/polynomial springs = force cos(Ω t)`.
 //!
 //! ```toml
@@ -18,10 +19,17 @@
 //! exponent = 2
 //!
 //! [analysis]                            # optional; command-line flags override it
-//! harmonics = 5
-//! omega = [0.6, 1.5]
-//! output_dof = 0
+//! harmonics = 5                         # nppf frf: H, 1 to 64 (--harmonics)
+//! omega = [0.6, 1.5]                    # nppf frf: [start, end] (--omega)
+//! output_dof = 0                        # nppf frf and simulate (--output-dof)
 //! ```
+//!
+//! `nppf simulate` reads only `output_dof` from `[analysis]`: its frequencies come from
+//! its own `--omega`. The PPF system's flags (`--controller`, `--g`, ...) are refused
+//! with `--system`.
+//!
+//! Errors name the key (`analysis.omega: ...`) or, for TOML syntax and type errors, the
+//! line and column ([`nppf_ppf::config::toml_error_message`]).
 
 use std::path::Path;
 
@@ -42,7 +50,7 @@ struct SystemFile {
     #[serde(default)]
     polynomial: Vec<PolynomialSpring>,
     #[serde(default)]
-    analysis: Analysis,
+    analysis: AnalysisTable,
 }
 
 #[derive(Debug, Deserialize)]
@@ -62,13 +70,78 @@ struct PolynomialSpring {
     exponent: u32,
 }
 
-/// The optional `[analysis]` table.
-#[derive(Debug, Default, Clone, Deserialize)]
+/// The largest number of harmonics `nppf frf` accepts (larger H takes minutes).
+pub const MAX_HARMONICS: usize = 64;
+
+/// The optional `[analysis]` table as written: `omega` is read as a list so that a
+/// wrong length is reported as such.
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct AnalysisTable {
+    harmonics: Option<usize>,
+    omega: Option<Vec<f64>>,
+    output_dof: Option<usize>,
+}
+
+/// The optional `[analysis]` table, checked.
+#[derive(Debug, Default, Clone, PartialEq)]
 pub struct Analysis {
+    /// Number of harmonics H, in `1..=MAX_HARMONICS`.
     pub harmonics: Option<usize>,
+    /// Frequency range `[start, end]`: finite, positive and distinct.
     pub omega: Option<[f64; 2]>,
+    /// Output DOF, below the number of DOFs.
     pub output_dof: Option<usize>,
+}
+
+impl AnalysisTable {
+    fn check(self, dofs: usize) -> Result<Analysis> {
+        if let Some(h) = self.harmonics {
+            if !(1..=MAX_HARMONICS).contains(&h) {
+                bail!("analysis.harmonics: must be from 1 to {MAX_HARMONICS}, got {h}");
+            }
+        }
+        let omega = match self.omega.as_deref() {
+            None => None,
+            Some(&[a, b]) => {
+                if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
+                    bail!(
+                        "analysis.omega: both values must be positive and finite, got [{}, {}]",
+                        num(a),
+                        num(b)
+                    );
+                }
+                if a == b {
+                    bail!(
+                        "analysis.omega: the range [{}, {}] is empty",
+                        num(a),
+                        num(b)
+                    );
+                }
+                Some([a, b])
+            }
+            Some(other) => bail!(
+                "analysis.omega: expected 2 values [start, end], got {}",
+                other.len()
+            ),
+        };
+        if let Some(d) = self.output_dof {
+            if d >= dofs {
+                bail!(
+                    "analysis.output_dof: {d} is out of range (the system has {dofs} DOFs, counted from 0)"
+                );
+            }
+        }
+        Ok(Analysis {
+            harmonics: self.harmonics,
+            omega,
+            output_dof: self.output_dof,
+        })
+    }
+}
+
+fn num(x: f64) -> String {
+    crate::commands::num(x)
 }
 
 /// A system read from a file, with its analysis settings.
@@ -94,7 +167,7 @@ fn matrix(name: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>> {
 /// Parses and checks a system file's text.
 pub fn parse(text: &str) -> Result<LoadedSystem> {
     let file: SystemFile = toml::from_str(text)
-        .map_err(|e| anyhow::anyhow!("{}", e.message()).context(describe(&e, text)))?;
+        .map_err(|e| anyhow::anyhow!(nppf_ppf::config::toml_error_message(text, &e)))?;
     let mass = matrix("mass", &file.mass)?;
     let damping = matrix("damping", &file.damping)?;
     let stiffness = matrix("stiffness", &file.stiffness)?;
@@ -114,29 +187,8 @@ pub fn parse(text: &str) -> Result<LoadedSystem> {
         )
         .collect();
     let system = MechanicalSystem::new(mass, damping, stiffness, file.force, elements)?;
-    if let Some(d) = file.analysis.output_dof {
-        if d >= system.dofs() {
-            bail!(
-                "analysis.output_dof: {d} is out of range (the system has {} DOFs, counted from 0)",
-                system.dofs()
-            );
-        }
-    }
-    Ok(LoadedSystem {
-        system,
-        analysis: file.analysis,
-    })
-}
-
-/// Where in the file a TOML error is, as "line L".
-fn describe(e: &toml::de::Error, text: &str) -> String {
-    match e.span() {
-        Some(span) => format!(
-            "line {}",
-            text[..span.start.min(text.len())].lines().count().max(1)
-        ),
-        None => "system file".into(),
-    }
+    let analysis = file.analysis.check(system.dofs())?;
+    Ok(LoadedSystem { system, analysis })
 }
 
 /// Reads and checks a system file.
@@ -189,10 +241,91 @@ output_dof = 0
         assert!(err(&EXAMPLE.replace("dof = 0\nk", "dof = 5\nk")).contains("out of range"));
         assert!(err(&EXAMPLE.replace("force = [1.0, 0.0]", "force = [1.0]")).contains("force"));
         assert!(err("mass = [[1.0]]\n").contains("missing field"));
-        assert!(err("mass = [[1.0]").contains("line"));
+        assert!(err("mass = [[1.0]").starts_with("line 1, column "));
         assert!(
             err(&EXAMPLE.replace("[[1.0, 0.0], [0.0, 1.0]]", "[[1.0, 2.0], [2.0, 4.0]]"))
                 .contains("singular")
         );
+    }
+
+    #[test]
+    fn analysis_omega_needs_two_finite_positive_distinct_values() {
+        let with = |omega: &str| EXAMPLE.replace("omega = [0.6, 1.5]", omega);
+        let err = |omega: &str| format!("{:#}", parse(&with(omega)).err().expect(omega));
+        for (omega, needle) in [
+            (
+                "omega = [0.5, 2, 3]",
+                "analysis.omega: expected 2 values [start, end], got 3",
+            ),
+            (
+                "omega = [0.5]",
+                "analysis.omega: expected 2 values [start, end], got 1",
+            ),
+            (
+                "omega = []",
+                "analysis.omega: expected 2 values [start, end], got 0",
+            ),
+            (
+                "omega = [0.0, 1.5]",
+                "analysis.omega: both values must be positive",
+            ),
+            (
+                "omega = [-1.0, 1.5]",
+                "analysis.omega: both values must be positive",
+            ),
+            (
+                "omega = [nan, 1.5]",
+                "analysis.omega: both values must be positive",
+            ),
+            (
+                "omega = [0.6, inf]",
+                "analysis.omega: both values must be positive",
+            ),
+            (
+                "omega = [1.5, 1.5]",
+                "analysis.omega: the range [1.5, 1.5] is empty",
+            ),
+        ] {
+            let e = err(omega);
+            assert!(e.contains(needle), "{omega}: {e}");
+        }
+        // A huge value is printed briefly, not with 300 digits.
+        let e = err("omega = [-1e300, 1.5]");
+        assert!(e.contains("-1.00000e300") && e.len() < 120, "{e}");
+        // Integers are numbers too, and a downward range is a range.
+        let a = parse(&with("omega = [2, 1]")).unwrap().analysis;
+        assert_eq!(a.omega, Some([2.0, 1.0]));
+        assert_eq!(parse(EXAMPLE).unwrap().analysis.omega, Some([0.6, 1.5]));
+    }
+
+    #[test]
+    fn analysis_harmonics_must_be_from_1_to_64() {
+        let err = |h: &str| {
+            let text = EXAMPLE.replace("harmonics = 3", h);
+            format!("{:#}", parse(&text).err().expect(h))
+        };
+        for h in ["harmonics = 0", "harmonics = 65"] {
+            assert!(
+                err(h).contains("analysis.harmonics: must be from 1 to 64"),
+                "{h}"
+            );
+        }
+        // EXAMPLE starts with an empty line: harmonics is on line 17.
+        assert!(
+            err("harmonics = -1").starts_with("line 17, column 13"),
+            "{}",
+            err("harmonics = -1")
+        );
+        let text = EXAMPLE.replace("harmonics = 3", "harmonics = 64");
+        assert_eq!(parse(&text).unwrap().analysis.harmonics, Some(64));
+    }
+
+    #[test]
+    fn toml_errors_report_the_line_where_they_start() {
+        // A duplicate key at the start of line 5.
+        let text = "mass = [[1.0]]\ndamping = [[0.0]]\nstiffness = [[1.0]]\nforce = [1.0]\nmass = [[2.0]]\n";
+        let e = format!("{:#}", parse(text).err().unwrap());
+        assert!(e.starts_with("line 5, column 1: "), "{e}");
+        assert!(e.contains("duplicate"), "{e}");
     }
 }

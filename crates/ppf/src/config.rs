@@ -22,16 +22,36 @@ use crate::model::Setup;
 
 /// Parses a TOML design input. Errors give the line and column and name the key.
 pub fn parse(text: &str) -> Result<Setup, PpfError> {
-    toml::from_str(text).map_err(|e| {
-        let at = e.span().map(|span| {
-            let before = text.get(..span.start).unwrap_or(text);
-            let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {column}: ")
-        });
-        let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-        PpfError::Config(format!("{}{message}", at.unwrap_or_default()))
-    })
+    toml::from_str(text).map_err(|e| PpfError::Config(toml_error_message(text, &e)))
+}
+
+/// A TOML error of `text` as one line, `line L, column C: message` (1-based; the column
+/// counts characters), or the message alone when the error has no position. Shared by
+/// every TOML file the project reads.
+pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let (line, column) = line_and_column(text, span.start);
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
+/// The 1-based line and column (in characters) of byte offset `at` in `text`; an offset
+/// inside a character counts as that character, one past the end as after the last.
+fn line_and_column(text: &str, at: usize) -> (usize, usize) {
+    let mut at = at.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (
+        before.matches('\n').count() + 1,
+        before[line_start..].chars().count() + 1,
+    )
 }
 
 /// Reads and parses the TOML design input at `path`; errors start with the path.
@@ -95,5 +115,28 @@ levels = [0.004, 0.008, 0.012, 0.0165, 0.020, 0.023, 0.027]
         assert!(e.contains("line 9"), "{e}");
         let e = error("[plant\nm1 = 1");
         assert!(e.starts_with("line 1"), "{e}");
+    }
+
+    fn toml_error(text: &str) -> String {
+        let e = toml::from_str::<toml::Table>(text).unwrap_err();
+        toml_error_message(text, &e)
+    }
+
+    #[test]
+    fn toml_errors_give_the_line_and_column_where_they_start() {
+        // A duplicate key at the start of line 5: the span starts a line, which counting
+        // the lines before it (4) would misreport.
+        let e = toml_error("a = 1\nb = 2\nc = 3\nd = 4\na = 5\n");
+        assert!(e.starts_with("line 5, column 1: "), "{e}");
+        assert!(e.contains("duplicate"), "{e}");
+        // Columns count characters: "é" is two bytes. The bad value starts at column 7.
+        let e = toml_error("[t]\n\"é\" = @\n");
+        assert!(e.starts_with("line 2, column 7: "), "{e}");
+        // An error at the very end of the text.
+        let e = toml_error("a = ");
+        assert!(e.starts_with("line 1, column 5: "), "{e}");
+        assert_eq!(line_and_column("ab\ncd", 3), (2, 1));
+        assert_eq!(line_and_column("ab\ncd", 99), (2, 3));
+        assert_eq!(line_and_column("é", 1), (1, 1));
     }
 }
