@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod commands;
+mod figures;
 mod plots;
 mod progress;
 mod system_file;
@@ -26,6 +27,8 @@ enum Command {
     Frf(commands::frf::FrfArgs),
     /// Direct time integration: steady states, stepped and continuous sine sweeps.
     Simulate(commands::simulate::SimulateArgs),
+    /// Every figure of the paper as SVG + PNG + CSV, and report.md.
+    Reproduce(commands::reproduce::ReproduceArgs),
     /// The experiment of section 3 on the virtual test bed: white noise, sweeps, sine (Figures 8-13).
     Testbed(commands::testbed::TestbedArgs),
 }
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Testbed(args) => commands::testbed::run(&args),
     };
     match result {

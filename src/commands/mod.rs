@@ -1,6 +1,7 @@
 //! The subcommands of `nppf`, one file each, and what they share.
 
 pub mod frf;
+pub mod reproduce;
 pub mod simulate;
 pub mod system_args;
 pub mod testbed;

@@ -1,0 +1,9 @@
+//! Figure 12 (to be written).
+
+use anyhow::Result;
+
+use super::{Output, Section};
+
+pub fn run(_out: &Output) -> Result<Section> {
+    Ok(Section::new("Figure 12", "(not yet reproduced)"))
+}
