@@ -1,5 +1,5 @@
-//! `nppf` from the command line: the JSON keys of `tune`, and one-line errors without
-//! panics on bad input.
+//! `nppf` from the command line: the JSON keys of `tune` (also at tiny gains), and
+//! one-line errors without panics on bad input.
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -125,6 +125,25 @@ fn fails_with(args: &[&str], needle: &str) {
         "{args:?}: {err} does not mention {needle}"
     );
     assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn tune_works_at_tiny_gains() {
+    for g in ["1e-6", "1e-13", "1e-20"] {
+        let v = json(&["tune", "--g", g, "--json"]);
+        let n = &v["normalised"];
+        check_normalised(n);
+        let g: f64 = g.parse().unwrap();
+        // beta -> 2 g as g -> 0 (the root of eq. 36 is 2 g - 9/256 g^3 + ...).
+        let beta = n["beta_opt_exact"].as_f64().unwrap();
+        assert!((beta / g - 2.0).abs() < 1e-9, "g {g}: {beta}");
+        // The minimax peak tends to eq. (15), sqrt(2/g), as the fixed-point design does.
+        let peak = n["minimax"]["peak"].as_f64().unwrap();
+        assert!(
+            (peak / (2.0 / g).sqrt() - 1.0).abs() < 1e-5,
+            "g {g}: {peak}"
+        );
+    }
 }
 
 #[test]

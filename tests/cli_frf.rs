@@ -54,7 +54,8 @@ fn json_has_branches_bifurcations_and_peaks() {
 
     let ns = json(&["frf", "--delta", "0.008", "--json"]);
     assert_eq!(kinds(&ns, "neimark_sacker"), 2);
-    let folds = json(&["frf", "--beta", "0.3944", "--json"]);
+    // Four times beta_opt of eq. (37) (Figure 4a).
+    let folds = json(&["frf", "--beta-ratio", "4", "--json"]);
     assert_eq!(kinds(&folds, "fold"), 2);
     for b in folds["bifurcations"].as_array().unwrap() {
         assert!(b["omega"].as_f64().unwrap() > 0.6 && b["amplitude"].as_f64().unwrap() > 0.0);
@@ -111,7 +112,20 @@ fn bad_input_gives_one_line_errors() {
         "mass = [[1.0]]\ndamping = [[0.0]]\nstiffness = [[1.0]]\nforce = [1.0]\nspring = 2\n",
     )
     .unwrap();
-    let cases: [(&[&str], &str); 8] = [
+    let three = dir.join("three.toml");
+    std::fs::write(
+        &three,
+        "mass = [[1.0]]\ndamping = [[0.1]]\nstiffness = [[1.0]]\nforce = [1.0]\n\n[analysis]\nomega = [0.5, 2, 3]\n",
+    )
+    .unwrap();
+    let duplicate = dir.join("duplicate.toml");
+    std::fs::write(
+        &duplicate,
+        "mass = [[1.0]]\ndamping = [[0.1]]\nstiffness = [[1.0]]\nforce = [1.0]\nmass = [[2.0]]\n",
+    )
+    .unwrap();
+    let file = "examples/two_dof_duffing.toml";
+    let cases: [(&[&str], &str); 23] = [
         (&["frf", "--omega", "1:1"], "--omega"),
         (&["frf", "--omega", "0.5"], "--omega"),
         (&["frf", "--g", "1.5"], "--g"),
@@ -123,6 +137,67 @@ fn bad_input_gives_one_line_errors() {
             &["frf", "--system", unknown.to_str().unwrap()],
             "unknown field",
         ),
+        (
+            &["frf", "--system", three.to_str().unwrap()],
+            "analysis.omega: expected 2 values",
+        ),
+        // The duplicate key starts line 5.
+        (
+            &["frf", "--system", duplicate.to_str().unwrap()],
+            "line 5, column 1",
+        ),
+        // The PPF flags have no meaning with a system file.
+        (
+            &["frf", "--system", file, "--g", "0.1"],
+            "--g: not used with --system",
+        ),
+        (
+            &[
+                "frf",
+                "--system",
+                file,
+                "--controller",
+                "lppf",
+                "--delta",
+                "0",
+            ],
+            "--controller, --delta: not used with --system",
+        ),
+        (
+            &["frf", "--system", file, "--beta-ratio", "2"],
+            "--beta-ratio: not used",
+        ),
+        (
+            &["simulate", "--system", file, "--zeta", "0", "--omega", "1"],
+            "--zeta: not used",
+        ),
+        (
+            &["frf", "--beta-ratio", "-1"],
+            "--beta-ratio: must be non-negative",
+        ),
+        (
+            &["frf", "--beta-ratio", "nan"],
+            "--beta-ratio: must be a finite number",
+        ),
+        (
+            &["frf", "--beta", "0.3", "--beta-ratio", "2"],
+            "--beta-ratio",
+        ),
+        (
+            &["frf", "--max-step", "1e-9"],
+            "--max-step: must be from 1e-7",
+        ),
+        (&["frf", "--max-step", "2"], "--max-step"),
+        (
+            &["frf", "--harmonics", "0"],
+            "--harmonics: must be from 1 to 64",
+        ),
+        (
+            &["frf", "--harmonics", "65"],
+            "--harmonics: must be from 1 to 64",
+        ),
+        (&["frf", "--g", "1e300"], "got 1.00000e300"),
+        (&["frf", "--omega", "1e300:1e301"], "e300"),
     ];
     for (args, needle) in cases {
         let out = nppf(args);
@@ -131,6 +206,98 @@ fn bad_input_gives_one_line_errors() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"));
+        // No number is written out in full: 1e300 is not 301 digits.
+        let longest_digits = err
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest_digits <= 16, "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Runs `nppf args`, expects success; returns stderr.
+fn succeeds(args: &[&str]) -> String {
+    let out = nppf(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {err}");
+    err
+}
+
+#[test]
+fn flags_the_controller_does_not_use_are_ignored_with_a_warning() {
+    // Without a controller g, mu and alpha mean nothing: g = 5 is neither refused nor
+    // used for eq. (14). The response is the bare Duffing oscillator's.
+    let err = succeeds(&[
+        "frf",
+        "--controller",
+        "none",
+        "--g",
+        "5",
+        "--omega",
+        "0.5:0.6",
+    ]);
+    assert!(
+        err.contains("warning: --g: not used with --controller none"),
+        "{err}"
+    );
+    assert!(!err.contains("alpha"), "{err}");
+    let v = json(&[
+        "frf",
+        "--controller",
+        "none",
+        "--omega",
+        "0.5:0.6",
+        "--json",
+    ]);
+    assert!(v["parameters"]["g"].is_null() && v["parameters"]["alpha"].is_null());
+    assert_eq!(
+        v["branches"][0]["points"][0]["amplitudes"]
+            .as_array()
+            .unwrap()
+            .len(),
+        1
+    );
+    // The LPPF has no beta; alone it draws no warning.
+    let err = succeeds(&[
+        "frf",
+        "--controller",
+        "lppf",
+        "--beta",
+        "0.3",
+        "--omega",
+        "0.5:0.6",
+    ]);
+    assert!(
+        err.contains("warning: --beta: not used with --controller lppf"),
+        "{err}"
+    );
+    let err = succeeds(&["frf", "--controller", "lppf", "--omega", "0.5:0.6"]);
+    assert!(!err.contains("warning"), "{err}");
+    let v = json(&[
+        "frf",
+        "--controller",
+        "lppf",
+        "--omega",
+        "0.5:0.6",
+        "--json",
+    ]);
+    assert_eq!(v["parameters"]["beta"].as_f64(), Some(0.0));
+}
+
+#[test]
+fn beta_ratio_multiplies_the_rule() {
+    let beta = |args: &[&str]| {
+        let mut all = vec!["frf", "--omega", "0.5:0.6", "--json"];
+        all.extend_from_slice(args);
+        json(&all)["parameters"]["beta"].as_f64().unwrap()
+    };
+    let g: f64 = 0.05;
+    // Eq. (37), and the root of eq. (36) in closed form (nppf::beta_opt_series docs).
+    let series = 2.0 * g - 9.0 / 16.0 * g * g;
+    let exact = g * (32.0 - g) * (16.0 + g) / (4.0 * (g * g + 2.0 * g + 64.0));
+    assert!((beta(&[]) - series).abs() < 1e-15);
+    assert!((beta(&["--beta-ratio", "4"]) - 4.0 * series).abs() < 1e-15);
+    assert!((beta(&["--beta-ratio", "0.25", "--beta-rule", "exact"]) - exact / 4.0).abs() < 1e-14);
 }

@@ -78,8 +78,9 @@ fn jumps(sweep: &Value) -> Vec<(f64, f64)> {
 
 #[test]
 fn stepped_sweeps_jump_at_the_harmonic_balance_folds() {
-    // NPPF at g = 0.05, delta = 0.003 with beta = 4 beta_opt (Figure 4a): a pair of folds.
-    let frf = json(&["frf", "--beta", "0.3944", "--json"]);
+    // NPPF at g = 0.05, delta = 0.003 with beta = 4 beta_opt (eq. 37; Figure 4a): a pair of
+    // folds.
+    let frf = json(&["frf", "--beta-ratio", "4", "--json"]);
     let folds: Vec<f64> = frf["bifurcations"]
         .as_array()
         .unwrap()
@@ -91,11 +92,27 @@ fn stepped_sweeps_jump_at_the_harmonic_balance_folds() {
     let (lo, hi) = (folds[0].min(folds[1]), folds[0].max(folds[1]));
     let step = 0.002;
     let up = jumps(&json(&[
-        "simulate", "--beta", "0.3944", "--sweep", "up", "--omega", "1.0:1.1", "--step", "0.002",
+        "simulate",
+        "--beta-ratio",
+        "4",
+        "--sweep",
+        "up",
+        "--omega",
+        "1.0:1.1",
+        "--step",
+        "0.002",
         "--json",
     ]));
     let down = jumps(&json(&[
-        "simulate", "--beta", "0.3944", "--sweep", "down", "--omega", "1.0:1.1", "--step", "0.002",
+        "simulate",
+        "--beta-ratio",
+        "4",
+        "--sweep",
+        "down",
+        "--omega",
+        "1.0:1.1",
+        "--step",
+        "0.002",
         "--json",
     ]));
     assert_eq!(up.len(), 1, "{up:?}");

@@ -9,7 +9,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
@@ -20,17 +20,19 @@ use serde_json::{json, Value};
 use crate::progress::Progress;
 
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::write_file;
+use super::{num, write_file};
+use crate::system_file::MAX_HARMONICS;
 
 /// Arguments of `nppf frf`.
 #[derive(Args, Debug)]
 pub struct FrfArgs {
     #[command(flatten)]
     pub ppf: PpfArgs,
-    /// A general system file (TOML) instead of the PPF system.
+    /// A general system file (TOML) instead of the PPF system (the PPF flags are then
+    /// refused).
     #[arg(long, value_name = "FILE.toml")]
     pub system: Option<PathBuf>,
-    /// Number of harmonics H (default 5, or the file's analysis.harmonics).
+    /// Number of harmonics H, 1 to 64 (default 5, or the file's analysis.harmonics).
     #[arg(long)]
     pub harmonics: Option<usize>,
     /// Frequency range MIN:MAX (default 0.6:1.5, or the file's analysis.omega).
@@ -39,7 +41,7 @@ pub struct FrfArgs {
     /// DOF whose amplitude is the response (default 0: y1).
     #[arg(long)]
     pub output_dof: Option<usize>,
-    /// Largest continuation step (scaled arclength).
+    /// Largest continuation step (scaled arclength), from 1e-7 (the smallest step) to 1.
     #[arg(long, default_value_t = 0.1)]
     pub max_step: f64,
     /// Write the CSV here instead of stdout.
@@ -75,10 +77,15 @@ impl Problem {
         let omega_flag = omega.map(|o| parse_range("--omega", o)).transpose()?;
         let choice = SystemChoice::from_args(ppf, system)?;
         let output_dof = choice.output_dof(output_dof)?;
-        let harmonics = harmonics.or(choice.analysis.harmonics).unwrap_or(5);
-        if harmonics == 0 {
-            bail!("--harmonics: must be at least 1");
+        if let Some(h) = harmonics {
+            if !(1..=MAX_HARMONICS).contains(&h) {
+                bail!(
+                    "--harmonics: must be from 1 to {MAX_HARMONICS} (larger H takes minutes), got {h}"
+                );
+            }
         }
+        // The file's analysis.harmonics is checked when the file is read.
+        let harmonics = harmonics.or(choice.analysis.harmonics).unwrap_or(5);
         let omega = omega_flag.or(choice.analysis.omega).unwrap_or([0.6, 1.5]);
         let SystemChoice {
             system,
@@ -97,10 +104,14 @@ impl Problem {
     }
 
     pub fn frf_options(&self, max_step: f64) -> Result<FrfOptions> {
-        if !(max_step > 0.0 && max_step <= 1.0) {
-            bail!("--max-step: must be in (0, 1], got {max_step}");
-        }
         let defaults = ContinuationOptions::default();
+        if !(max_step >= defaults.min_step && max_step <= 1.0) {
+            bail!(
+                "--max-step: must be from {:e} (the continuation's smallest step) to 1, got {}",
+                defaults.min_step,
+                num(max_step)
+            );
+        }
         Ok(FrfOptions {
             hb: HbOptions {
                 harmonics: self.harmonics,
@@ -128,20 +139,53 @@ pub struct Computed {
 pub fn compute(problem: &Problem, options: &FrfOptions) -> Result<Computed> {
     let mut progress = Progress::spinner("continuation");
     let response = frequency_response(&problem.system, options, |p| {
-        progress.set_message(format!("Omega = {:.4}", p.omega))
-    })?;
+        progress.set_message(format!("Omega = {}", num(p.omega)))
+    })
+    .map_err(engine_error)?;
     progress.finish();
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
-    let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))?;
+    let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
+        .map_err(engine_error)?;
     Ok(Computed { response, peaks })
+}
+
+/// An engine error as one line, its long numbers shortened.
+fn engine_error(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!(short_numbers(&e.to_string()))
+}
+
+/// `text` with every number written out in more than 16 characters (`{}` of an `f64`
+/// prints 1e300 as 301 digits) replaced by [`num`]'s short form.
+fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        let (before, from) = rest.split_at(start);
+        let len = from
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(from.len());
+        let token = from[..len].trim_end_matches('.');
+        out.push_str(before);
+        match token.parse::<f64>() {
+            Ok(x) if token.len() > 16 => out.push_str(&num(x)),
+            _ => out.push_str(token),
+        }
+        rest = &from[token.len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn termination(t: &Termination) -> String {
     match t {
         Termination::Completed => "completed".into(),
-        Termination::LeftRange { omega } => format!("left the range at Omega = {omega}"),
-        Termination::StepTooSmall { omega } => format!("step below the minimum at Omega = {omega}"),
-        Termination::MaxPoints { omega } => format!("too many points, stopped at Omega = {omega}"),
+        Termination::LeftRange { omega } => format!("left the range at Omega = {}", num(*omega)),
+        Termination::StepTooSmall { omega } => {
+            format!("step below the minimum at Omega = {}", num(*omega))
+        }
+        Termination::MaxPoints { omega } => {
+            format!("too many points, stopped at Omega = {}", num(*omega))
+        }
     }
 }
 
@@ -251,4 +295,25 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         write_csv(&mut std::io::stdout().lock(), &problem, &computed)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_in_messages_are_shortened() {
+        let huge = format!("singular at Omega = {} (undamped?)", 1e300);
+        assert_eq!(
+            short_numbers(&huge),
+            "singular at Omega = 1.00000e300 (undamped?)"
+        );
+        let tiny = format!("at {}.", 1e-20);
+        assert_eq!(short_numbers(&tiny), "at 1.00000e-20.");
+        // Short numbers, words with digits and the rest are kept as written.
+        let plain = "line 5, column 12: q0 at Omega = 1.0123456789, 3 points; é 7";
+        assert_eq!(short_numbers(plain), plain);
+        assert_eq!(short_numbers(""), "");
+        assert_eq!(short_numbers("12345678901234567890"), "1.23457e19");
+    }
 }

@@ -1,5 +1,6 @@
-//! What `frf` and `simulate` share: the PPF system's flags (eq. 4-6 with the tuning of
-//! eq. 11, 14, 36-37), or a general system file, and frequency ranges.
+//! What `nppf frf` and `nppf simulate` share: the PPF system's flags (eq. 4-6 with the
+//! tuning of eq. 11, 14, 36-37), or a general system file (`--system`, which the PPF
+//! flags conflict with), and frequency ranges.
 
 use std::path::PathBuf;
 
@@ -11,6 +12,7 @@ use nppf_ppf::system::{normalised_system, Control};
 use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::{json, Value};
 
+use super::num;
 use crate::system_file;
 
 /// Which controller acts on the Duffing oscillator.
@@ -21,85 +23,172 @@ pub enum ControllerArg {
     None,
 }
 
+impl ControllerArg {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Lppf => "lppf",
+            Self::Nppf => "nppf",
+            Self::None => "none",
+        }
+    }
+}
+
 /// How β is chosen when `--beta` is not given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BetaRule {
     /// Eq. (37) as printed: β = 2g − 9/16 g².
     Series,
-    /// The root of the equal-peak condition (36) at first order in δ.
+    /// The root of the equal-peak condition (36) at first order in δ, always solved for
+    /// μ = 1, α = α_opt (eq. 11, 14) and an undamped primary, whatever --mu, --alpha and
+    /// --zeta are (2g for g < 1e-5).
     Exact,
 }
 
-/// The PPF system's parameters, shared by `frf` and `simulate`.
-#[derive(Args, Debug, Clone)]
+/// The defaults of the PPF flags: the paper's Figure 4(b) NPPF.
+pub const DEFAULT_CONTROLLER: ControllerArg = ControllerArg::Nppf;
+pub const DEFAULT_G: f64 = 0.05;
+pub const DEFAULT_DELTA: f64 = 0.003;
+pub const DEFAULT_ZETA: f64 = 0.01;
+
+/// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
+/// optional so that one given with `--system` is refused, and one that the chosen
+/// controller does not use (β for `lppf`; g, μ, α and β for `none`) draws a warning.
+#[derive(Args, Debug, Clone, Default)]
 pub struct PpfArgs {
-    /// Controller on the Duffing oscillator.
-    #[arg(long, value_enum, default_value = "nppf")]
-    pub controller: ControllerArg,
-    /// Normalised gain g (eq. 4), in (0, mu^2).
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
-    pub g: f64,
-    /// Normalised nonlinearity delta = k3 F_d^2 / k_t^3 (eq. 4).
-    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
-    pub delta: f64,
-    /// Cubic coefficient beta of the NPPF (eq. 6); default from --beta-rule.
-    #[arg(long, allow_negative_numbers = true, conflicts_with = "beta_rule")]
+    /// Controller on the Duffing oscillator [default: nppf].
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// Normalised gain g (eq. 4), in (0, mu^2) [default: 0.05].
+    #[arg(long, allow_negative_numbers = true)]
+    pub g: Option<f64>,
+    /// Normalised nonlinearity delta = k3 F_d^2 / k_t^3 (eq. 4) [default: 0.003].
+    #[arg(long, allow_negative_numbers = true)]
+    pub delta: Option<f64>,
+    /// Cubic coefficient beta of the NPPF (eq. 6) [default: --beta-ratio x the
+    /// --beta-rule value].
+    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["beta_rule", "beta_ratio"])]
     pub beta: Option<f64>,
-    /// Rule for beta when --beta is not given.
-    #[arg(long, value_enum, default_value = "series")]
-    pub beta_rule: BetaRule,
-    /// Frequency ratio mu; default eq. (11): 1.
+    /// Rule for beta when --beta is not given: series (eq. 37) or exact (eq. 36 solved
+    /// for mu = 1, alpha = alpha_opt, zeta = 0, whatever --mu, --alpha, --zeta are)
+    /// [default: series].
+    #[arg(long, value_enum)]
+    pub beta_rule: Option<BetaRule>,
+    /// beta = R x the --beta-rule value, R finite and >= 0 (Figure 4(a) uses
+    /// beta / beta_opt = 1/4 to 4) [default: 1].
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub beta_ratio: Option<f64>,
+    /// Frequency ratio mu [default: eq. (11), 1].
     #[arg(long, allow_negative_numbers = true)]
     pub mu: Option<f64>,
-    /// Controller damping alpha; default eq. (14).
+    /// Controller damping alpha [default: eq. (14), alpha_opt(g)].
     #[arg(long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
-    /// Modal damping ratio of the primary (section 2.4: 1 %).
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
-    pub zeta: f64,
+    /// Modal damping ratio of the primary [default: 0.01, section 2.4].
+    #[arg(long, allow_negative_numbers = true)]
+    pub zeta: Option<f64>,
+}
+
+fn finite(name: &str, v: f64) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        bail!("--{name}: must be a finite number, got {v}")
+    }
 }
 
 impl PpfArgs {
-    /// The normalised parameters, tuned by eq. (11), (14) and (37)/(36) unless overridden.
-    pub fn normalised(&self) -> Result<Normalised> {
-        let finite = |name: &str, v: f64| -> Result<f64> {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                bail!("--{name}: must be a finite number, got {v}")
-            }
+    /// The controller, given or default.
+    pub fn controller(&self) -> ControllerArg {
+        self.controller.unwrap_or(DEFAULT_CONTROLLER)
+    }
+
+    /// The flags given on the command line, in the order of `--help`.
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            ("--controller", self.controller.is_some()),
+            ("--g", self.g.is_some()),
+            ("--delta", self.delta.is_some()),
+            ("--beta", self.beta.is_some()),
+            ("--beta-rule", self.beta_rule.is_some()),
+            ("--beta-ratio", self.beta_ratio.is_some()),
+            ("--mu", self.mu.is_some()),
+            ("--alpha", self.alpha.is_some()),
+            ("--zeta", self.zeta.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(flag, given)| given.then_some(flag))
+        .collect()
+    }
+
+    /// The given flags that the chosen controller does not use: the β flags without the
+    /// NPPF, and g, μ, α as well without a controller.
+    pub fn unused(&self) -> Vec<&'static str> {
+        let unused: &[&str] = match self.controller() {
+            ControllerArg::Nppf => &[],
+            ControllerArg::Lppf => &["--beta", "--beta-rule", "--beta-ratio"],
+            ControllerArg::None => &[
+                "--g",
+                "--beta",
+                "--beta-rule",
+                "--beta-ratio",
+                "--mu",
+                "--alpha",
+            ],
         };
-        let g = finite("g", self.g)?;
-        let mu = finite("mu", self.mu.unwrap_or(1.0))?;
-        if mu <= 0.0 {
-            bail!("--mu: must be positive, got {mu}");
-        }
-        if self.controller != ControllerArg::None && !(g > 0.0 && g < mu * mu) {
-            bail!(
-                "--g: must be in (0, mu^2) = (0, {}) for a stable loop (eq. 20), got {g}",
-                mu * mu
-            );
-        }
-        let delta = finite("delta", self.delta)?;
+        self.given()
+            .into_iter()
+            .filter(|f| unused.contains(f))
+            .collect()
+    }
+
+    /// The normalised parameters, tuned by eq. (11), (14) and (37)/(36) unless
+    /// overridden. Without a controller, g, μ, α and β are not computed or checked (they
+    /// are 0, 1, 0 and 0); with the LPPF, β is 0.
+    pub fn normalised(&self) -> Result<Normalised> {
+        let delta = finite("delta", self.delta.unwrap_or(DEFAULT_DELTA))?;
         if delta < 0.0 {
-            bail!("--delta: must be non-negative, got {delta}");
+            bail!("--delta: must be non-negative, got {}", num(delta));
         }
-        let zeta = finite("zeta", self.zeta)?;
+        let zeta = finite("zeta", self.zeta.unwrap_or(DEFAULT_ZETA))?;
         if zeta < 0.0 {
-            bail!("--zeta: must be non-negative, got {zeta}");
+            bail!("--zeta: must be non-negative, got {}", num(zeta));
+        }
+        let controller = self.controller();
+        if controller == ControllerArg::None {
+            return Ok(Normalised {
+                omega_1: 1.0,
+                mu: 1.0,
+                g: 0.0,
+                delta,
+                beta: 0.0,
+                alpha: 0.0,
+                zeta,
+            });
+        }
+        let g = finite("g", self.g.unwrap_or(DEFAULT_G))?;
+        let mu = finite("mu", self.mu.unwrap_or(lppf::MU_OPT))?;
+        if mu <= 0.0 {
+            bail!("--mu: must be positive, got {}", num(mu));
+        }
+        if !(g > 0.0 && g < mu * mu) {
+            bail!(
+                "--g: must be in (0, mu^2) = (0, {}) for a stable loop (eq. 20), got {}",
+                num(mu * mu),
+                num(g)
+            );
         }
         let alpha = match self.alpha {
             Some(a) => finite("alpha", a)?,
-            None if g > 0.0 && g < 1.0 => lppf::alpha_opt(g),
+            None if g < 1.0 => lppf::alpha_opt(g),
             None => bail!("--alpha: eq. (14) needs 0 < g < 1; give --alpha"),
         };
         if alpha <= 0.0 {
-            bail!("--alpha: must be positive, got {alpha}");
+            bail!("--alpha: must be positive, got {}", num(alpha));
         }
-        let beta = match (self.beta, self.beta_rule) {
-            (Some(b), _) => finite("beta", b)?,
-            (None, BetaRule::Series) => nppf::beta_opt_series(g),
-            (None, BetaRule::Exact) => nppf::beta_opt_exact(g)?,
+        let beta = if controller == ControllerArg::Nppf {
+            self.beta_value(g)?
+        } else {
+            0.0
         };
         Ok(Normalised {
             omega_1: 1.0,
@@ -112,8 +201,26 @@ impl PpfArgs {
         })
     }
 
+    /// β of the NPPF: `--beta`, else `--beta-ratio` times the `--beta-rule` value.
+    fn beta_value(&self, g: f64) -> Result<f64> {
+        if let Some(b) = self.beta {
+            return finite("beta", b);
+        }
+        let ratio = finite("beta-ratio", self.beta_ratio.unwrap_or(1.0))?;
+        if ratio < 0.0 {
+            bail!("--beta-ratio: must be non-negative, got {}", num(ratio));
+        }
+        let rule = match self.beta_rule.unwrap_or(BetaRule::Series) {
+            BetaRule::Series => nppf::beta_opt_series(g),
+            BetaRule::Exact => {
+                nppf::beta_opt_exact(g).map_err(|e| anyhow::anyhow!("--beta-rule exact: {e}"))?
+            }
+        };
+        Ok(ratio * rule)
+    }
+
     pub fn control(&self) -> Control {
-        match self.controller {
+        match self.controller() {
             ControllerArg::Lppf => Control::Lppf,
             ControllerArg::Nppf => Control::Nppf,
             ControllerArg::None => Control::None,
@@ -151,35 +258,56 @@ pub struct SystemChoice {
 }
 
 impl SystemChoice {
+    /// The system file if `system` is given (any PPF flag is then an error), else the PPF
+    /// system, with a warning on stderr for each given flag its controller does not use.
     pub fn from_args(ppf: &PpfArgs, system: Option<&PathBuf>) -> Result<Self> {
-        Ok(match system {
-            Some(path) => {
-                let loaded = system_file::load(path)?;
-                Self {
-                    dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
-                    description: json!({ "system_file": path.display().to_string() }),
-                    system: loaded.system,
-                    analysis: loaded.analysis,
-                }
+        if let Some(path) = system {
+            let given = ppf.given();
+            if !given.is_empty() {
+                bail!(
+                    "{}: not used with --system (the file defines the whole system)",
+                    given.join(", ")
+                );
             }
-            None => {
-                let p = ppf.normalised()?;
-                let control = ppf.control();
-                Self {
-                    system: normalised_system(&p, control)?,
-                    dof_names: if control == Control::None {
-                        vec!["y1".into()]
-                    } else {
-                        vec!["y1".into(), "y2".into()]
-                    },
-                    analysis: system_file::Analysis::default(),
-                    description: json!({
-                        "controller": format!("{:?}", ppf.controller).to_lowercase(),
-                        "g": p.g, "mu": p.mu, "alpha": p.alpha, "delta": p.delta,
-                        "beta": if control == Control::Nppf { p.beta } else { 0.0 }, "zeta": p.zeta,
-                    }),
-                }
-            }
+            let loaded = system_file::load(path)?;
+            return Ok(Self {
+                dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
+                description: json!({ "system_file": path.display().to_string() }),
+                system: loaded.system,
+                analysis: loaded.analysis,
+            });
+        }
+        let unused = ppf.unused();
+        if !unused.is_empty() {
+            eprintln!(
+                "warning: {}: not used with --controller {} (ignored)",
+                unused.join(", "),
+                ppf.controller().name()
+            );
+        }
+        let p = ppf.normalised()?;
+        let control = ppf.control();
+        let description = match control {
+            Control::None => json!({
+                "controller": "none",
+                "g": null, "mu": null, "alpha": null, "beta": null,
+                "delta": p.delta, "zeta": p.zeta,
+            }),
+            _ => json!({
+                "controller": ppf.controller().name(),
+                "g": p.g, "mu": p.mu, "alpha": p.alpha, "delta": p.delta,
+                "beta": p.beta, "zeta": p.zeta,
+            }),
+        };
+        Ok(Self {
+            system: normalised_system(&p, control)?,
+            dof_names: if control == Control::None {
+                vec!["y1".into()]
+            } else {
+                vec!["y1".into(), "y2".into()]
+            },
+            analysis: system_file::Analysis::default(),
+            description,
         })
     }
 
@@ -193,5 +321,134 @@ impl SystemChoice {
             );
         }
         Ok(d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        ppf: PpfArgs,
+    }
+
+    fn args(flags: &[&str]) -> PpfArgs {
+        Cli::try_parse_from(std::iter::once("nppf").chain(flags.iter().copied()))
+            .unwrap_or_else(|e| panic!("{flags:?}: {e}"))
+            .ppf
+    }
+
+    fn error(flags: &[&str]) -> String {
+        format!("{:#}", args(flags).normalised().unwrap_err())
+    }
+
+    #[test]
+    fn defaults_are_the_figure_4b_nppf() {
+        let a = args(&[]);
+        assert!(a.given().is_empty() && a.unused().is_empty());
+        let p = a.normalised().unwrap();
+        let g: f64 = 0.05;
+        // Eq. (11), (14), (37).
+        let alpha = (3.0 * g / (4.0 * (2.0 - g))).sqrt();
+        assert_eq!((p.g, p.mu, p.delta, p.zeta), (g, 1.0, 0.003, 0.01));
+        assert!((p.alpha - alpha).abs() < 1e-15);
+        assert!((p.beta - (2.0 * g - 9.0 / 16.0 * g * g)).abs() < 1e-15);
+        assert_eq!(a.control(), Control::Nppf);
+    }
+
+    #[test]
+    fn beta_ratio_scales_the_rule() {
+        let g: f64 = 0.05;
+        let series = 2.0 * g - 9.0 / 16.0 * g * g;
+        // The root of eq. (36) in closed form (nppf::beta_opt_series docs).
+        let exact = g * (32.0 - g) * (16.0 + g) / (4.0 * (g * g + 2.0 * g + 64.0));
+        for (flags, want) in [
+            (&["--beta-ratio", "4"][..], 4.0 * series),
+            (&["--beta-ratio", "0.25"], 0.25 * series),
+            (&["--beta-ratio", "0"], 0.0),
+            (&["--beta-ratio", "4", "--beta-rule", "exact"], 4.0 * exact),
+            (&["--beta-rule", "exact"], exact),
+            (&["--beta", "0.3"], 0.3),
+        ] {
+            let beta = args(flags).normalised().unwrap().beta;
+            assert!((beta - want).abs() <= 1e-14, "{flags:?}: {beta} vs {want}");
+        }
+        for bad in ["-1", "nan", "inf"] {
+            assert!(error(&["--beta-ratio", bad]).starts_with("--beta-ratio: must be"));
+        }
+        // --beta fixes beta: a ratio or a rule beside it is a usage error.
+        for other in [["--beta-ratio", "2"], ["--beta-rule", "exact"]] {
+            let flags = ["nppf", "--beta", "0.3", other[0], other[1]];
+            assert!(Cli::try_parse_from(flags).is_err(), "{flags:?}");
+        }
+    }
+
+    #[test]
+    fn no_controller_neither_computes_nor_checks_g_mu_alpha() {
+        // g = 5 is outside eq. (20) and eq. (14); neither applies without a controller.
+        let a = args(&["--controller", "none", "--g", "5", "--mu", "-1"]);
+        let p = a.normalised().unwrap();
+        assert_eq!((p.g, p.alpha, p.beta), (0.0, 0.0, 0.0));
+        assert_eq!(a.unused(), ["--g", "--mu"]);
+        let a = args(&["--controller", "none", "--delta", "0.01", "--zeta", "0.02"]);
+        assert!(a.unused().is_empty());
+        assert_eq!(a.normalised().unwrap().delta, 0.01);
+        // delta and zeta still count.
+        assert!(error(&["--controller", "none", "--delta", "-1"]).starts_with("--delta"));
+    }
+
+    #[test]
+    fn lppf_does_not_use_the_beta_flags() {
+        let a = args(&["--controller", "lppf"]);
+        assert!(a.unused().is_empty());
+        assert_eq!(a.normalised().unwrap().beta, 0.0);
+        let a = args(&[
+            "--controller",
+            "lppf",
+            "--beta-rule",
+            "exact",
+            "--beta-ratio",
+            "2",
+        ]);
+        assert_eq!(a.unused(), ["--beta-rule", "--beta-ratio"]);
+        assert_eq!(a.normalised().unwrap().beta, 0.0);
+        assert_eq!(
+            args(&["--controller", "lppf", "--beta", "1"]).unused(),
+            ["--beta"]
+        );
+        assert_eq!(
+            args(&["--g", "0.1", "--zeta", "0", "--controller", "nppf"]).given(),
+            ["--controller", "--g", "--zeta"]
+        );
+    }
+
+    #[test]
+    fn errors_name_the_flag_and_keep_numbers_short() {
+        let e = error(&["--g", "1e300"]);
+        assert!(
+            e.starts_with("--g: must be in (0, mu^2)") && e.len() < 100,
+            "{e}"
+        );
+        assert!(error(&["--mu", "0"]).starts_with("--mu: must be positive"));
+        assert!(error(&["--alpha", "-1e200"]).len() < 60);
+        assert!(error(&["--g", "1.5", "--mu", "2"]).starts_with("--alpha: eq. (14)"));
+        // Eq. (36) has real fixed points only for g < 2 (here mu = 2 allows g up to 4).
+        let e = error(&[
+            "--beta-rule",
+            "exact",
+            "--g",
+            "2.5",
+            "--mu",
+            "2",
+            "--alpha",
+            "0.1",
+        ]);
+        assert!(
+            e.starts_with("--beta-rule exact: g: must be in (0, 2)"),
+            "{e}"
+        );
     }
 }
