@@ -22,6 +22,8 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// H-infinity tuning of the LPPF and NPPF controllers (eq. 7-37, exact minimax).
+    /// The main job: tuned LPPF and NPPF, predicted responses at every excitation level, plots.
+    Design(commands::design::DesignArgs),
     Tune(commands::tune::TuneArgs),
     /// Frequency response by harmonic balance + continuation, with Hill stability and bifurcations (section 2.4).
     Frf(commands::frf::FrfArgs),
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Err(e) => return commands::usage_error(e),
     };
     let result = match cli.command {
+        Command::Design(args) => commands::design::run(&args),
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),

@@ -32,23 +32,8 @@ impl FrfPlot {
         }
     }
 
-    /// The figure, for axis settings (`x_range`, `y_scale`, ...).
-    pub fn map_figure(mut self, f: impl FnOnce(Figure) -> Figure) -> Self {
-        self.figure = f(self.figure);
-        self
-    }
-
-    /// The next colour of the cycle.
-    pub fn next_colour(&self) -> Rgb {
+    fn next_colour(&self) -> Rgb {
         CYCLE[self.curves % CYCLE.len()]
-    }
-
-    /// Adds a plain curve (no stability), e.g. a closed-form receptance.
-    pub fn add_curve(&mut self, x: &[f64], y: &[f64], label: &str) -> &mut Self {
-        let colour = self.next_colour();
-        self.figure.add(Line::new(x, y).label(label).colour(colour));
-        self.curves += 1;
-        self
     }
 
     /// Adds a continued branch with `amplitude(x)` on the y axis and its bifurcations.

@@ -1,5 +1,6 @@
 //! The subcommands of `nppf`, one file each, and what they share.
 
+pub mod design;
 pub mod frf;
 pub mod reproduce;
 pub mod simulate;

@@ -19,6 +19,7 @@ use serde_json::{json, Value};
 
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
 use super::write_file;
+use crate::plots::{lines, pretty, save};
 use crate::progress::Progress;
 
 /// Direction of a stepped sweep.
@@ -66,6 +67,10 @@ pub struct SimulateArgs {
     /// of objects for a stepped sweep).
     #[arg(long)]
     pub json: bool,
+    /// Also draw the result to this file (.svg or .png): the time series, the stepped
+    /// sweep's amplitudes, or the continuous sweep's response and envelope.
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Runs `nppf simulate`.
@@ -149,6 +154,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             Ok(())
         })?;
     }
+    if let Some(path) = &args.plot {
+        let name = pretty(&choice.dof_names[dof]);
+        save(
+            &lines("t", &name, &[("", &state.time, &state.displacements[dof])]),
+            path,
+        )?;
+    }
     let summary = steady_json(&state, dof);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -201,6 +213,15 @@ fn report_stepped(
     dof: usize,
     states: &[SteadyState],
 ) -> Result<()> {
+    if let Some(path) = &args.plot {
+        let omega: Vec<f64> = states.iter().map(|s| s.omega).collect();
+        let max: Vec<f64> = states.iter().map(|s| s.max_abs[dof]).collect();
+        let label = format!("max |{}|", pretty(&choice.dof_names[dof]));
+        save(
+            &lines("Ω", &label, &[("stepped sweep", &omega, &max)]),
+            path,
+        )?;
+    }
     if let Some(path) = &args.out {
         write_file(path, |w| {
             let names = &choice.dof_names;
@@ -283,6 +304,21 @@ fn report_linear(
             Ok(())
         })?;
     }
+    if let Some(path) = &args.plot {
+        let omega: Vec<f64> = r.frequency.iter().map(|f| tau * f).collect();
+        let name = pretty(&choice.dof_names[dof]);
+        save(
+            &lines(
+                "Ω(t)",
+                &name,
+                &[
+                    (name.as_str(), &omega, &r.response[dof]),
+                    ("envelope", &omega, &r.envelope[dof]),
+                ],
+            ),
+            path,
+        )?;
+    }
     let env = &r.envelope[dof];
     let (jmax, emax) =
         env.iter().enumerate().fold(
@@ -301,8 +337,8 @@ fn report_linear(
     } else {
         println!(
             "sweep {:.4} -> {:.4}: {} samples, envelope max |{}| = {:.6} at Omega = {:.5}",
-            summary["omega_start"],
-            summary["omega_end"],
+            tau * r.frequency[0],
+            tau * r.frequency[r.frequency.len() - 1],
             r.time.len(),
             choice.dof_names[dof],
             emax,

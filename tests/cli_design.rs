@@ -1,0 +1,79 @@
+//! `nppf design`, the main job, on the built-in test bed.
+
+use assert_cmd::Command;
+use num_complex::Complex64;
+use serde_json::Value;
+
+#[test]
+fn design_of_the_test_bed() {
+    let dir = std::env::temp_dir().join(format!("nppf-design-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Table 1's plant and gain, with a vanishing level (0.1 mN, delta ~ 1e-7) first.
+    let config = dir.join("bed.toml");
+    std::fs::write(
+        &config,
+        "[plant]\nm1 = 0.093\nk_t = 270.27\nk3 = 2e8\nzeta = 0.01\n[controller]\ng1 = 39000\n\
+         [excitation]\nlevels = [0.0001, 0.004, 0.008, 0.012, 0.0165, 0.020, 0.023, 0.027]\n",
+    )
+    .unwrap();
+    let out = Command::cargo_bin("nppf")
+        .unwrap()
+        .args([
+            "design",
+            "--json",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f = |x: &Value| x.as_f64().unwrap();
+    let levels = v["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 8);
+
+    // At 0.1 mN the system is linear to 1e-6: the LPPF's maximum is that of eq. (7) with
+    // the primary's 1 % damping, max over a fine grid (Table 1: k_t = 270.27 N/m).
+    let (g, a, zeta, k_t) = (f(&v["lppf"]["g"]), f(&v["lppf"]["alpha"]), 0.01, 270.27);
+    let linear_max = (1..20000)
+        .map(|i| {
+            let s = Complex64::new(0.0, 0.5 + 2.0 * i as f64 / 20000.0);
+            let c = s * s + 2.0 * a * s + 1.0;
+            (c / ((s * s + 2.0 * zeta * s + 1.0) * c - g)).norm() / k_t
+        })
+        .fold(0.0, f64::max);
+    let lppf0 = f(&levels[0]["lppf"]["max_receptance_m_per_n"]);
+    assert!(
+        (lppf0 - linear_max).abs() < 1e-5 * linear_max,
+        "{lppf0} vs {linear_max}"
+    );
+
+    // Both controllers reduce the peak at every level up to 16.5 mN, and the NPPF keeps
+    // its peaks equal to a higher level than the LPPF (the paper's finding).
+    for lv in &levels[..5] {
+        assert!(
+            f(&lv["lppf"]["peak_reduction_db"]) > 5.0 && f(&lv["nppf"]["peak_reduction_db"]) > 5.0
+        );
+    }
+    let lppf = f(&v["lppf"]["largest_equal_peak_force_n"]);
+    let nppf = f(&v["nppf"]["largest_equal_peak_force_n"]);
+    assert!(nppf > lppf, "NPPF {nppf} vs LPPF {lppf}");
+    assert!(f(&v["lppf"]["stability_margin"]) > 0.0);
+    for file in [
+        "frf_lppf.svg",
+        "frf_nppf.png",
+        "frf_none.png",
+        "frf.csv",
+        "summary.json",
+    ] {
+        let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|_| panic!("{file} missing"));
+        assert!(meta.len() > 1000, "{file} is too small");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
