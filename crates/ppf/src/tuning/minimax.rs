@@ -43,8 +43,8 @@
 //!    moves `d` by at most `eps / s`, but `1 - mu` is below `eps` (so `mu` rounds to 1
 //!    and `d` to 0, its optimum being `O(g^(3/2))`) whenever `eps / s` is large; the
 //!    peaks then differ by less than `1e-12` relative.
-//! 6. The fixed-point design is within `O(g^(3/2))` (relative) of the minimax, below
-//!    rounding for `g < 1e-10`: if the fixed-point design also passes the check and its
+//! 6. The fixed-point design is within `0.0124 g^(3/2)` (relative) of the minimax, below
+//!    rounding for g below about `7e-10`: if the fixed-point design also passes the check and its
 //!    computed maximum is not larger, it is returned, so the reported minimax peak never
 //!    exceeds [`fixed_point_peak`].
 //!
@@ -692,6 +692,7 @@ mod tests {
     /// of step 3 in the original variables, peaks from the roots of the quintic in
     /// `u = Omega^2 - 1` and derivatives by numerical differentiation: `(g, mu, alpha,
     /// peak)`.
+    #[allow(clippy::excessive_precision)] // the digits as computed, rounded by the compiler
     const REFERENCE: [(f64, f64, f64, f64); 5] = [
         (
             0.05,

@@ -46,11 +46,13 @@ pub fn beta_opt_series(g: f64) -> f64 {
 ///
 /// The root is the ratio `(a2 - a1) / (b1 - b2)` of differences of first-order
 /// amplitude slopes at the two fixed points, each much larger than the difference: it
-/// loses about `0.15 eps / g` (relative) to cancellation (measured: 3e-5 at `g = 1e-12`,
-/// NaN from `0 / 0` below `g ~ 2e-17`). The asymptote `2 g` has the relative error
-/// `(9/512) g^2 + O(g^3)` (from the series of the closed form, see [`beta_opt_series`]).
-/// The two errors are equal near `g = (8.5 eps)^(1/3) ~ 1.2e-5`; switching at `1e-5`
-/// keeps the error of [`beta_opt_exact`] below about `2e-12` (relative) for every gain.
+/// loses up to about `0.2 eps / g` (relative) to cancellation (measured against the
+/// closed form: 3e-5 at `g = 1e-12`, NaN from `0 / 0` below `g ~ 2e-17`). The asymptote
+/// `2 g` has the relative error `(9/512) g^2 + O(g^3)` (from the series of the closed
+/// form, see [`beta_opt_series`]). The two errors are equal near
+/// `g = (11 eps)^(1/3) ~ 1.4e-5`; switching at `1e-5` keeps the error of
+/// [`beta_opt_exact`] within a few `1e-12` (relative) for every gain: at most `1.8e-12`
+/// from the asymptote below the switch, about `0.2 eps / g <= 4.4e-12` above it.
 pub const BETA_ASYMPTOTE_BELOW: f64 = 1e-5;
 
 /// The first-order expansion in delta of the one-term harmonic balance at one frequency:
