@@ -163,6 +163,7 @@ fn slow_continuous_sweep_envelope_reaches_the_harmonic_balance_peak() {
 #[test]
 fn bad_simulate_input_is_refused() {
     for args in [
+        vec!["simulate"],
         vec!["simulate", "--omega", "1:2"],
         vec!["simulate", "--omega", "-1"],
         vec!["simulate", "--omega", "x"],

@@ -28,11 +28,18 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
             ExitCode::from(2)
         }
         _ => {
+            // The first line names the argument, except for missing arguments, whose names
+            // follow on the next lines: join those onto one line.
             let text = e.to_string();
-            eprintln!(
-                "{}",
-                text.lines().next().unwrap_or("error: invalid arguments")
-            );
+            let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+            let first = lines.next().unwrap_or("error: invalid arguments");
+            let line = if e.kind() == ErrorKind::MissingRequiredArgument {
+                let names: Vec<&str> = lines.take_while(|l| l.starts_with(' ')).map(str::trim).collect();
+                format!("{first} {}", names.join(", "))
+            } else {
+                first.to_string()
+            };
+            eprintln!("{line}");
             ExitCode::from(2)
         }
     }
