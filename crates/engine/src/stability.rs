@@ -10,7 +10,7 @@
 //! disturbs the copies with large `|k|` most. The `2N` eigenvalues with the smallest
 //! `|Im λ|` are kept: they are the copies with `k` near zero, whose eigenvectors are
 //! dominated by the low harmonics that the truncation resolves best (the rule of
-//! Detroux et al. 2015, the paper's ref. [37]), with one refinement: an eigenvalue that is
+//! Detroux et al. 2015, the paper's ref. \[37\]), with one refinement: an eigenvalue that is
 //! a copy `± iΩ` of one already kept is skipped, so each exponent counts once even at
 //! `|Im λ| = Ω/2`, where both copies are equally near (a negative real multiplier).
 //! Imaginary parts are thus in `[−Ω/2, Ω/2]`, and the Floquet multipliers are `e^{λT}`,
