@@ -301,3 +301,23 @@ fn beta_ratio_multiplies_the_rule() {
     assert!((beta(&["--beta-ratio", "4"]) - 4.0 * series).abs() < 1e-15);
     assert!((beta(&["--beta-ratio", "0.25", "--beta-rule", "exact"]) - exact / 4.0).abs() < 1e-14);
 }
+
+#[test]
+fn maximum_reports_a_resonance_beyond_the_range() {
+    // The detuned LPPF at delta = 0.005: its second resonance lies beyond Omega = 1.5, so the
+    // largest response is at the range end, above every interior peak.
+    let v = json(&["frf", "--controller", "lppf", "--delta", "0.005", "--json"]);
+    let m = &v["maximum"];
+    assert_eq!(m["at_range_end"], true);
+    assert_eq!(m["omega"].as_f64().unwrap(), 1.5);
+    let highest = v["peaks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["amplitude"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!(m["amplitude"].as_f64().unwrap() > 2.0 * highest);
+    // The optimal NPPF's maximum is its higher peak.
+    let n = json(&["frf", "--json"]);
+    assert_eq!(n["maximum"]["at_range_end"], false);
+}

@@ -226,7 +226,33 @@ pub fn to_json(problem: &Problem, c: &Computed) -> Value {
             "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "peaks": c.peaks.iter().map(|p| json!({ "branch": 0, "omega": p.omega, "amplitude": p.amplitude })).collect::<Vec<_>>(),
+        "maximum": maximum(problem, c),
     })
+}
+
+/// The largest response over the range: the highest peak, or a range end when the
+/// response is still rising there (a resonance beyond the range).
+fn maximum(problem: &Problem, c: &Computed) -> Value {
+    let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
+    let points = c
+        .response
+        .points()
+        .iter()
+        .map(|p| (p.omega, max_abs(&p.x, n, h, d), true));
+    let (omega, amplitude, at_end) = c
+        .peaks
+        .iter()
+        .map(|p| (p.omega, p.amplitude, false))
+        .chain(points)
+        .fold((f64::NAN, f64::NEG_INFINITY, false), |a, b| {
+            if b.1 > a.1 {
+                b
+            } else {
+                a
+            }
+        });
+    let at_range_end = at_end && problem.omega.iter().any(|&w| (w - omega).abs() < 1e-12);
+    json!({ "omega": omega, "amplitude": amplitude, "at_range_end": at_range_end })
 }
 
 /// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
