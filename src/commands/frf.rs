@@ -183,6 +183,7 @@ fn termination(t: &Termination) -> String {
         Termination::StepTooSmall { omega } => {
             format!("step below the minimum at Omega = {}", num(*omega))
         }
+        Termination::Closed => "closed (an isola)".into(),
         Termination::MaxPoints { omega } => {
             format!("too many points, stopped at Omega = {}", num(*omega))
         }

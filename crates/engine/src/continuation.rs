@@ -110,13 +110,16 @@ pub enum Termination {
     StepTooSmall { omega: f64 },
     /// `max_points` points were computed before the end of the range.
     MaxPoints { omega: f64 },
+    /// The branch came back to its first point: a closed curve (an isola), complete.
+    Closed,
 }
 
 impl Termination {
-    /// Only [`Termination::Completed`] covers the whole range: a branch that turned back
-    /// and left through its start has not reached the far end.
+    /// [`Termination::Completed`] covers the whole range and [`Termination::Closed`] the
+    /// whole closed curve; a branch that turned back and left through its start has not
+    /// reached the far end.
     pub fn is_complete(&self) -> bool {
-        matches!(self, Self::Completed)
+        matches!(self, Self::Completed | Self::Closed)
     }
 }
 
@@ -323,6 +326,14 @@ impl<'h, 'a> Corrector<'h, 'a> {
         Ok(t)
     }
 
+    /// Largest scaled difference between two points (scales of the first).
+    pub fn distance(&self, x: &[f64], omega: f64, y: &[f64], w: f64) -> f64 {
+        let (sx, so) = self.scales(x);
+        x.iter().zip(y).fold((omega - w).abs() / so, |m, (a, b)| {
+            m.max((a - b).abs() / sx)
+        })
+    }
+
     /// Cosine of the angle between two directions (original variables), both measured in
     /// the scaled variables of `x`.
     pub fn cosine(&self, x: &[f64], a: &[f64], b: &[f64]) -> f64 {
@@ -484,6 +495,9 @@ pub fn trace_from(
     on_point(&first);
     let mut points = vec![first];
     let mut ds = options.initial_step;
+    // Set once the branch is far (scaled distance above 0.5) from its first point, so that
+    // coming back within a step of it closes the curve.
+    let mut away = false;
     let termination = loop {
         let last = points.last().expect("branch has a first point");
         if points.len() >= options.max_points {
@@ -564,7 +578,12 @@ pub fn trace_from(
             step: ds,
         };
         on_point(&p);
+        let back = corrector.distance(&points[0].x, points[0].omega, &p.x, p.omega);
         points.push(p);
+        if away && back < 1.5 * ds {
+            break Termination::Closed;
+        }
+        away |= back > 0.5;
         let target = options.target_iterations;
         ds = if iterations < target {
             ds * 1.5

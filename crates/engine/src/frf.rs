@@ -47,6 +47,16 @@ pub fn frequency_response(
 ) -> Result<FrequencyResponse, EngineError> {
     let mut hb = HarmonicBalance::new(system, options.hb)?;
     let branch = trace_branch(&mut hb, options.continuation, on_point)?;
+    analyse(&mut hb, options, branch)
+}
+
+/// Hill stability at every point of a continued branch and its located bifurcations
+/// (unless `options.skip_stability`).
+pub fn analyse(
+    hb: &mut HarmonicBalance<'_>,
+    options: &FrfOptions,
+    branch: Branch,
+) -> Result<FrequencyResponse, EngineError> {
     if options.skip_stability {
         return Ok(FrequencyResponse {
             harmonics: options.hb.harmonics,
@@ -58,9 +68,9 @@ pub fn frequency_response(
     let floquet = branch
         .points
         .iter()
-        .map(|p| hill(&mut hb, &p.x, p.omega))
+        .map(|p| hill(hb, &p.x, p.omega))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    let mut corrector = Corrector::new(hb, options.continuation)?;
     let bifurcations = detect_and_locate(&mut corrector, &branch.points, &floquet);
     Ok(FrequencyResponse {
         harmonics: options.hb.harmonics,

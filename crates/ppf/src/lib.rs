@@ -9,6 +9,7 @@
 //! | [`system`] | the normalised system (eq. 5-6) for the engine's solvers |
 
 pub mod config;
+pub mod isola;
 pub mod error;
 pub mod model;
 pub mod one_term;

@@ -1,0 +1,122 @@
+//! Isolas of the LPPF-controlled Duffing oscillator (g = 0.05, 1 % damping): found from
+//! the one-term polynomial, continued, and checked by direct time integration.
+
+use nppf_engine::continuation::{ContinuationOptions, Termination};
+use nppf_engine::frf::{frequency_response, FrfOptions};
+use nppf_engine::hb::{max_abs, sin_slot, time_value, HbOptions};
+use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
+use nppf_ppf::isola::isolas;
+use nppf_ppf::model::Normalised;
+use nppf_ppf::system::{normalised_system, Control};
+
+fn lppf(delta: f64) -> Normalised {
+    let g: f64 = 0.05;
+    Normalised {
+        omega_1: 1.0,
+        mu: 1.0,
+        g,
+        delta,
+        beta: 0.0,
+        alpha: (3.0 * g / (4.0 * (2.0 - g))).sqrt(),
+        zeta: 0.01,
+    }
+}
+
+fn options() -> FrfOptions {
+    FrfOptions {
+        hb: HbOptions::default(),
+        continuation: ContinuationOptions {
+            omega_start: 0.6,
+            omega_end: 2.4,
+            ..Default::default()
+        },
+        skip_stability: false,
+    }
+}
+
+#[test]
+fn the_lppf_at_delta_0_003_has_an_isola_that_time_integration_confirms() {
+    let p = lppf(0.003);
+    let sys = normalised_system(&p, Control::Lppf).unwrap();
+    let main = frequency_response(&sys, &options(), |_| {}).unwrap();
+    let found = isolas(&p, Control::Lppf, &options(), &main, 40).unwrap();
+    assert_eq!(found.len(), 1);
+    let iso = &found[0];
+    assert_eq!(iso.branch.termination, Termination::Closed);
+    // The main branch never comes near it: the isola's amplitudes are well above the main
+    // branch's over the isola's frequencies.
+    let y1 = |x: &[f64]| max_abs(x, 2, 5, 0);
+    let (lo, hi) = iso
+        .points()
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), q| {
+            (a.min(q.omega), b.max(q.omega))
+        });
+    let main_max = main
+        .points()
+        .iter()
+        .filter(|q| q.omega >= lo && q.omega <= hi)
+        .map(|q| y1(&q.x))
+        .fold(0.0, f64::max);
+    let iso_min = iso
+        .points()
+        .iter()
+        .map(|q| y1(&q.x))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        iso_min > 1.5 * main_max,
+        "isola {iso_min} vs main {main_max}"
+    );
+    // A closed curve in Ω has an even number of folds, at least two.
+    let folds = iso
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind.name() == "fold")
+        .count();
+    assert!(folds >= 2 && folds % 2 == 0);
+    // Direct time integration started on a stable isola point stays there.
+    let (i, q) = iso
+        .points()
+        .iter()
+        .enumerate()
+        .find(|(i, _)| iso.stable(*i) == Some(true))
+        .expect("a stable isola point");
+    let state: Vec<f64> = (0..2)
+        .map(|d| time_value(&q.x, 2, 5, d, 0.0))
+        .chain((0..2).map(|d| {
+            (1..=5)
+                .map(|k| k as f64 * q.omega * q.x[sin_slot(k) * 2 + d])
+                .sum()
+        }))
+        .collect();
+    let st = steady_state(&sys, q.omega, &state, &SteadyStateOptions::default()).unwrap();
+    assert_eq!(st.classification, Classification::Periodic, "point {i}");
+    assert!(
+        (st.max_abs[0] - y1(&q.x)).abs() < 1e-3 * y1(&q.x),
+        "time {} vs HB {}",
+        st.max_abs[0],
+        y1(&q.x)
+    );
+    // From rest at the same frequency the response is the small one of the main branch:
+    // only a start on the isola finds it.
+    let rest = steady_state(&sys, q.omega, &[0.0; 4], &SteadyStateOptions::default()).unwrap();
+    assert!(rest.max_abs[0] < 0.7 * st.max_abs[0]);
+}
+
+#[test]
+fn after_the_merge_there_is_no_isola() {
+    // At δ = 0.004 the isola has merged with the main branch (the paper: between 0.003 and
+    // 0.005), which now reaches the isola's amplitudes itself.
+    let p = lppf(0.004);
+    let sys = normalised_system(&p, Control::Lppf).unwrap();
+    let main = frequency_response(&sys, &options(), |_| {}).unwrap();
+    assert!(isolas(&p, Control::Lppf, &options(), &main, 40)
+        .unwrap()
+        .is_empty());
+    let main_max = main
+        .points()
+        .iter()
+        .map(|q| max_abs(&q.x, 2, 5, 0))
+        .fold(0.0, f64::max);
+    assert!(main_max > 15.0, "{main_max}");
+}
