@@ -321,3 +321,39 @@ fn maximum_reports_a_resonance_beyond_the_range() {
     let n = json(&["frf", "--json"]);
     assert_eq!(n["maximum"]["at_range_end"], false);
 }
+
+#[test]
+fn all_finds_the_lppf_isola() {
+    // Section 2.4: at delta = 0.003 an isola coexists with the LPPF's main curve.
+    let v = json(&[
+        "frf",
+        "--controller",
+        "lppf",
+        "--omega",
+        "0.6:2.4",
+        "--all",
+        "--json",
+    ]);
+    let branches = v["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 2);
+    assert_eq!(branches[1]["isola"], true);
+    assert_eq!(branches[1]["complete"], true);
+    let top = |b: &Value| {
+        b["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["amplitude"].as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    assert!(top(&branches[1]) > 2.0 * top(&branches[0]));
+    assert!(v["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|b| b["branch"] == 1 && b["kind"] == "fold"));
+    // Isolas are searched for the PPF system only.
+    let out = nppf(&["frf", "--system", "examples/two_dof_duffing.toml", "--all"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--all"));
+}

@@ -15,6 +15,8 @@ use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
 use nppf_engine::system::MechanicalSystem;
+use nppf_ppf::model::Normalised;
+use nppf_ppf::system::Control;
 use serde_json::{json, Value};
 
 use crate::progress::Progress;
@@ -50,6 +52,10 @@ pub struct FrfArgs {
     /// Print one JSON object instead of CSV.
     #[arg(long)]
     pub json: bool,
+    /// Also search the PPF system for isolas (closed branches the main branch never
+    /// reaches) and report them as further branches.
+    #[arg(long)]
+    pub all: bool,
     /// Also draw the response to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
@@ -129,24 +135,46 @@ impl Problem {
     }
 }
 
-/// A computed frequency response with the problem it belongs to.
+/// One computed branch with its refined peaks.
 pub struct Computed {
     pub response: FrequencyResponse,
     pub peaks: Vec<nppf_engine::frf::Peak>,
 }
 
-/// Runs the analysis of a problem, with a spinner on stderr.
-pub fn compute(problem: &Problem, options: &FrfOptions) -> Result<Computed> {
+impl Computed {
+    fn new(problem: &Problem, options: &FrfOptions, response: FrequencyResponse) -> Result<Self> {
+        let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
+        let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
+            .map_err(engine_error)?;
+        Ok(Self { response, peaks })
+    }
+}
+
+/// The main branch from the start of the range (with a spinner on stderr), then, with
+/// `isolas = Some((params, control))`, the isolas of the PPF system
+/// ([`nppf_ppf::isola::isolas`], 60 probe frequencies).
+pub fn compute(
+    problem: &Problem,
+    options: &FrfOptions,
+    isolas: Option<(Normalised, Control)>,
+) -> Result<Vec<Computed>> {
     let mut progress = Progress::spinner("continuation");
     let response = frequency_response(&problem.system, options, |p| {
         progress.set_message(format!("Omega = {}", num(p.omega)))
     })
     .map_err(engine_error)?;
     progress.finish();
-    let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
-    let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
-        .map_err(engine_error)?;
-    Ok(Computed { response, peaks })
+    let mut detached = match isolas {
+        Some((p, control)) => {
+            nppf_ppf::isola::isolas(&p, control, options, &response, 60).map_err(engine_error)?
+        }
+        None => Vec::new(),
+    };
+    let mut all = vec![Computed::new(problem, options, response)?];
+    for r in detached.drain(..) {
+        all.push(Computed::new(problem, options, r)?);
+    }
+    Ok(all)
 }
 
 /// An engine error as one line, its long numbers shortened.
@@ -190,61 +218,86 @@ fn termination(t: &Termination) -> String {
     }
 }
 
-/// The JSON object of `nppf frf --json`.
-pub fn to_json(problem: &Problem, c: &Computed) -> Value {
+/// The JSON object of `nppf frf --json`: branch 0 is the main branch, the others isolas.
+pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
-    let r = &c.response;
-    let points: Vec<Value> = r
-        .points()
+    let branch = |id: usize, c: &Computed| {
+        let r = &c.response;
+        let points: Vec<Value> = r
+            .points()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                json!({
+                    "omega": p.omega,
+                    "amplitude": max_abs(&p.x, n, h, d),
+                    "amplitude_h1": amplitude_h1(&p.x, n, d),
+                    "amplitudes": (0..n).map(|k| max_abs(&p.x, n, h, k)).collect::<Vec<_>>(),
+                    "stable": r.stable(i),
+                })
+            })
+            .collect();
+        json!({
+            "id": id,
+            "isola": id > 0,
+            "complete": r.branch.termination.is_complete(),
+            "termination": termination(&r.branch.termination),
+            "points": points,
+        })
+    };
+    let bifurcations: Vec<Value> = branches
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            json!({
-                "omega": p.omega,
-                "amplitude": max_abs(&p.x, n, h, d),
-                "amplitude_h1": amplitude_h1(&p.x, n, d),
-                "amplitudes": (0..n).map(|k| max_abs(&p.x, n, h, k)).collect::<Vec<_>>(),
-                "stable": r.stable(i),
+        .flat_map(|(id, c)| {
+            c.response.bifurcations.iter().map(move |b| {
+                json!({
+                    "kind": b.kind.name(),
+                    "branch": id,
+                    "omega": b.omega,
+                    "amplitude": max_abs(&b.x, n, h, d),
+                    "located": b.located,
+                    "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
+                })
             })
+        })
+        .collect();
+    let peaks: Vec<Value> = branches
+        .iter()
+        .enumerate()
+        .flat_map(|(id, c)| {
+            c.peaks
+                .iter()
+                .map(move |p| json!({ "branch": id, "omega": p.omega, "amplitude": p.amplitude }))
         })
         .collect();
     json!({
         "parameters": problem.description,
         "harmonics": h,
         "output_dof": problem.dof_names[d],
-        "branches": [{
-            "id": 0,
-            "complete": r.branch.termination.is_complete(),
-            "termination": termination(&r.branch.termination),
-            "points": points,
-        }],
-        "bifurcations": r.bifurcations.iter().map(|b| json!({
-            "kind": b.kind.name(),
-            "branch": 0,
-            "omega": b.omega,
-            "amplitude": max_abs(&b.x, n, h, d),
-            "located": b.located,
-            "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
-        "peaks": c.peaks.iter().map(|p| json!({ "branch": 0, "omega": p.omega, "amplitude": p.amplitude })).collect::<Vec<_>>(),
-        "maximum": maximum(problem, c),
+        "branches": branches.iter().enumerate().map(|(id, c)| branch(id, c)).collect::<Vec<_>>(),
+        "bifurcations": bifurcations,
+        "peaks": peaks,
+        "maximum": maximum(problem, branches),
     })
 }
 
-/// The largest response over the range: the highest peak, or a range end when the
-/// response is still rising there (a resonance beyond the range).
-fn maximum(problem: &Problem, c: &Computed) -> Value {
+/// The largest response over the range on any branch: the highest peak, or a range end
+/// when the response is still rising there (a resonance beyond the range).
+fn maximum(problem: &Problem, branches: &[Computed]) -> Value {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
-    let points = c
-        .response
-        .points()
+    let (omega, amplitude, at_end) = branches
         .iter()
-        .map(|p| (p.omega, max_abs(&p.x, n, h, d), true));
-    let (omega, amplitude, at_end) = c
-        .peaks
-        .iter()
-        .map(|p| (p.omega, p.amplitude, false))
-        .chain(points)
+        .flat_map(|c| {
+            let points = c
+                .response
+                .points()
+                .iter()
+                .map(|p| (p.omega, max_abs(&p.x, n, h, d), true));
+            c.peaks
+                .iter()
+                .map(|p| (p.omega, p.amplitude, false))
+                .chain(points)
+        })
         .fold((f64::NAN, f64::NEG_INFINITY, false), |a, b| {
             if b.1 > a.1 {
                 b
@@ -257,7 +310,11 @@ fn maximum(problem: &Problem, c: &Computed) -> Value {
 }
 
 /// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
-pub fn write_csv(w: &mut dyn Write, problem: &Problem, c: &Computed) -> std::io::Result<()> {
+pub fn write_csv(
+    w: &mut dyn Write,
+    problem: &Problem,
+    branches: &[Computed],
+) -> std::io::Result<()> {
     let (n, h) = (problem.system.dofs(), problem.harmonics);
     let names = &problem.dof_names;
     let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -266,28 +323,37 @@ pub fn write_csv(w: &mut dyn Write, problem: &Problem, c: &Computed) -> std::io:
         .chain(names.iter().map(|s| format!("h1_{s}")))
         .collect();
     writeln!(w, "{}", header.join(","))?;
-    let r = &c.response;
-    for (i, p) in r.points().iter().enumerate() {
-        let stable = r.stable(i).map_or("", |s| if s { "1" } else { "0" });
-        let maxes = (0..n).map(|k| format!("{:.10e}", max_abs(&p.x, n, h, k)));
-        let h1s = (0..n).map(|k| format!("{:.10e}", amplitude_h1(&p.x, n, k)));
-        let row: Vec<String> = ["0".into(), format!("{:.10}", p.omega), stable.into()]
-            .into_iter()
-            .chain(maxes)
-            .chain(h1s)
-            .collect();
-        writeln!(w, "{}", row.join(","))?;
+    for (id, c) in branches.iter().enumerate() {
+        let r = &c.response;
+        for (i, p) in r.points().iter().enumerate() {
+            let stable = r.stable(i).map_or("", |s| if s { "1" } else { "0" });
+            let maxes = (0..n).map(|k| format!("{:.10e}", max_abs(&p.x, n, h, k)));
+            let h1s = (0..n).map(|k| format!("{:.10e}", amplitude_h1(&p.x, n, k)));
+            let row: Vec<String> = [id.to_string(), format!("{:.10}", p.omega), stable.into()]
+                .into_iter()
+                .chain(maxes)
+                .chain(h1s)
+                .collect();
+            writeln!(w, "{}", row.join(","))?;
+        }
     }
     Ok(())
 }
 
 /// The response of the output DOF against Ω, with its bifurcations.
-pub fn figure(problem: &Problem, c: &Computed) -> nppf_plot::Figure {
+pub fn figure(problem: &Problem, branches: &[Computed]) -> nppf_plot::Figure {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let name = &problem.dof_names[d];
     let mut plot =
         crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(name)));
-    plot.add_response(&c.response, |x| max_abs(x, n, h, d), &format!("H = {h}"));
+    for (id, c) in branches.iter().enumerate() {
+        let label = if id == 0 {
+            format!("H = {h}")
+        } else {
+            format!("isola {id}")
+        };
+        plot.add_response(&c.response, |x| max_abs(x, n, h, d), &label);
+    }
     plot.finish()
 }
 
@@ -301,11 +367,20 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.output_dof,
     )?;
     let options = problem.frf_options(args.max_step)?;
-    let computed = compute(&problem, &options)?;
-    if !computed.response.branch.termination.is_complete() {
+    let isolas = if args.all {
+        if args.system.is_some() {
+            bail!("--all: isolas are searched for the PPF system only (its one-term balance is a polynomial)");
+        }
+        Some((args.ppf.normalised()?, args.ppf.control()))
+    } else {
+        None
+    };
+    let computed = compute(&problem, &options, isolas)?;
+    let main = &computed[0].response.branch.termination;
+    if !main.is_complete() {
         eprintln!(
             "warning: the branch is incomplete ({}); the output holds what was computed",
-            termination(&computed.response.branch.termination)
+            termination(main)
         );
     }
     if let Some(path) = &args.plot {

@@ -9,8 +9,10 @@ use nppf_engine::time::{
 use nppf_plot::{Figure, Line, CYCLE};
 use nppf_ppf::system::{normalised_system, Control};
 
+use nppf_ppf::isola::isolas;
+
 use super::{
-    describe_bifurcations, describe_peaks, paper_params, peak_gap, solve, Output, Section,
+    describe_bifurcations, describe_peaks, options, paper_params, peak_gap, solve, Output, Section,
 };
 use crate::plots::FrfPlot;
 
@@ -23,9 +25,32 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
     let mut rows = Vec::new();
     for delta in DELTAS {
         let beta = if control == Control::Nppf { 1.0 } else { 0.0 };
-        let r = solve(&paper_params(delta, beta), control, RANGE)?;
+        let p = paper_params(delta, beta);
+        let r = solve(&p, control, RANGE)?;
         plot.add_response(&r.response, |x| r.y1(x), &format!("δ = {delta}"));
         rows.extend(r.rows(&delta.to_string()));
+        for iso in isolas(&p, control, &options(RANGE), &r.response, 60)? {
+            let (lo, hi) = iso
+                .points()
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), q| {
+                    (a.min(q.omega), b.max(q.omega))
+                });
+            let top = iso.points().iter().map(|q| r.y1(&q.x)).fold(0.0, f64::max);
+            plot.add_response(&iso, |x| r.y1(x), &format!("isola, δ = {delta}"));
+            rows.extend(iso.points().iter().enumerate().map(|(i, q)| {
+                format!(
+                    "isola_{delta},{:.8},{:.8e},{}",
+                    q.omega,
+                    r.y1(&q.x),
+                    iso.stable(i).map_or(1, |s| s as u8)
+                )
+            }));
+            s.found.push(format!(
+                "δ = {delta}: an isola (found from the one-term polynomial, continued to a closed curve) over Ω = {lo:.3}…{hi:.3}, \
+                 |y₁| up to {top:.2}, not reached by continuation from the main branch"
+            ));
+        }
         let (w, m) = r.max();
         s.found.push(format!(
             "δ = {delta}: peaks {}; largest |y₁| = {m:.3} at Ω = {w:.4}; peak gap {}; bifurcations: {}",

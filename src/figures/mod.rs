@@ -178,9 +178,9 @@ impl Response {
     }
 }
 
-pub fn solve(p: &Normalised, control: Control, omega: [f64; 2]) -> Result<Response> {
-    let sys = normalised_system(p, control)?;
-    let options = FrfOptions {
+/// Harmonic balance as the paper: 5 harmonics, continuation over `omega`, stability.
+pub fn options(omega: [f64; 2]) -> FrfOptions {
+    FrfOptions {
         hb: HbOptions::default(),
         continuation: ContinuationOptions {
             omega_start: omega[0],
@@ -188,7 +188,12 @@ pub fn solve(p: &Normalised, control: Control, omega: [f64; 2]) -> Result<Respon
             ..Default::default()
         },
         skip_stability: false,
-    };
+    }
+}
+
+pub fn solve(p: &Normalised, control: Control, omega: [f64; 2]) -> Result<Response> {
+    let sys = normalised_system(p, control)?;
+    let options = options(omega);
     let response = frequency_response(&sys, &options, |_| {})?;
     let n = sys.dofs();
     let peaks = peaks(&sys, &options, &response, |x| max_abs(x, n, 5, 0))?;
