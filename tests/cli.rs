@@ -1,26 +1,10 @@
 //! `nppf` from the command line: the JSON keys of `tune` (also at tiny gains), and
 //! one-line errors without panics on bad input.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json, nppf};
 use serde_json::Value;
-
-fn nppf(args: &[&str]) -> std::process::Output {
-    Command::cargo_bin("nppf")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = nppf(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
-}
 
 const NORMALISED_KEYS: [&str; 12] = [
     "g",

@@ -1,6 +1,7 @@
 //! `nppf design`, the main job, on the built-in test bed.
 
-use assert_cmd::Command;
+mod common;
+
 use num_complex::Complex64;
 use serde_json::Value;
 
@@ -16,18 +17,14 @@ fn design_of_the_test_bed() {
          [excitation]\nlevels = [0.0001, 0.004, 0.008, 0.012, 0.0165, 0.020, 0.023, 0.027]\n",
     )
     .unwrap();
-    let out = Command::cargo_bin("nppf")
-        .unwrap()
-        .args([
-            "design",
-            "--json",
-            "--config",
-            config.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let out = common::nppf(&[
+        "design",
+        "--json",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",

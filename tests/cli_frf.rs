@@ -1,26 +1,10 @@
 //! `nppf frf` from the command line: JSON and CSV outputs for the PPF system and a general
 //! system file, and one-line errors on bad input.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json, nppf};
 use serde_json::Value;
-
-fn nppf(args: &[&str]) -> std::process::Output {
-    Command::cargo_bin("nppf")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = nppf(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
-}
 
 fn kinds(v: &Value, kind: &str) -> usize {
     v["bifurcations"]

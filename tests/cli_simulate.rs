@@ -1,22 +1,10 @@
 //! `nppf simulate` from the command line: the quasi-periodic response of Figure 5(c), and
 //! stepped sweeps whose jumps fall where `nppf frf` (harmonic balance) puts the folds.
 
-use assert_cmd::Command;
-use serde_json::Value;
+mod common;
 
-fn json(args: &[&str]) -> Value {
-    let out = Command::cargo_bin("nppf")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
+use common::{json, nppf};
+use serde_json::Value;
 
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()
@@ -170,11 +158,7 @@ fn bad_simulate_input_is_refused() {
         vec!["simulate", "--rate", "0", "--omega", "0.5:1"],
         vec!["simulate", "--sweep", "up", "--omega", "1:1"],
     ] {
-        let out = Command::cargo_bin("nppf")
-            .unwrap()
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = nppf(&args);
         assert!(!out.status.success(), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
