@@ -582,13 +582,13 @@ fn parse_band(text: &str) -> Result<[f64; 2]> {
 }
 
 /// `lo, lo + step, ...` up to `hi`.
-fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
+pub(crate) fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
     let n = ((band[1] - band[0]) / step).floor() as usize;
     (0..=n).map(|k| band[0] + k as f64 * step).collect()
 }
 
 /// The interior local maxima of a sampled curve, refined by a parabola.
-fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
+pub(crate) fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
     (1..m.len().saturating_sub(1))
         .filter(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])
         .map(|i| {
@@ -610,7 +610,7 @@ fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
 /// Reduces a long record to at most `2 * buckets` points that keep its extremes: the
 /// smallest and largest value of each bucket of samples, in their order. A dense
 /// oscillation then draws as the band it fills.
-fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
     let n = x.len().min(y.len());
     let size = n.div_ceil(buckets.max(1)).max(1);
     if size <= 2 {
