@@ -82,7 +82,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     std::fs::write(out.path("report.md"), report)
         .map_err(|e| anyhow::anyhow!("cannot write report.md: {e}"))?;
     println!(
-        "wrote {} figure panels and report.md to {} in {:.1} s",
+        "wrote {} figures (one SVG, PNG and CSV per panel) and report.md to {} in {:.1} s",
         sections.len(),
         args.out.display(),
         start.elapsed().as_secs_f64()
