@@ -34,7 +34,10 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
             let mut lines = text.lines().filter(|l| !l.trim().is_empty());
             let first = lines.next().unwrap_or("error: invalid arguments");
             let line = if e.kind() == ErrorKind::MissingRequiredArgument {
-                let names: Vec<&str> = lines.take_while(|l| l.starts_with(' ')).map(str::trim).collect();
+                let names: Vec<&str> = lines
+                    .take_while(|l| l.starts_with(' '))
+                    .map(str::trim)
+                    .collect();
                 format!("{first} {}", names.join(", "))
             } else {
                 first.to_string()

@@ -9,8 +9,8 @@
 //! | [`system`] | the normalised system (eq. 5-6) for the engine's solvers |
 
 pub mod config;
-pub mod isola;
 pub mod error;
+pub mod isola;
 pub mod model;
 pub mod one_term;
 pub mod system;
