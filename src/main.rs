@@ -29,6 +29,8 @@ enum Command {
     Frf(commands::frf::FrfArgs),
     /// Direct time integration: steady states, stepped and continuous sine sweeps.
     Simulate(commands::simulate::SimulateArgs),
+    /// The NPPF's beta optimised for a given delta (beyond the paper), isolas included.
+    Optimize(commands::optimize::OptimizeArgs),
     /// Every figure of the paper as SVG + PNG + CSV, and report.md.
     Reproduce(commands::reproduce::ReproduceArgs),
     /// The experiment of section 3 on the virtual test bed: white noise, sweeps, sine (Figures 8-13).
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Optimize(args) => commands::optimize::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Testbed(args) => commands::testbed::run(&args),
     };

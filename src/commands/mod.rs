@@ -2,6 +2,7 @@
 
 pub mod design;
 pub mod frf;
+pub mod optimize;
 pub mod reproduce;
 pub mod simulate;
 pub mod system_args;
