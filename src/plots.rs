@@ -43,11 +43,35 @@ impl FrfPlot {
         amplitude: impl Fn(&[f64]) -> f64,
         label: &str,
     ) -> &mut Self {
+        let colour = self.next_colour();
+        self.curves += 1;
+        self.draw(response, amplitude, label, colour, 1.5)
+    }
+
+    /// Adds a branch that belongs to the previous curve (an isola of the same parameters):
+    /// same colour, thinner line, its own legend entry.
+    pub fn add_companion(
+        &mut self,
+        response: &FrequencyResponse,
+        amplitude: impl Fn(&[f64]) -> f64,
+        label: &str,
+    ) -> &mut Self {
+        let colour = CYCLE[self.curves.saturating_sub(1) % CYCLE.len()];
+        self.draw(response, amplitude, label, colour, 1.0)
+    }
+
+    fn draw(
+        &mut self,
+        response: &FrequencyResponse,
+        amplitude: impl Fn(&[f64]) -> f64,
+        label: &str,
+        colour: Rgb,
+        width: f64,
+    ) -> &mut Self {
         let pts = response.points();
         let x: Vec<f64> = pts.iter().map(|p| p.omega).collect();
         let y: Vec<f64> = pts.iter().map(|p| amplitude(&p.x)).collect();
-        let colour = self.next_colour();
-        let mut line = Line::new(&x, &y).label(label).colour(colour);
+        let mut line = Line::new(&x, &y).label(label).colour(colour).width(width);
         if !response.floquet.is_empty() {
             let stable: Vec<bool> = (0..pts.len())
                 .map(|i| response.stable(i).unwrap_or(true))
@@ -64,7 +88,6 @@ impl FrfPlot {
             set.0.push(b.omega);
             set.1.push(amplitude(&b.x));
         }
-        self.curves += 1;
         self
     }
 

@@ -30,7 +30,12 @@ pub struct DesignArgs {
     #[arg(long, value_name = "DIR", default_value = "design")]
     pub out: PathBuf,
     /// Normalised frequency range MIN:MAX of the predicted responses.
-    #[arg(long, value_name = "MIN:MAX", default_value = "0.5:2.5")]
+    #[arg(
+        long,
+        value_name = "MIN:MAX",
+        default_value = "0.5:2.5",
+        allow_hyphen_values = true
+    )]
     pub omega: String,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
@@ -53,12 +58,28 @@ struct Prediction {
 }
 
 impl Prediction {
-    /// The two highest interior peaks within [`EQUAL_PEAKS`] and nothing higher elsewhere.
     fn equal_peaks(&self) -> bool {
-        let mut v: Vec<f64> = self.peaks.iter().map(|p| p.amplitude).collect();
-        v.sort_by(|a, b| b.total_cmp(a));
-        v.len() >= 2 && (v[0] - v[1]) / v[1] <= EQUAL_PEAKS && self.max.1 <= v[0] * (1.0 + 1e-9)
+        equal_peaks(
+            &self.peaks.iter().map(|p| p.amplitude).collect::<Vec<_>>(),
+            self.max.1,
+        )
     }
+}
+
+/// The design's criterion: the two highest interior peaks within [`EQUAL_PEAKS`] of each
+/// other, and no larger response anywhere in the range (`max`, range ends included).
+pub fn equal_peaks(peaks: &[f64], max: f64) -> bool {
+    let mut v = peaks.to_vec();
+    v.sort_by(|a, b| b.total_cmp(a));
+    v.len() >= 2 && (v[0] - v[1]) / v[1] <= EQUAL_PEAKS && max <= v[0] * (1.0 + 1e-9)
+}
+
+/// Harmonics of every prediction (the paper's 5).
+const HARMONICS: usize = 5;
+
+/// `max |y1|` of a coefficient vector of the PPF system.
+fn y1(x: &[f64]) -> f64 {
+    max_abs(x, x.len() / (2 * HARMONICS + 1), HARMONICS, 0)
 }
 
 fn name(c: Control) -> &'static str {
@@ -72,7 +93,10 @@ fn name(c: Control) -> &'static str {
 fn predict(p: &Normalised, control: Control, range: [f64; 2], force: f64) -> Result<Prediction> {
     let sys = normalised_system(p, control)?;
     let options = FrfOptions {
-        hb: HbOptions::default(),
+        hb: HbOptions {
+            harmonics: HARMONICS,
+            time_samples: None,
+        },
         continuation: ContinuationOptions {
             omega_start: range[0],
             omega_end: range[1],
@@ -81,8 +105,6 @@ fn predict(p: &Normalised, control: Control, range: [f64; 2], force: f64) -> Res
         skip_stability: false,
     };
     let response = frequency_response(&sys, &options, |_| {})?;
-    let n = sys.dofs();
-    let y1 = |x: &[f64]| max_abs(x, n, 5, 0);
     let peaks = peaks(&sys, &options, &response, y1)?;
     let max = response
         .points()
@@ -110,6 +132,12 @@ pub fn run(args: &DesignArgs) -> Result<()> {
         bail!("excitation.levels: the design file needs at least one excitation level");
     }
     let range = super::system_args::parse_range("--omega", &args.omega)?;
+    if range[0] > range[1] {
+        bail!(
+            "--omega: give the range as MIN:MAX with MIN < MAX, got {}",
+            args.omega
+        );
+    }
     let design = Design::from_setup(&setup)?;
     let n = &design.normalised;
     let dim = design.dimensional.as_ref().expect("a setup has a plant");
@@ -155,12 +183,8 @@ pub fn run(args: &DesignArgs) -> Result<()> {
             .enumerate()
         {
             let pts = p.response.points();
-            let dofs = pts[0].x.len() / 11;
             let f: Vec<f64> = pts.iter().map(|q| q.omega * hz).collect();
-            let y: Vec<f64> = pts
-                .iter()
-                .map(|q| max_abs(&q.x, dofs, 5, 0) / k_t)
-                .collect();
+            let y: Vec<f64> = pts.iter().map(|q| y1(&q.x) / k_t).collect();
             let stable: Vec<bool> = (0..pts.len())
                 .map(|j| p.response.stable(j).unwrap_or(true))
                 .collect();
@@ -180,7 +204,6 @@ pub fn run(args: &DesignArgs) -> Result<()> {
             "controller,force_n,frequency_hz,receptance_m_per_n,stable"
         )?;
         for p in &predictions {
-            let dofs = p.response.points()[0].x.len() / 11;
             for (j, q) in p.response.points().iter().enumerate() {
                 let stable = p.response.stable(j).map_or(1, |s| s as u8);
                 writeln!(
@@ -189,7 +212,7 @@ pub fn run(args: &DesignArgs) -> Result<()> {
                     name(p.control),
                     p.force,
                     q.omega * hz,
-                    max_abs(&q.x, dofs, 5, 0) / k_t
+                    y1(&q.x) / k_t
                 )?;
             }
         }
@@ -324,9 +347,12 @@ fn table(s: &Value) -> String {
             .map_or("none".into(), |x| format!("{} mN", x * 1e3))
     };
     t.push_str(&format!(
-        "\nlargest level with equal peaks (within 5 %): LPPF {}, NPPF {}\n(+: the uncontrolled resonance lies beyond the range; its reduction is a lower bound)\n",
+        "\nlargest level with equal peaks (within 5 %): LPPF {}, NPPF {}\n",
         largest(&l["largest_equal_peak_force_n"]),
         largest(&np["largest_equal_peak_force_n"])
     ));
+    if t.contains("+ ") {
+        t.push_str("(+: the uncontrolled resonance lies beyond the range; its reduction is a lower bound)\n");
+    }
     t
 }

@@ -160,7 +160,7 @@ fn closed_form(d: &Design, bandwidth: &[Result<Option<f64>>; 2]) -> String {
     for (name, b) in ["LPPF", "NPPF (β from eq. 37)"].iter().zip(bandwidth) {
         match b {
             Ok(Some(delta)) => {
-                let _ = writeln!(s, "- {name}: the two peaks first differ by more than 5 % at δ = {delta:.4} (grid step 0.0002, H = 5, 1 % damping)");
+                let _ = writeln!(s, "- {name}: the peaks first stop being equal at δ = {delta:.4} (the design's criterion: the two highest within 5 %, and no larger response over Ω in [0.6, 2.4]; grid step 0.0002, H = 5, 1 % damping)");
             }
             Ok(None) => {
                 let _ = writeln!(s, "- {name}: the peaks stay within 5 % up to δ = 0.008");

@@ -44,11 +44,11 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, conflicts_with = "rate")]
     pub sweep: Option<Direction>,
     /// Frequency step of a stepped sweep (default: the range / 50).
-    #[arg(long, requires = "sweep")]
+    #[arg(long, requires = "sweep", allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// A continuous linear sweep at this rate dOmega/dt over --omega MIN:MAX (MIN:MAX
     /// in the order swept).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rate: Option<f64>,
     /// Forcing periods recorded at each steady state.
     #[arg(long, default_value_t = 64)]

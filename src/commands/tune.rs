@@ -17,7 +17,8 @@ use serde_json::json;
 
 use super::num;
 
-/// Arguments of `nppf tune`.
+/// The H-infinity design of the LPPF and NPPF: for the test bed of Table 1, a design file
+/// (`--config`) or a normalised gain (`--g`).
 #[derive(Args)]
 pub struct TuneArgs {
     /// TOML design input (plant, controller gain g1, excitation levels); default: Table 1.

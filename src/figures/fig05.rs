@@ -37,7 +37,7 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
                     (a.min(q.omega), b.max(q.omega))
                 });
             let top = iso.points().iter().map(|q| r.y1(&q.x)).fold(0.0, f64::max);
-            plot.add_response(&iso, |x| r.y1(x), &format!("isola, δ = {delta}"));
+            plot.add_companion(&iso, |x| r.y1(x), &format!("isola, δ = {delta}"));
             rows.extend(iso.points().iter().enumerate().map(|(i, q)| {
                 format!(
                     "isola_{delta},{:.8},{:.8e},{}",
@@ -48,7 +48,12 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
             }));
             s.found.push(format!(
                 "δ = {delta}: an isola (found from the one-term polynomial, continued to a closed curve) over Ω = {lo:.3}…{hi:.3}, \
-                 |y₁| up to {top:.2}, not reached by continuation from the main branch"
+                 |y₁| up to {top:.2}, not reached by continuation from the main branch; its bifurcations: {}",
+                iso.bifurcations
+                    .iter()
+                    .map(|b| format!("{} at Ω = {:.4}", b.kind.name().replace('_', "-"), b.omega))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ));
         }
         let (w, m) = r.max();
@@ -174,11 +179,9 @@ pub fn detuning_delta(control: Control) -> Result<Option<f64>> {
     for i in 1..=40 {
         let delta = 0.0002 * i as f64;
         let r = solve(&paper_params(delta, beta), control, RANGE)?;
-        let gap = peak_gap(&r).unwrap_or(f64::INFINITY);
-        let (_, max) = r.max();
-        let highest_peak = r.peaks.iter().map(|p| p.amplitude).fold(0.0, f64::max);
-        // A resonance beyond the range counts as unequal too.
-        if gap > 0.05 || max > highest_peak * 1.05 {
+        let peaks: Vec<f64> = r.peaks.iter().map(|p| p.amplitude).collect();
+        // The design's criterion: a resonance beyond the range counts as unequal too.
+        if !crate::commands::design::equal_peaks(&peaks, r.max().1) {
             return Ok(Some(delta));
         }
     }

@@ -57,7 +57,7 @@ pub enum Error {
     #[error("PNG encoding failed: {0}")]
     Encode(String),
     /// Writing the output file failed.
-    #[error("cannot write {path:?}: {source}")]
+    #[error("cannot write {path:?}")]
     Io {
         /// The file that could not be written.
         path: PathBuf,

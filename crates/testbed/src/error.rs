@@ -26,7 +26,7 @@ pub enum TestbedError {
     Design(#[from] PpfError),
     /// The signal processing of the engine refused a record.
     #[error("analysis: {0}")]
-    Signal(#[from] EngineError),
+    Signal(EngineError),
     /// A run longer than the bed records (see [`crate::MAX_SAMPLES`]) or than memory holds.
     #[error("duration: {samples} samples are more than the bed can record (at most {max})")]
     TooLong { samples: usize, max: usize },
@@ -69,5 +69,12 @@ impl TestbedError {
     /// Checks that `value` is finite and non-negative.
     pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64, TestbedError> {
         Self::check(field, value, "non-negative", |v| v >= 0.0)
+    }
+}
+
+impl From<EngineError> for TestbedError {
+    /// Kept as a message, not as a source, so that error chains do not print it twice.
+    fn from(e: EngineError) -> Self {
+        Self::Signal(e)
     }
 }
