@@ -140,6 +140,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     progress.set_message(format!("Omega = {omega}"));
     let state = steady_state(&choice.system, omega, &rest, &options)?;
     progress.finish();
+    if !state.converged {
+        eprintln!(
+            "warning: the Poincaré section had not settled after {} periods; the classification may describe \
+             the transient (raise --max-transient)",
+            state.transient_periods
+        );
+    }
     if let Some(path) = &args.out {
         write_file(path, |w| {
             writeln!(w, "time,{}", choice.dof_names.join(","))?;
