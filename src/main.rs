@@ -29,6 +29,8 @@ enum Command {
     Frf(commands::frf::FrfArgs),
     /// Direct time integration: steady states, stepped and continuous sine sweeps.
     Simulate(commands::simulate::SimulateArgs),
+    /// Where the isola is born and merges as delta grows, and the fold locus (beyond the paper).
+    Loci(commands::loci::LociArgs),
     /// The NPPF's beta optimised for a given delta (beyond the paper), isolas included.
     Optimize(commands::optimize::OptimizeArgs),
     /// Every figure of the paper as SVG + PNG + CSV, and report.md.
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => commands::tune::run(&args),
         Command::Frf(args) => commands::frf::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Loci(args) => commands::loci::run(&args),
         Command::Optimize(args) => commands::optimize::run(&args),
         Command::Reproduce(args) => commands::reproduce::run(&args),
         Command::Testbed(args) => commands::testbed::run(&args),

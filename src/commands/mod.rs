@@ -2,6 +2,7 @@
 
 pub mod design;
 pub mod frf;
+pub mod loci;
 pub mod optimize;
 pub mod reproduce;
 pub mod simulate;

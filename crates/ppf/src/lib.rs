@@ -11,6 +11,7 @@
 pub mod config;
 pub mod error;
 pub mod isola;
+pub mod loci;
 pub mod model;
 pub mod one_term;
 pub mod system;

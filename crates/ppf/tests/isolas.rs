@@ -120,3 +120,37 @@ fn after_the_merge_there_is_no_isola() {
         .fold(0.0, f64::max);
     assert!(main_max > 15.0, "{main_max}");
 }
+
+#[test]
+fn the_nppf_delays_the_isola_merge() {
+    // Section 2.4: the LPPF's isola merges with the main curve between δ = 0.003 and 0.005;
+    // the NPPF delays the merge.
+    let deltas: Vec<f64> = (1..=20).map(|i| 0.0005 * i as f64).collect();
+    let opts = FrfOptions {
+        skip_stability: false,
+        ..options()
+    };
+    let l = nppf_ppf::loci::loci(&lppf(0.0), Control::Lppf, &opts, &deltas).unwrap();
+    let merge_l = l.isola_merge_delta.expect("the LPPF isola merges");
+    assert!(merge_l > 0.003 && merge_l < 0.005, "{merge_l}");
+    let birth = l.isola_birth_delta.unwrap();
+    assert!(birth < merge_l);
+    let g: f64 = 0.05;
+    let nppf = Normalised {
+        beta: 2.0 * g - 9.0 / 16.0 * g * g,
+        ..lppf(0.0)
+    };
+    let n = nppf_ppf::loci::loci(&nppf, Control::Nppf, &opts, &deltas).unwrap();
+    let merge_n = n
+        .isola_merge_delta
+        .expect("the NPPF isola merges within δ <= 0.01");
+    assert!(
+        merge_n > merge_l + 0.001,
+        "NPPF {merge_n} vs LPPF {merge_l}"
+    );
+    // The fold locus holds the isola's folds: points above the main branch's resonance.
+    assert!(l
+        .fold_locus
+        .iter()
+        .any(|f| f.delta <= 0.003 && f.amplitude > 20.0));
+}

@@ -1,0 +1,129 @@
+//! `nppf loci`: where the isola of the LPPF or NPPF system is born and merges with the main
+//! branch as δ grows, and the folds in the (Ω, δ) plane ([`nppf_ppf::loci`]).
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
+use nppf_engine::continuation::ContinuationOptions;
+use nppf_engine::frf::FrfOptions;
+use nppf_engine::hb::HbOptions;
+use nppf_plot::{Figure, Marker, Markers};
+use nppf_ppf::model::Normalised;
+use nppf_ppf::system::Control;
+use nppf_ppf::tuning::{lppf, nppf};
+use serde_json::json;
+
+use super::system_args::parse_range;
+
+/// The controllers with an isola story.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LociController {
+    Lppf,
+    Nppf,
+}
+
+/// Arguments of `nppf loci`.
+#[derive(Args, Debug)]
+pub struct LociArgs {
+    #[arg(long, value_enum, default_value = "lppf")]
+    pub controller: LociController,
+    /// Normalised gain g; μ, α and β from eq. (11), (14) and (37).
+    #[arg(long, default_value_t = 0.05)]
+    pub g: f64,
+    /// Modal damping ratio of the primary.
+    #[arg(long, default_value_t = 0.01)]
+    pub zeta: f64,
+    /// Frequency range MIN:MAX of each response.
+    #[arg(long, default_value = "0.6:2.4")]
+    pub omega: String,
+    /// Largest δ of the grid.
+    #[arg(long, default_value_t = 0.01)]
+    pub delta_max: f64,
+    /// Grid step in δ (birth and merge are then refined by bisection).
+    #[arg(long, default_value_t = 0.0005)]
+    pub delta_step: f64,
+    /// Draw the fold locus in the (Ω, δ) plane to this file (.svg or .png).
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `nppf loci`.
+pub fn run(args: &LociArgs) -> Result<()> {
+    if !(args.g > 0.0 && args.g < 1.0) {
+        bail!("--g: must be in (0, 1), got {}", args.g);
+    }
+    if !(args.zeta.is_finite() && args.zeta >= 0.0) {
+        bail!("--zeta: must be finite and non-negative, got {}", args.zeta);
+    }
+    if !(args.delta_step > 0.0
+        && args.delta_max >= args.delta_step
+        && args.delta_max / args.delta_step <= 400.0)
+    {
+        bail!("--delta-step, --delta-max: need 0 < step <= max and at most 400 grid points");
+    }
+    let omega = parse_range("--omega", &args.omega)?;
+    let control = match args.controller {
+        LociController::Lppf => Control::Lppf,
+        LociController::Nppf => Control::Nppf,
+    };
+    let g = args.g;
+    let p = Normalised {
+        omega_1: 1.0,
+        mu: lppf::MU_OPT,
+        g,
+        delta: 0.0,
+        beta: if control == Control::Nppf {
+            nppf::beta_opt_series(g)
+        } else {
+            0.0
+        },
+        alpha: lppf::alpha_opt(g),
+        zeta: args.zeta,
+    };
+    let options = FrfOptions {
+        hb: HbOptions::default(),
+        continuation: ContinuationOptions {
+            omega_start: omega[0],
+            omega_end: omega[1],
+            ..Default::default()
+        },
+        skip_stability: false,
+    };
+    let n = (args.delta_max / args.delta_step).round() as usize;
+    let deltas: Vec<f64> = (1..=n).map(|i| args.delta_step * i as f64).collect();
+    let l = nppf_ppf::loci::loci(&p, control, &options, &deltas)?;
+    if let Some(path) = &args.plot {
+        let mut fig = Figure::new().x_label("Ω").y_label("δ");
+        let (w, d): (Vec<f64>, Vec<f64>) = l.fold_locus.iter().map(|f| (f.omega, f.delta)).unzip();
+        fig.add(
+            Markers::new(&w, &d, Marker::Circle)
+                .size(4.0)
+                .label("folds (main branch and isolas)"),
+        );
+        crate::plots::save(&fig, path)?;
+    }
+    let out = json!({
+        "controller": format!("{:?}", args.controller).to_lowercase(),
+        "g": g,
+        "isola_birth_delta": l.isola_birth_delta,
+        "isola_merge_delta": l.isola_merge_delta,
+        "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
+    });
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.5}"));
+        println!(
+            "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; {} fold points",
+            args.controller,
+            show(l.isola_birth_delta),
+            show(l.isola_merge_delta),
+            l.fold_locus.len()
+        );
+    }
+    Ok(())
+}

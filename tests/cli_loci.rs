@@ -1,0 +1,21 @@
+//! `nppf loci`: the isola's birth and merge for the LPPF and NPPF (section 2.4).
+
+mod common;
+
+#[test]
+fn lppf_isola_merges_between_0_003_and_0_005_and_the_nppf_later() {
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let l = common::json(&["loci", "--controller", "lppf", "--g", "0.05", "--json"]);
+    let merge_l = f(&l, "isola_merge_delta");
+    assert!(merge_l > 0.003 && merge_l < 0.005, "{merge_l}");
+    assert!(f(&l, "isola_birth_delta") < merge_l);
+    let locus = l["fold_locus"].as_array().unwrap();
+    assert!(
+        !locus.is_empty()
+            && locus
+                .iter()
+                .all(|p| p["omega"].is_f64() && p["delta"].is_f64() && p["amplitude"].is_f64())
+    );
+    let n = common::json(&["loci", "--controller", "nppf", "--json"]);
+    assert!(f(&n, "isola_merge_delta") > merge_l + 0.001);
+}
