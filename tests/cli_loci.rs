@@ -19,3 +19,31 @@ fn lppf_isola_merges_between_0_003_and_0_005_and_the_nppf_later() {
     let n = common::json(&["loci", "--controller", "nppf", "--json"]);
     assert!(f(&n, "isola_merge_delta") > merge_l + 0.001);
 }
+
+/// The relative gap of the two highest peaks of `nppf frf` at this delta.
+fn gap(delta: f64) -> f64 {
+    let v = common::json(&[
+        "frf",
+        "--omega",
+        "0.6:2.4",
+        "--delta",
+        &delta.to_string(),
+        "--json",
+    ]);
+    let mut p: Vec<f64> = v["peaks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["amplitude"].as_f64().unwrap())
+        .collect();
+    p.sort_by(|a, b| b.total_cmp(a));
+    (p[0] - p[1]) / p[1]
+}
+
+#[test]
+fn the_equal_peak_bandwidth_is_where_frf_sees_the_peaks_part() {
+    let v = common::json(&["loci", "--controller", "nppf", "--json"]);
+    let bw = v["equal_peak_bandwidth"].as_f64().expect("a bandwidth");
+    assert!(gap(bw - 1e-4) <= 0.02, "below the bandwidth");
+    assert!(gap(bw + 1e-4) > 0.02, "above the bandwidth");
+}

@@ -43,6 +43,9 @@ pub struct LociArgs {
     /// Grid step in δ (birth and merge are then refined by bisection).
     #[arg(long, default_value_t = 0.0005)]
     pub delta_step: f64,
+    /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
+    #[arg(long, value_enum, default_value = "series")]
+    pub beta_rule: super::system_args::BetaRule,
     /// Draw the fold locus in the (Ω, δ) plane to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
@@ -76,10 +79,10 @@ pub fn run(args: &LociArgs) -> Result<()> {
         mu: lppf::MU_OPT,
         g,
         delta: 0.0,
-        beta: if control == Control::Nppf {
-            nppf::beta_opt_series(g)
-        } else {
-            0.0
+        beta: match (control, args.beta_rule) {
+            (Control::Nppf, super::system_args::BetaRule::Series) => nppf::beta_opt_series(g),
+            (Control::Nppf, super::system_args::BetaRule::Exact) => nppf::beta_opt_exact(g)?,
+            _ => 0.0,
         },
         alpha: lppf::alpha_opt(g),
         zeta: args.zeta,
@@ -96,6 +99,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
     let n = (args.delta_max / args.delta_step).round() as usize;
     let deltas: Vec<f64> = (1..=n).map(|i| args.delta_step * i as f64).collect();
     let l = nppf_ppf::loci::loci(&p, control, &options, &deltas)?;
+    let bandwidth =
+        nppf_ppf::loci::equal_peak_bandwidth(&p, control, &options, &deltas, l.isola_merge_delta)?;
     if let Some(path) = &args.plot {
         let mut fig = Figure::new().x_label("Ω").y_label("δ");
         let (w, d): (Vec<f64>, Vec<f64>) = l.fold_locus.iter().map(|f| (f.omega, f.delta)).unzip();
@@ -111,6 +116,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
         "g": g,
         "isola_birth_delta": l.isola_birth_delta,
         "isola_merge_delta": l.isola_merge_delta,
+        "equal_peak_bandwidth": bandwidth,
+        "beta": p.beta,
         "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
     });
     if args.json {
@@ -118,10 +125,12 @@ pub fn run(args: &LociArgs) -> Result<()> {
     } else {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.5}"));
         println!(
-            "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; {} fold points",
+            "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; \
+             peaks within 2 % up to delta = {}; {} fold points",
             args.controller,
             show(l.isola_birth_delta),
             show(l.isola_merge_delta),
+            show(bandwidth),
             l.fold_locus.len()
         );
     }

@@ -135,3 +135,57 @@ pub fn loci(
         fold_locus,
     })
 }
+
+/// Relative peak difference allowed by the equal-peak bandwidth (issue: 2 %).
+pub const BANDWIDTH_TOLERANCE: f64 = 0.02;
+
+/// Whether the main branch at `delta` has two peaks within [`BANDWIDTH_TOLERANCE`] and no
+/// larger response anywhere in the range (a resonance beyond it counts as unequal).
+fn equal_at(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    delta: f64,
+) -> Result<bool, EngineError> {
+    let q = Normalised { delta, ..*p };
+    let sys = normalised_system(&q, control)?;
+    let h = options.hb.harmonics;
+    let y1 = |x: &[f64]| max_abs(x, sys.dofs(), h, 0);
+    let main = frequency_response(&sys, options, |_| {})?;
+    let mut pk: Vec<f64> = nppf_engine::frf::peaks(&sys, options, &main, y1)?
+        .iter()
+        .map(|p| p.amplitude)
+        .collect();
+    pk.sort_by(|a, b| b.total_cmp(a));
+    let top = main.points().iter().map(|pt| y1(&pt.x)).fold(0.0, f64::max);
+    Ok(pk.len() >= 2
+        && (pk[0] - pk[1]) / pk[1] <= BANDWIDTH_TOLERANCE
+        && top <= pk[0] * (1.0 + 1e-9))
+}
+
+/// The equal-peak bandwidth: the largest δ up to which the main branch keeps two peaks
+/// within 2 % of each other, and below the isola's merge (`merge`, from [`loci`]): the last
+/// grid δ that passes, refined by bisection towards the first that fails.
+pub fn equal_peak_bandwidth(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    deltas: &[f64],
+    merge: Option<f64>,
+) -> Result<Option<f64>, EngineError> {
+    let limit = merge.unwrap_or(f64::INFINITY);
+    let mut last_ok: Option<f64> = None;
+    for &delta in deltas.iter().filter(|&&d| d < limit) {
+        if equal_at(p, control, options, delta)? {
+            last_ok = Some(delta);
+        } else {
+            return match last_ok {
+                Some(ok) => Ok(Some(refine(ok, delta, |d| {
+                    Ok(!equal_at(p, control, options, d)?)
+                })?)),
+                None => Ok(None),
+            };
+        }
+    }
+    Ok(last_ok.map(|d| d.min(limit)))
+}
