@@ -41,6 +41,11 @@ const JOBS: &[Job] = &[
     ("Figure 11", figures::fig11::run),
     ("Figure 12", figures::fig12::run),
     ("Figure 13", figures::fig13::run),
+    ("Fold loci (beyond the paper)", figures::beyond::run_loci),
+    (
+        "Peak against delta (beyond the paper)",
+        figures::beyond::run_peaks,
+    ),
 ];
 
 /// Runs `nppf reproduce`.

@@ -7,7 +7,9 @@
 //! | 4(a), 4(b) | `fig04.rs` | NPPF by harmonic balance: β sweep, NPPF vs LPPF |
 //! | 5(a)-(c) | `fig05.rs` | LPPF and NPPF for δ from 0.0001 to 0.008, the quasi-periodic response |
 //! | 8-13 | `fig08.rs` ... `fig13.rs` | the virtual test bed of section 3 |
+//! | beyond | `beyond.rs` | fold loci and isola merge; max response against δ with β optimised (issue 7) |
 
+pub mod beyond;
 pub mod fig02;
 pub mod fig03;
 pub mod fig04;

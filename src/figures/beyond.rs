@@ -1,0 +1,163 @@
+//! Figures beyond the paper (issue 7): the folds of the LPPF and NPPF in the (Ω, δ) plane,
+//! with the isola's birth and merge, and the largest response against δ for each rule for
+//! β, including β optimised for each δ.
+
+use anyhow::Result;
+use nppf_engine::frf::FrfOptions;
+use nppf_plot::{Figure, Line, Marker, Markers, CYCLE};
+use nppf_ppf::loci::{equal_peak_bandwidth, loci};
+use nppf_ppf::system::Control;
+use nppf_ppf::tuning::forcing::{optimal_beta, worst_response};
+use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
+
+use super::{options, paper_params, Output, Section};
+
+const RANGE: [f64; 2] = [0.6, 2.4];
+
+fn deltas() -> Vec<f64> {
+    (1..=20).map(|i| 0.0005 * i as f64).collect()
+}
+
+pub fn run_loci(out: &Output) -> Result<Section> {
+    let mut s = Section::new(
+        "Beyond the paper: fold loci and the isola",
+        "(not in the paper) section 2.4 explains the LPPF's sudden detuning between δ = 0.003 and 0.005 by an \
+         isola merging with the main curve, and says the NPPF delays the merge; here the folds of the main \
+         branch and of the isolas are collected on a δ grid, and the isola's birth and merge located.",
+    );
+    let opts = options(RANGE);
+    let mut fig = Figure::new().x_label("Ω").y_label("δ");
+    let mut rows = Vec::new();
+    let g = 0.05;
+    let cases = [
+        ("LPPF", paper_params(0.0, 0.0), Control::Lppf),
+        ("NPPF, eq. (37)", paper_params(0.0, 1.0), Control::Nppf),
+        (
+            "NPPF, root of (36)",
+            {
+                let mut p = paper_params(0.0, 1.0);
+                p.beta = beta_opt_exact(g)?;
+                p
+            },
+            Control::Nppf,
+        ),
+    ];
+    for (i, (label, p, control)) in cases.into_iter().enumerate() {
+        let l = loci(&p, control, &opts, &deltas())?;
+        let bw = equal_peak_bandwidth(&p, control, &opts, &deltas(), l.isola_merge_delta)?;
+        let (w, d): (Vec<f64>, Vec<f64>) = l.fold_locus.iter().map(|f| (f.omega, f.delta)).unzip();
+        if i < 2 {
+            fig.add(
+                Markers::new(
+                    &w,
+                    &d,
+                    if i == 0 {
+                        Marker::Circle
+                    } else {
+                        Marker::Square
+                    },
+                )
+                .colour(CYCLE[i])
+                .size(5.0)
+                .label(format!("folds, {label}")),
+            );
+        }
+        rows.extend(
+            l.fold_locus
+                .iter()
+                .map(|f| format!("{label},{:.6},{:.6},{:.6e}", f.omega, f.delta, f.amplitude)),
+        );
+        let show = |v: Option<f64>| v.map_or("none up to 0.01".into(), |d| format!("{d:.5}"));
+        s.found.push(format!(
+            "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) up to δ = {}",
+            show(l.isola_birth_delta),
+            show(l.isola_merge_delta),
+            show(bw)
+        ));
+    }
+    out.figure(&mut s, "beyond_fold_loci", &fig)?;
+    out.csv(
+        &mut s,
+        "beyond_fold_loci",
+        "controller,omega,delta,amplitude",
+        &rows,
+    )?;
+    Ok(s)
+}
+
+pub fn run_peaks(out: &Output) -> Result<Section> {
+    let mut s = Section::new(
+        "Beyond the paper: the largest response against δ, β optimised for each δ",
+        "(not in the paper) \"it is foreseen that this bandwidth can be further extended if β is assumed to be \
+         also dependent on δ\": max |y₁| over Ω (isolas included) for the LPPF, the NPPF with eq. (37), with the \
+         root of (36), and with β minimising it at each δ.",
+    );
+    let g = 0.05;
+    let opts: FrfOptions = FrfOptions {
+        skip_stability: true,
+        ..options(RANGE)
+    };
+    let (series, exact) = (beta_opt_series(g), beta_opt_exact(g)?);
+    let grid: Vec<f64> = (0..=10).map(|i| 0.001 * i as f64).collect();
+    let mut curves: [Vec<f64>; 4] = Default::default();
+    let mut betas = Vec::new();
+    let mut rows = Vec::new();
+    for &delta in &grid {
+        let lppf = worst_response(&paper_params(delta, 0.0), &opts)?;
+        let at = |beta: f64| {
+            let mut p = paper_params(delta, 1.0);
+            p.beta = beta;
+            worst_response(&p, &opts)
+        };
+        let (s37, s36) = (at(series)?, at(exact)?);
+        let (b, best) = optimal_beta(
+            &paper_params(delta, 1.0),
+            &opts,
+            4.0 * exact,
+            &[series, exact],
+        )?;
+        for (c, v) in curves.iter_mut().zip([lppf, s37, s36, best]) {
+            c.push(v);
+        }
+        betas.push(b);
+        rows.push(format!(
+            "{delta:.4},{lppf:.6},{s37:.6},{s36:.6},{best:.6},{b:.6}"
+        ));
+    }
+    let mut fig = Figure::new().x_label("δ").y_label("max over Ω of max |y₁|");
+    for (i, (c, label)) in curves
+        .iter()
+        .zip([
+            "LPPF",
+            "NPPF, eq. (37)",
+            "NPPF, root of (36)",
+            "NPPF, β optimised for each δ",
+        ])
+        .enumerate()
+    {
+        fig.add(Line::new(&grid, c).colour(CYCLE[i]).label(label));
+    }
+    out.figure(&mut s, "beyond_peak_vs_delta", &fig)?;
+    out.csv(
+        &mut s,
+        "beyond_peak_vs_delta",
+        "delta,lppf,nppf_eq37,nppf_eq36,nppf_optimal,beta_optimal",
+        &rows,
+    )?;
+    for (i, &delta) in grid.iter().enumerate() {
+        s.found.push(format!(
+            "δ = {delta:.3}: LPPF {:.3}, eq. (37) {:.3}, root of (36) {:.3}, optimal β = {:.4} gives {:.3} ({:.1} % below eq. 37)",
+            curves[0][i],
+            curves[1][i],
+            curves[2][i],
+            betas[i],
+            curves[3][i],
+            100.0 * (1.0 - curves[3][i] / curves[1][i])
+        ));
+    }
+    s.found.push(format!(
+        "β searched on [0, {:.4}] (4 × the root of 36); H = 5; isolas included (60 probes)",
+        4.0 * exact
+    ));
+    Ok(s)
+}
