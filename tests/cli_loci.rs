@@ -18,6 +18,22 @@ fn lppf_isola_merges_between_0_003_and_0_005_and_the_nppf_later() {
     );
     let n = common::json(&["loci", "--controller", "nppf", "--json"]);
     assert!(f(&n, "isola_merge_delta") > merge_l + 0.001);
+    // Its Neimark-Sacker locus at δ = 0.008 holds the pair that `nppf frf` locates there.
+    let frf = common::json(&["frf", "--delta", "0.008", "--omega", "0.6:2.4", "--json"]);
+    let ns = n["neimark_sacker_locus"].as_array().unwrap();
+    for b in frf["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "neimark_sacker")
+    {
+        let w = f(b, "omega");
+        assert!(
+            ns.iter()
+                .any(|p| (f(p, "delta") - 0.008).abs() < 1e-9 && (f(p, "omega") - w).abs() < 1e-6),
+            "NS at {w}"
+        );
+    }
 }
 
 /// The relative gap of the two highest peaks of `nppf frf` at this delta.

@@ -109,6 +109,16 @@ pub fn run(args: &LociArgs) -> Result<()> {
                 .size(4.0)
                 .label("folds (main branch and isolas)"),
         );
+        let (w, d): (Vec<f64>, Vec<f64>) = l
+            .neimark_sacker_locus
+            .iter()
+            .map(|f| (f.omega, f.delta))
+            .unzip();
+        fig.add(
+            Markers::new(&w, &d, Marker::TriangleDown)
+                .size(5.0)
+                .label("Neimark-Sacker points"),
+        );
         crate::plots::save(&fig, path)?;
     }
     let out = json!({
@@ -119,6 +129,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         "equal_peak_bandwidth": bandwidth,
         "beta": p.beta,
         "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
+        "neimark_sacker_locus": l.neimark_sacker_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);

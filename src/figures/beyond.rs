@@ -61,6 +61,17 @@ pub fn run_loci(out: &Output) -> Result<Section> {
                 .size(5.0)
                 .label(format!("folds, {label}")),
             );
+            let (w, d): (Vec<f64>, Vec<f64>) = l
+                .neimark_sacker_locus
+                .iter()
+                .map(|f| (f.omega, f.delta))
+                .unzip();
+            fig.add(
+                Markers::new(&w, &d, Marker::TriangleDown)
+                    .colour(CYCLE[i])
+                    .size(5.0)
+                    .label(format!("Neimark-Sacker, {label}")),
+            );
         }
         rows.extend(
             l.fold_locus

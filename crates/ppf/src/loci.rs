@@ -19,7 +19,7 @@ use crate::isola::isolas;
 use crate::model::Normalised;
 use crate::system::{normalised_system, Control};
 
-/// One point of the fold locus.
+/// One point of a bifurcation locus.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FoldPoint {
     pub omega: f64,
@@ -34,6 +34,8 @@ pub struct Loci {
     pub isola_birth_delta: Option<f64>,
     pub isola_merge_delta: Option<f64>,
     pub fold_locus: Vec<FoldPoint>,
+    /// The Neimark-Sacker points found the same way.
+    pub neimark_sacker_locus: Vec<FoldPoint>,
 }
 
 /// What one δ gives: the main branch's maximum, the isolas' largest response (0 if none)
@@ -42,6 +44,7 @@ struct AtDelta {
     main_max: f64,
     isola_max: f64,
     folds: Vec<FoldPoint>,
+    neimark_sacker: Vec<FoldPoint>,
 }
 
 fn at_delta(
@@ -57,23 +60,22 @@ fn at_delta(
     let main = frequency_response(&sys, options, |_| {})?;
     let detached = isolas(&q, control, options, &main, 60)?;
     let top = |r: &FrequencyResponse| r.points().iter().map(|pt| y1(&pt.x)).fold(0.0, f64::max);
-    let folds = std::iter::once(&main)
-        .chain(&detached)
-        .flat_map(|r| {
-            r.bifurcations
-                .iter()
-                .filter(|b| b.kind == BifurcationKind::Fold)
-        })
-        .map(|b| FoldPoint {
-            omega: b.omega,
-            delta,
-            amplitude: y1(&b.x),
-        })
-        .collect();
+    let points = |kind: BifurcationKind| -> Vec<FoldPoint> {
+        std::iter::once(&main)
+            .chain(&detached)
+            .flat_map(|r| r.bifurcations.iter().filter(move |b| b.kind == kind))
+            .map(|b| FoldPoint {
+                omega: b.omega,
+                delta,
+                amplitude: y1(&b.x),
+            })
+            .collect()
+    };
     Ok(AtDelta {
         main_max: top(&main),
         isola_max: detached.iter().map(top).fold(0.0, f64::max),
-        folds,
+        folds: points(BifurcationKind::Fold),
+        neimark_sacker: points(BifurcationKind::NeimarkSacker),
     })
 }
 
@@ -103,10 +105,12 @@ pub fn loci(
     deltas: &[f64],
 ) -> Result<Loci, EngineError> {
     let mut fold_locus = Vec::new();
+    let mut neimark_sacker_locus = Vec::new();
     let mut results = Vec::with_capacity(deltas.len());
     for &delta in deltas {
         let r = at_delta(p, control, options, delta)?;
         fold_locus.extend(r.folds.iter().copied());
+        neimark_sacker_locus.extend(r.neimark_sacker.iter().copied());
         results.push(r);
     }
     let has_isola =
@@ -133,6 +137,7 @@ pub fn loci(
         isola_birth_delta,
         isola_merge_delta,
         fold_locus,
+        neimark_sacker_locus,
     })
 }
 
