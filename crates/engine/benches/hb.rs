@@ -3,31 +3,15 @@
 //! parts.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::DMatrix;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{HarmonicBalance, HbOptions};
 use nppf_engine::stability::hill;
-use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 use std::hint::black_box;
 
-/// Eq. (5)-(6) with μ = 1, α from eq. (14), β from eq. (37), ζ = 1 %.
-fn nppf(delta: f64) -> MechanicalSystem {
-    let g: f64 = 0.05;
-    let alpha = (3.0 * g / (4.0 * (2.0 - g))).sqrt();
-    let beta = 2.0 * g - 9.0 / 16.0 * g * g;
-    MechanicalSystem::new(
-        DMatrix::identity(2, 2),
-        DMatrix::from_row_slice(2, 2, &[0.02, 0.0, 0.0, 2.0 * alpha]),
-        DMatrix::from_row_slice(2, 2, &[1.0, -g, -1.0, 1.0]),
-        vec![1.0, 0.0],
-        vec![
-            NonlinearElement::cubic(0, None, delta),
-            NonlinearElement::cubic(1, None, delta * beta),
-        ],
-    )
-    .unwrap()
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::nppf;
 
 fn options(skip_stability: bool) -> FrfOptions {
     FrfOptions {

@@ -14,23 +14,9 @@ use nppf_engine::time::{
     linear_sweep, omega_steps, steady_state, stepped_sweep, LinearSweepOptions, SteadyStateOptions,
 };
 
-/// Eq. (5)-(6) with μ = 1, α from eq. (14), β from eq. (37), ζ = 1 %.
-fn nppf(delta: f64) -> MechanicalSystem {
-    let g: f64 = 0.05;
-    let alpha = (3.0 * g / (4.0 * (2.0 - g))).sqrt();
-    let beta = 2.0 * g - 9.0 / 16.0 * g * g;
-    MechanicalSystem::new(
-        DMatrix::identity(2, 2),
-        DMatrix::from_row_slice(2, 2, &[0.02, 0.0, 0.0, 2.0 * alpha]),
-        DMatrix::from_row_slice(2, 2, &[1.0, -g, -1.0, 1.0]),
-        vec![1.0, 0.0],
-        vec![
-            NonlinearElement::cubic(0, None, delta),
-            NonlinearElement::cubic(1, None, delta * beta),
-        ],
-    )
-    .unwrap()
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::nppf;
 
 /// q'' + 0.1 q' + q + 0.5 q³ = 0.3 cos(Ω t).
 fn duffing() -> MechanicalSystem {

@@ -11,6 +11,9 @@ use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 use nppf_engine::time::{monodromy, Dop853, Dop853Options, Harmonic, HarmonicOde, OutputTimes};
 use num_complex::Complex64;
 
+mod support;
+use support::nppf;
+
 fn duffing() -> MechanicalSystem {
     MechanicalSystem::new(
         DMatrix::from_element(1, 1, 1.0),
@@ -18,25 +21,6 @@ fn duffing() -> MechanicalSystem {
         DMatrix::from_element(1, 1, 1.0),
         vec![0.3],
         vec![NonlinearElement::cubic(0, None, 0.5)],
-    )
-    .unwrap()
-}
-
-/// Eq. (5)-(6) of the paper written out here (NPPF, g = 0.05, μ = 1, α from eq. 14,
-/// β from eq. 37, ζ = 1 %), independently of the PPF crate.
-fn nppf(delta: f64) -> MechanicalSystem {
-    let g: f64 = 0.05;
-    let alpha = (3.0 * g / (4.0 * (2.0 - g))).sqrt();
-    let beta = 2.0 * g - 9.0 / 16.0 * g * g;
-    MechanicalSystem::new(
-        DMatrix::identity(2, 2),
-        DMatrix::from_row_slice(2, 2, &[0.02, 0.0, 0.0, 2.0 * alpha]),
-        DMatrix::from_row_slice(2, 2, &[1.0, -g, -1.0, 1.0]),
-        vec![1.0, 0.0],
-        vec![
-            NonlinearElement::cubic(0, None, delta),
-            NonlinearElement::cubic(1, None, delta * beta),
-        ],
     )
     .unwrap()
 }

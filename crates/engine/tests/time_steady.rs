@@ -11,6 +11,8 @@ use nppf_engine::system::{MechanicalSystem, NonlinearElement, NonlinearForce};
 use nppf_engine::time::{steady_state, Classification, SteadyState, SteadyStateOptions};
 use nppf_engine::EngineError;
 
+mod support;
+
 fn sdof(m: f64, c: f64, k: f64, f: f64) -> MechanicalSystem {
     let one = |v| DMatrix::from_element(1, 1, v);
     MechanicalSystem::new(one(m), one(c), one(k), vec![f], vec![]).unwrap()
@@ -55,22 +57,9 @@ fn linear_oscillator_reaches_the_receptance() {
     }
 }
 
-/// The NPPF-controlled Duffing oscillator of the paper's Figure 5 (eq. 5-6 with g = 0.05,
-/// α from eq. 14, β from eq. 37, δ = 0.008, 1 % damping on the primary), written out.
+/// The NPPF-controlled Duffing oscillator of the paper's Figure 5 (δ = 0.008).
 fn figure_5_system() -> MechanicalSystem {
-    let alpha = (0.15f64 / 7.8).sqrt();
-    let beta = 0.1 - 0.00140625;
-    MechanicalSystem::new(
-        DMatrix::identity(2, 2),
-        DMatrix::from_row_slice(2, 2, &[0.02, 0.0, 0.0, 2.0 * alpha]),
-        DMatrix::from_row_slice(2, 2, &[1.0, -0.05, -1.0, 1.0]),
-        vec![1.0, 0.0],
-        vec![
-            NonlinearElement::cubic(0, None, 0.008),
-            NonlinearElement::cubic(1, None, 0.008 * beta),
-        ],
-    )
-    .unwrap()
+    support::nppf(0.008)
 }
 
 fn describe(r: &SteadyState) {
