@@ -23,15 +23,15 @@ pub fn run(out: &Output) -> Result<Section> {
         .y_range(0.3, 100.0);
     let mut rows = Vec::new();
     for (i, g) in [0.0, 0.01, 0.05, 0.5].into_iter().enumerate() {
-        let y: Vec<f64> = if g == 0.0 {
-            omega.iter().map(|w| 1.0 / (1.0 - w * w).abs()).collect()
-        } else {
-            let l = Lppf {
-                mu: MU_OPT,
-                alpha: alpha_opt(g),
-                g,
-            };
-            omega.iter().map(|&w| l.modulus(w)).collect()
+        // g = 0 leaves eq. (8) at 0/0 at Ω = μ (α_opt = 0): the bare primary instead.
+        let tuned = (g > 0.0).then(|| Lppf {
+            mu: MU_OPT,
+            alpha: alpha_opt(g),
+            g,
+        });
+        let y: Vec<f64> = match &tuned {
+            Some(l) => omega.iter().map(|&w| l.modulus(w)).collect(),
+            None => omega.iter().map(|w| 1.0 / (1.0 - w * w).abs()).collect(),
         };
         rows.extend(
             omega
@@ -44,13 +44,8 @@ pub fn run(out: &Output) -> Result<Section> {
                 .label(format!("g = {g}"))
                 .colour(CYCLE[i]),
         );
-        if g > 0.0 {
-            let l = Lppf {
-                mu: MU_OPT,
-                alpha: alpha_opt(g),
-                g,
-            };
-            let true_max = max_response(&l);
+        if let Some(l) = &tuned {
+            let true_max = max_response(l);
             let exact = minimax(g)?;
             s.found.push(format!(
                 "g = {g}: max |y₁| = {:.4} at Ω = {:.4} (eq. 15 bound sqrt(2/g) = {:.4}); the exact minimax tuning \
