@@ -11,6 +11,7 @@
 //! | [`stability`] | Hill's method: Floquet exponents and multipliers |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
+//! | [`locus`] | fold points continued in two parameters (Ω and the nonlinear scale) |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
 //! | [`poly`] | real roots of real polynomials |
@@ -18,10 +19,12 @@
 
 pub mod bifurcation;
 pub mod continuation;
+pub mod deflation;
 pub mod error;
 pub mod frf;
 pub mod hb;
 pub mod linalg;
+pub mod locus;
 pub mod poly;
 pub mod signal;
 pub mod stability;

@@ -13,6 +13,7 @@ pub struct LuWorkspace {
     n: usize,
     lu: Vec<f64>,
     perm: Vec<usize>,
+    work: Vec<f64>,
 }
 
 impl LuWorkspace {
@@ -21,6 +22,7 @@ impl LuWorkspace {
             n,
             lu: vec![0.0; n * n],
             perm: (0..n).collect(),
+            work: vec![0.0; n],
         }
     }
 
@@ -94,6 +96,29 @@ impl LuWorkspace {
             x[i] = s / a[i * n + i];
         }
     }
+
+    /// Solves `Aᵀ x = b` with the same factors (`Uᵀ Lᵀ P x = b`); `x` must not alias `b`.
+    pub fn solve_transposed(&mut self, b: &[f64], x: &mut [f64]) {
+        let n = self.n;
+        let (a, z) = (&self.lu, &mut self.work);
+        for i in 0..n {
+            let mut s = b[i];
+            for j in 0..i {
+                s -= a[j * n + i] * z[j];
+            }
+            z[i] = s / a[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = z[i];
+            for j in i + 1..n {
+                s -= a[j * n + i] * z[j];
+            }
+            z[i] = s;
+        }
+        for i in 0..n {
+            x[self.perm[i]] = z[i];
+        }
+    }
 }
 
 #[cfg(test)]
@@ -113,6 +138,11 @@ mod tests {
         for i in 0..3 {
             let r: f64 = (0..3).map(|j| a[i * 3 + j] * x[j]).sum::<f64>() - b[i];
             assert!(r.abs() < 1e-14);
+        }
+        lu.solve_transposed(&b, &mut x);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| a[j * 3 + i] * x[j]).sum::<f64>() - b[i];
+            assert!(r.abs() < 1e-14, "transposed row {i}: {r}");
         }
     }
 

@@ -1,0 +1,441 @@
+//! Bifurcation loci in two parameters: fold points continued in `(Ω, s)`, where `s`
+//! multiplies every nonlinear force ([`HarmonicBalance::set_nonlinear_scale`]).
+//!
+//! `s` is the second parameter because it is one for every system: for the Duffing
+//! oscillator `s` scales the cubic coefficient, and for a system whose nonlinear elements
+//! are all homogeneous of degree `p` it is equivalent to scaling the forcing by
+//! `s^{-1/(p-1)}` (response scaled accordingly).
+//!
+//! A locus is a curve in `y = (X, Ω, s)` defined by the harmonic balance `R(X, Ω, s) = 0`
+//! and one test function that vanishes on the bifurcation, here the minimally augmented
+//! fold condition of [`fold`] (Govaerts, *Numerical Methods for Bifurcations of Dynamical
+//! Equilibria*, SIAM 2000, ch. 4). It is followed by pseudo-arclength continuation in
+//! scaled unknowns (`X / σ_X`, `Ω / σ_Ω`, `s / σ_s`, with `σ_X` the largest coefficient at
+//! the start and `σ_Ω`, `σ_s` the widths of the ranges), in both directions from the start
+//! until it leaves the `(Ω, s)` box, closes on itself, or a step below `min_step` fails.
+//! Extrema of `s` along the locus (where `ds/dσ = 0`, `σ` the arclength) are located by
+//! regula falsi: on a fold locus they are the values of `s` at which a pair of folds is
+//! born or dies (a cusp, the birth of an isola, the merge of an isola with another branch).
+
+mod fold;
+
+pub use fold::fold_locus;
+
+use crate::hb::HarmonicBalance;
+use crate::linalg::LuWorkspace;
+use crate::EngineError;
+
+/// Options of a locus continuation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocusOptions {
+    /// Frequency range `(min, max)`; the locus ends where it leaves it.
+    pub omega: (f64, f64),
+    /// Range `(min, max)` of the nonlinear scale `s` (both positive).
+    pub scale: (f64, f64),
+    /// Initial, smallest and largest step (scaled arclength).
+    pub initial_step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    /// Bound on the points of each direction.
+    pub max_points: usize,
+    /// Newton converges when every scaled equation is below `tolerance` and the scaled
+    /// update below `tolerance.sqrt()`.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for LocusOptions {
+    fn default() -> Self {
+        Self {
+            omega: (0.5, 1.5),
+            scale: (0.1, 2.0),
+            initial_step: 0.01,
+            min_step: 1e-6,
+            max_step: 0.05,
+            max_points: 2000,
+            tolerance: 1e-10,
+            max_iterations: 10,
+        }
+    }
+}
+
+impl LocusOptions {
+    fn validate(&self) -> Result<(), EngineError> {
+        let bad = |m: &str| Err(EngineError::InvalidInput(m.into()));
+        let (w0, w1) = self.omega;
+        let (s0, s1) = self.scale;
+        if !(w0.is_finite() && w1.is_finite() && 0.0 < w0 && w0 < w1) {
+            return bad("omega: need a finite range 0 < min < max");
+        }
+        if !(s0.is_finite() && s1.is_finite() && 0.0 < s0 && s0 < s1) {
+            return bad("scale: need a finite range 0 < min < max");
+        }
+        if !(self.min_step > 0.0
+            && self.min_step <= self.initial_step
+            && self.initial_step <= self.max_step)
+        {
+            return bad("step: need 0 < min_step <= initial_step <= max_step");
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1e-2) {
+            return bad("tolerance: must be in (0, 0.01)");
+        }
+        if self.max_points < 2 || self.max_iterations == 0 {
+            return bad("max_points >= 2 and max_iterations >= 1 required");
+        }
+        Ok(())
+    }
+}
+
+/// One point of a locus, in the system's units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocusPoint {
+    pub omega: f64,
+    /// The nonlinear scale `s`.
+    pub scale: f64,
+    /// Harmonic coefficients (layout of [`HarmonicBalance`]).
+    pub x: Vec<f64>,
+    /// `ds/dσ` along the locus (scaled units): zero at an extremum of `s`.
+    pub scale_slope: f64,
+}
+
+/// Why one direction of a locus ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LocusEnd {
+    /// It left the `(Ω, s)` box.
+    LeftRange,
+    /// It came back to its start: a closed curve, complete.
+    Closed,
+    /// The corrector failed even at the smallest step.
+    StepTooSmall,
+    /// `max_points` points in this direction.
+    MaxPoints,
+}
+
+/// An extremum of `s` along a locus.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScaleExtremum {
+    pub point: LocusPoint,
+    /// A largest `s` (the pair of folds exists below it) rather than a smallest.
+    pub maximum: bool,
+    /// False when regula falsi did not converge (then the nearer bracketing point).
+    pub located: bool,
+}
+
+/// A continued locus: points in order along the curve, how each end was reached, and the
+/// extrema of `s` on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Locus {
+    pub points: Vec<LocusPoint>,
+    /// The ends of the first and the last point (both [`LocusEnd::Closed`] for a closed
+    /// curve).
+    pub ends: [LocusEnd; 2],
+    pub extrema: Vec<ScaleExtremum>,
+}
+
+/// A curve `F(y) = 0`, `F: R^{m} → R^{m−1}`, in scaled unknowns `y = (X, Ω, s, …)/σ`.
+trait Augmented {
+    /// Number of unknowns `m`.
+    fn unknowns(&self) -> usize;
+    /// `F(y)` into `f` (`m − 1`) and its Jacobian into `df` (row-major `(m − 1) × m`).
+    fn evaluate(&mut self, y: &[f64], f: &mut [f64], df: &mut [f64]) -> Result<(), EngineError>;
+    /// Called at every accepted point (to adapt the bordering vectors).
+    fn accept(&mut self, y: &[f64]) -> Result<(), EngineError>;
+    /// The point in original units.
+    fn point(&self, y: &[f64], scale_slope: f64) -> LocusPoint;
+    /// Index of `s / σ_s` in `y`.
+    fn scale_index(&self) -> usize;
+}
+
+/// Pseudo-arclength continuation of an [`Augmented`] curve, with its scratch memory.
+struct Tracer<A: Augmented> {
+    system: A,
+    options: LocusOptions,
+    m: usize,
+    f: Vec<f64>,
+    df: Vec<f64>,
+    lu: LuWorkspace,
+    rhs: Vec<f64>,
+    dy: Vec<f64>,
+}
+
+/// A converged point with its unit tangent (scaled unknowns).
+#[derive(Clone)]
+struct State {
+    y: Vec<f64>,
+    t: Vec<f64>,
+}
+
+impl<A: Augmented> Tracer<A> {
+    fn new(system: A, options: LocusOptions) -> Self {
+        let m = system.unknowns();
+        Self {
+            system,
+            options,
+            m,
+            f: vec![0.0; m - 1],
+            df: vec![0.0; (m - 1) * m],
+            lu: LuWorkspace::new(m),
+            rhs: vec![0.0; m],
+            dy: vec![0.0; m],
+        }
+    }
+
+    /// Evaluates at `y` and factors `[DF; row]`.
+    fn factor(&mut self, y: &[f64], row: &[f64]) -> Result<(), EngineError> {
+        self.system.evaluate(y, &mut self.f, &mut self.df)?;
+        let m = self.m;
+        let a = self.lu.matrix_mut();
+        a[..(m - 1) * m].copy_from_slice(&self.df);
+        a[(m - 1) * m..].copy_from_slice(row);
+        self.lu.factor()
+    }
+
+    /// Unit tangent at `y`, oriented along `hint`.
+    fn tangent(&mut self, y: &[f64], hint: &[f64]) -> Result<Vec<f64>, EngineError> {
+        self.factor(y, hint)?;
+        self.rhs.fill(0.0);
+        self.rhs[self.m - 1] = 1.0;
+        self.lu.solve(&self.rhs, &mut self.dy);
+        let norm = self.dy.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(EngineError::Singular("no tangent to the locus".into()));
+        }
+        let dot: f64 = self.dy.iter().zip(hint).map(|(a, b)| a * b).sum();
+        let sign = if dot < 0.0 { -norm } else { norm };
+        Ok(self.dy.iter().map(|v| v / sign).collect())
+    }
+
+    /// Newton on `[F(y); t·(y − y0) − ds] = 0` from the predictor `y0 + ds t`. A point
+    /// farther from the predictor than `ds` (a jump to another part of the curve) is
+    /// refused. Returns the point and the iterations.
+    fn correct(
+        &mut self,
+        y0: &[f64],
+        t: &[f64],
+        ds: f64,
+    ) -> Result<(Vec<f64>, usize), EngineError> {
+        let m = self.m;
+        let mut y: Vec<f64> = (0..m).map(|i| y0[i] + ds * t[i]).collect();
+        let tol = self.options.tolerance;
+        for it in 1..=self.options.max_iterations {
+            self.factor(&y, t)?;
+            let arc: f64 = (0..m).map(|i| t[i] * (y[i] - y0[i])).sum::<f64>() - ds;
+            for i in 0..m - 1 {
+                self.rhs[i] = -self.f[i];
+            }
+            self.rhs[m - 1] = -arc;
+            self.lu.solve(&self.rhs, &mut self.dy);
+            let fmax = self.f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let step = self.dy.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for i in 0..m {
+                y[i] += self.dy[i];
+            }
+            if !y.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            if fmax <= tol && step <= tol.sqrt() {
+                let off: f64 = (0..m)
+                    .map(|i| (y[i] - y0[i] - ds * t[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                if ds > 0.0 && off > ds {
+                    break;
+                }
+                return Ok((y, it));
+            }
+        }
+        Err(EngineError::Diverged(
+            "locus corrector did not converge".into(),
+        ))
+    }
+
+    fn inside(&self, y: &[f64]) -> bool {
+        let p = self.system.point(y, 0.0);
+        let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.scale);
+        p.omega >= w0 && p.omega <= w1 && p.scale >= s0 && p.scale <= s1
+    }
+
+    /// Follows the curve from `start` along its tangent; returns the states after `start`,
+    /// the end, and the extrema of `s` met.
+    fn trace(&mut self, start: &State) -> (Vec<State>, LocusEnd, Vec<ScaleExtremum>) {
+        let o = self.options;
+        let k = self.system.scale_index();
+        let mut states: Vec<State> = Vec::new();
+        let mut extrema = Vec::new();
+        let mut ds = o.initial_step;
+        let mut away = false;
+        let end = loop {
+            if states.len() >= o.max_points {
+                break LocusEnd::MaxPoints;
+            }
+            let last = states.last().unwrap_or(start).clone();
+            let next = self.correct(&last.y, &last.t, ds).and_then(|(y, it)| {
+                let t = self.tangent(&y, &last.t)?;
+                Ok((y, t, it))
+            });
+            let (y, t, iterations) = match next {
+                Ok(n) => n,
+                Err(_) => {
+                    ds *= 0.5;
+                    if ds < o.min_step {
+                        break LocusEnd::StepTooSmall;
+                    }
+                    continue;
+                }
+            };
+            let cos: f64 = t.iter().zip(&last.t).map(|(a, b)| a * b).sum();
+            if cos < 0.9 && ds > 2.0 * o.min_step {
+                ds = (0.5 * ds).max(o.min_step);
+                continue;
+            }
+            if self.system.accept(&y).is_err() {
+                break LocusEnd::StepTooSmall;
+            }
+            if !self.inside(&y) {
+                break LocusEnd::LeftRange;
+            }
+            if last.t[k] * t[k] < 0.0 {
+                extrema.push(self.locate_extremum(&last, t[k], ds));
+            }
+            let back = y
+                .iter()
+                .zip(&start.y)
+                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+            states.push(State { y, t });
+            if away && back < 1.5 * ds {
+                break LocusEnd::Closed;
+            }
+            away |= back > 0.5;
+            ds = if iterations < 3 {
+                ds * 1.5
+            } else if iterations > 4 {
+                ds * 0.7
+            } else {
+                ds
+            }
+            .clamp(o.min_step, o.max_step);
+        };
+        (states, end, extrema)
+    }
+
+    /// The extremum of `s` between `a` and the point a step `ds` further on, whose
+    /// tangent has `s`-component `slope_b`: Illinois regula falsi on the arclength.
+    fn locate_extremum(&mut self, a: &State, slope_b: f64, ds: f64) -> ScaleExtremum {
+        let k = self.system.scale_index();
+        let maximum = a.t[k] > 0.0;
+        let (mut lo, mut hi, mut g_lo, mut g_hi) = (0.0, ds, a.t[k], slope_b);
+        let mut best: Option<(Vec<f64>, f64)> = None;
+        let mut side = 0i8;
+        for _ in 0..60 {
+            let s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+            let s = if s.is_finite() && s > lo && s < hi {
+                s
+            } else {
+                0.5 * (lo + hi)
+            };
+            let Ok((y, _)) = self.correct(&a.y, &a.t, s) else {
+                break;
+            };
+            let Ok(t) = self.tangent(&y, &a.t) else {
+                break;
+            };
+            let g = t[k];
+            if best.as_ref().is_none_or(|b| g.abs() < b.1.abs()) {
+                best = Some((y, g));
+            }
+            if g.abs() < 1e-12 || hi - lo < 1e-12 * ds {
+                break;
+            }
+            if g * g_lo > 0.0 {
+                (lo, g_lo) = (s, g);
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, g_hi) = (s, g);
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        match best {
+            Some((y, g)) if g.abs() < 1e-8 => ScaleExtremum {
+                point: self.system.point(&y, g),
+                maximum,
+                located: true,
+            },
+            _ => ScaleExtremum {
+                point: self.system.point(&a.y, a.t[k]),
+                maximum,
+                located: false,
+            },
+        }
+    }
+
+    /// The whole locus through `y0` (on the curve): both directions from it, the first
+    /// along `hint`.
+    fn run(&mut self, y0: Vec<f64>, hint: &[f64]) -> Result<Locus, EngineError> {
+        let k = self.system.scale_index();
+        let t = self.tangent(&y0, hint)?;
+        let start = State { y: y0, t };
+        let (forward, end_f, mut extrema) = self.trace(&start);
+        let point = |sys: &A, s: &State| sys.point(&s.y, s.t[k]);
+        if end_f == LocusEnd::Closed {
+            let points = std::iter::once(&start)
+                .chain(&forward)
+                .map(|s| point(&self.system, s))
+                .collect();
+            return Ok(Locus {
+                points,
+                ends: [LocusEnd::Closed; 2],
+                extrema,
+            });
+        }
+        self.system.accept(&start.y)?;
+        let back_start = State {
+            t: start.t.iter().map(|v| -v).collect(),
+            y: start.y.clone(),
+        };
+        let (backward, end_b, extrema_b) = self.trace(&back_start);
+        extrema.extend(extrema_b.into_iter().map(|mut e| {
+            // Traced backwards, the slope's sign is reversed.
+            e.point.scale_slope = -e.point.scale_slope;
+            e
+        }));
+        let points = backward
+            .iter()
+            .rev()
+            .map(|s| {
+                let mut p = point(&self.system, s);
+                p.scale_slope = -p.scale_slope;
+                p
+            })
+            .chain(
+                std::iter::once(&start)
+                    .chain(&forward)
+                    .map(|s| point(&self.system, s)),
+            )
+            .collect();
+        Ok(Locus {
+            points,
+            ends: [end_b, end_f],
+            extrema,
+        })
+    }
+}
+
+/// Largest absolute forcing amplitude (1 for an unforced system): the residual's scale.
+fn residual_scale(hb: &HarmonicBalance<'_>) -> f64 {
+    let f = hb
+        .system()
+        .forcing()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    if f > 0.0 {
+        f
+    } else {
+        1.0
+    }
+}

@@ -1,0 +1,138 @@
+//! The fold locus of the Duffing oscillator `q'' + 2ζ q' + q + s γ q³ = F cos Ωt`, continued
+//! in `(Ω, s)`, against the closed form of its one-term balance: every point satisfies the
+//! fold condition, and the smallest `s` on the locus is the cusp, where the bistable range
+//! is born.
+
+use nalgebra::DMatrix;
+use nppf_engine::bifurcation::BifurcationKind;
+use nppf_engine::continuation::ContinuationOptions;
+use nppf_engine::frf::{frequency_response, FrfOptions};
+use nppf_engine::hb::{HarmonicBalance, HbOptions};
+use nppf_engine::locus::{fold_locus, LocusEnd, LocusOptions};
+use nppf_engine::system::{MechanicalSystem, NonlinearElement};
+
+const ZETA: f64 = 0.05;
+const GAMMA: f64 = 0.5;
+const FORCE: f64 = 0.3;
+
+fn duffing() -> MechanicalSystem {
+    MechanicalSystem::new(
+        DMatrix::from_element(1, 1, 1.0),
+        DMatrix::from_element(1, 1, 2.0 * ZETA),
+        DMatrix::from_element(1, 1, 1.0),
+        vec![FORCE],
+        vec![NonlinearElement::cubic(0, None, GAMMA)],
+    )
+    .unwrap()
+}
+
+fn frf_options(harmonics: usize) -> FrfOptions {
+    FrfOptions {
+        hb: HbOptions {
+            harmonics,
+            time_samples: None,
+        },
+        continuation: ContinuationOptions {
+            omega_start: 0.5,
+            omega_end: 2.5,
+            ..Default::default()
+        },
+        skip_stability: false,
+    }
+}
+
+fn locus_options() -> LocusOptions {
+    LocusOptions {
+        omega: (0.5, 2.5),
+        scale: (0.02, 2.0),
+        ..Default::default()
+    }
+}
+
+/// `G(u, w) = u [(1 − w + k u)² + 4ζ² w] − F²` with `u = A²`, `w = Ω²`, `k = 3 s γ / 4`,
+/// and `∂G/∂u`, which vanishes at a fold.
+fn closed_form(u: f64, w: f64, s: f64) -> (f64, f64) {
+    let k = 0.75 * s * GAMMA;
+    let d = 1.0 - w + k * u;
+    let c = 4.0 * ZETA * ZETA * w;
+    (u * (d * d + c) - FORCE * FORCE, d * d + c + 2.0 * k * u * d)
+}
+
+/// The cusp (`G = G_u = G_uu = 0`): `Ω² − 2√3 ζ Ω − 1 = 0`, `u = 3F² / (16 ζ² Ω²)`,
+/// `k u = 4 ζ Ω / √3`. Returns `(Ω, s, A)`.
+fn cusp() -> (f64, f64, f64) {
+    let r3 = 3f64.sqrt();
+    let omega = r3 * ZETA + (3.0 * ZETA * ZETA + 1.0).sqrt();
+    let u = 3.0 * FORCE * FORCE / (16.0 * ZETA * ZETA * omega * omega);
+    let k = 4.0 * ZETA * omega / r3 / u;
+    (omega, k / (0.75 * GAMMA), u.sqrt())
+}
+
+#[test]
+fn one_harmonic_fold_locus_is_the_closed_form_fold_and_ends_at_the_cusp() {
+    let sys = duffing();
+    let options = frf_options(1);
+    let frf = frequency_response(&sys, &options, |_| {}).unwrap();
+    let folds: Vec<_> = frf
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == BifurcationKind::Fold)
+        .collect();
+    assert_eq!(folds.len(), 2, "the hardening Duffing has two folds");
+    let mut hb = HarmonicBalance::new(&sys, options.hb).unwrap();
+    let locus = fold_locus(&mut hb, &folds[0].x, folds[0].omega, locus_options()).unwrap();
+    assert_eq!(locus.ends, [LocusEnd::LeftRange; 2], "{:?}", locus.ends);
+    assert!(locus.points.len() > 20);
+    for p in &locus.points {
+        let u = p.x[1] * p.x[1] + p.x[2] * p.x[2];
+        let (g, gu) = closed_form(u, p.omega * p.omega, p.scale);
+        assert!(g.abs() < 1e-8, "G = {g:e} at {p:?}");
+        // ∂G/∂u against its own size, (1 − w + k u)² + 4ζ²w.
+        let k = 0.75 * p.scale * GAMMA;
+        let size = (1.0 - p.omega * p.omega + k * u).powi(2) + 4.0 * ZETA * ZETA * p.omega.powi(2);
+        assert!(gu.abs() < 1e-7 * size.max(1e-3), "G_u = {gu:e} at {p:?}");
+    }
+    // The locus passes through both folds of the frequency response at s = 1.
+    for f in &folds {
+        let near = locus
+            .points
+            .windows(2)
+            .filter(|w| (w[0].scale - 1.0) * (w[1].scale - 1.0) <= 0.0)
+            .any(|w| (w[0].omega - f.omega).abs() < 0.05);
+        assert!(near, "fold at Omega = {} not on the locus", f.omega);
+    }
+    let (omega_c, s_c, a_c) = cusp();
+    assert_eq!(locus.extrema.len(), 1, "{:?}", locus.extrema);
+    let e = &locus.extrema[0];
+    assert!(e.located && !e.maximum, "{e:?}");
+    let a = (e.point.x[1].powi(2) + e.point.x[2].powi(2)).sqrt();
+    assert!(
+        (e.point.scale - s_c).abs() < 1e-7 * s_c,
+        "s = {} vs {s_c}",
+        e.point.scale
+    );
+    assert!(
+        (e.point.omega - omega_c).abs() < 1e-6,
+        "Omega = {} vs {omega_c}",
+        e.point.omega
+    );
+    assert!((a - a_c).abs() < 1e-5 * a_c, "A = {a} vs {a_c}");
+}
+
+#[test]
+fn bad_starts_and_ranges_are_refused() {
+    let sys = duffing();
+    let mut hb = HarmonicBalance::new(&sys, frf_options(3).hb).unwrap();
+    let len = hb.len();
+    let x = vec![0.1; len];
+    let bad_range = LocusOptions {
+        scale: (1.5, 2.0),
+        ..locus_options()
+    };
+    assert!(fold_locus(&mut hb, &x, 1.0, bad_range).is_err());
+    assert!(fold_locus(&mut hb, &x[1..], 1.0, locus_options()).is_err());
+    assert!(fold_locus(&mut hb, &x, -1.0, locus_options()).is_err());
+    // Far from any fold (the linear regime at low frequency) the start is refused.
+    let linear = hb.linear_solution(0.5).unwrap();
+    assert!(fold_locus(&mut hb, &linear, 0.5, locus_options()).is_err());
+}
