@@ -336,8 +336,5 @@ fn all_finds_the_lppf_isola() {
         .unwrap()
         .iter()
         .any(|b| b["branch"] == 1 && b["kind"] == "fold"));
-    // Isolas are searched for the PPF system only.
-    let out = nppf(&["frf", "--system", "examples/two_dof_duffing.toml", "--all"]);
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--all"));
+    // On a system file --all searches by deflated Newton: tests/cli_frf_all.rs.
 }

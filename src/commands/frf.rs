@@ -12,6 +12,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nppf_engine::continuation::{ContinuationOptions, Termination};
+use nppf_engine::deflation::IsolaSearchOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
 use nppf_engine::system::MechanicalSystem;
@@ -52,8 +53,11 @@ pub struct FrfArgs {
     /// Print one JSON object instead of CSV.
     #[arg(long)]
     pub json: bool,
-    /// Also search the PPF system for isolas (closed branches the main branch never
-    /// reaches) and report them as further branches.
+    /// Also search for isolas (closed branches the main branch never reaches) at 60 probe
+    /// frequencies and report them as further branches. The PPF system: every solution of
+    /// its one-term balance (a polynomial), refined. A system file: deflated Newton from
+    /// the linear solution scaled (0.1 to 30 times) and shifted in phase, which finds only
+    /// the solutions those starts reach; an isola between two probes is missed either way.
     #[arg(long)]
     pub all: bool,
     /// Also draw the response to this file (.svg or .png).
@@ -150,13 +154,25 @@ impl Computed {
     }
 }
 
+/// How `nppf frf --all` searches for isolas.
+#[derive(Debug, Clone, Copy)]
+pub enum IsolaSearch {
+    /// The PPF system: every solution of the one-term polynomial
+    /// ([`nppf_ppf::isola::isolas`]).
+    Ppf(Normalised, Control),
+    /// Any system: deflated Newton ([`nppf_engine::deflation::isolas`]).
+    General,
+}
+
+/// Probe frequencies of the isola searches.
+const ISOLA_PROBES: usize = 60;
+
 /// The main branch from the start of the range (with a spinner on stderr), then, with
-/// `isolas = Some((params, control))`, the isolas of the PPF system
-/// ([`nppf_ppf::isola::isolas`], 60 probe frequencies).
+/// `isolas`, the isolas found by that search at [`ISOLA_PROBES`] probe frequencies.
 pub fn compute(
     problem: &Problem,
     options: &FrfOptions,
-    isolas: Option<(Normalised, Control)>,
+    isolas: Option<IsolaSearch>,
 ) -> Result<Vec<Computed>> {
     let mut progress = Progress::spinner("continuation");
     let response = frequency_response(&problem.system, options, |p| {
@@ -165,8 +181,24 @@ pub fn compute(
     .map_err(engine_error)?;
     progress.finish();
     let mut detached = match isolas {
-        Some((p, control)) => {
-            nppf_ppf::isola::isolas(&p, control, options, &response, 60).map_err(engine_error)?
+        Some(IsolaSearch::Ppf(p, control)) => {
+            nppf_ppf::isola::isolas(&p, control, options, &response, ISOLA_PROBES)
+                .map_err(engine_error)?
+        }
+        Some(IsolaSearch::General) => {
+            let progress = Progress::spinner("isola search (deflated Newton)");
+            let found = nppf_engine::deflation::isolas(
+                &problem.system,
+                options,
+                &response,
+                &IsolaSearchOptions {
+                    probes: ISOLA_PROBES,
+                    ..Default::default()
+                },
+            )
+            .map_err(engine_error)?;
+            progress.finish();
+            found
         }
         None => Vec::new(),
     };
@@ -367,13 +399,10 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.output_dof,
     )?;
     let options = problem.frf_options(args.max_step)?;
-    let isolas = if args.all {
-        if args.system.is_some() {
-            bail!("--all: isolas are searched for the PPF system only (its one-term balance is a polynomial)");
-        }
-        Some((args.ppf.normalised()?, args.ppf.control()))
-    } else {
-        None
+    let isolas = match (args.all, &args.system) {
+        (false, _) => None,
+        (true, Some(_)) => Some(IsolaSearch::General),
+        (true, None) => Some(IsolaSearch::Ppf(args.ppf.normalised()?, args.ppf.control())),
     };
     let computed = compute(&problem, &options, isolas)?;
     let main = &computed[0].response.branch.termination;
