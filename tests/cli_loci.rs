@@ -9,6 +9,19 @@ fn lppf_isola_merges_between_0_003_and_0_005_and_the_nppf_later() {
     let merge_l = f(&l, "isola_merge_delta");
     assert!(merge_l > 0.003 && merge_l < 0.005, "{merge_l}");
     assert!(f(&l, "isola_birth_delta") < merge_l);
+    // Birth and merge are the located extrema of delta on the continued loci.
+    let critical = l["critical_points"].as_array().unwrap();
+    for (key, kind) in [
+        ("isola_birth_delta", "isola_birth"),
+        ("isola_merge_delta", "merge"),
+    ] {
+        assert!(
+            critical
+                .iter()
+                .any(|c| c["kind"] == kind && f(c, "delta") == f(&l, key)),
+            "{kind}"
+        );
+    }
     let locus = l["fold_locus"].as_array().unwrap();
     assert!(
         !locus.is_empty()

@@ -8,7 +8,8 @@ use clap::{Args, ValueEnum};
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
-use nppf_plot::{Figure, Marker, Markers};
+use nppf_plot::{Figure, Line, Marker, Markers, Rgb, CYCLE};
+use nppf_ppf::loci::{CriticalKind, Loci};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::{lppf, nppf};
@@ -40,7 +41,8 @@ pub struct LociArgs {
     /// Largest δ of the grid.
     #[arg(long, default_value_t = 0.01)]
     pub delta_max: f64,
-    /// Grid step in δ (birth and merge are then refined by bisection).
+    /// Step of the δ grid on which folds seed the continued loci (and the equal-peak
+    /// bandwidth is bracketed before bisection).
     #[arg(long, default_value_t = 0.0005)]
     pub delta_step: f64,
     /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
@@ -103,22 +105,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         nppf_ppf::loci::equal_peak_bandwidth(&p, control, &options, &deltas, l.isola_merge_delta)?;
     if let Some(path) = &args.plot {
         let mut fig = Figure::new().x_label("Ω").y_label("δ");
-        let (w, d): (Vec<f64>, Vec<f64>) = l.fold_locus.iter().map(|f| (f.omega, f.delta)).unzip();
-        fig.add(
-            Markers::new(&w, &d, Marker::Circle)
-                .size(4.0)
-                .label("folds (main branch and isolas)"),
-        );
-        let (w, d): (Vec<f64>, Vec<f64>) = l
-            .neimark_sacker_locus
-            .iter()
-            .map(|f| (f.omega, f.delta))
-            .unzip();
-        fig.add(
-            Markers::new(&w, &d, Marker::TriangleDown)
-                .size(5.0)
-                .label("Neimark-Sacker points"),
-        );
+        add_loci(&mut fig, &l, CYCLE[0], "");
         crate::plots::save(&fig, path)?;
     }
     let out = json!({
@@ -128,7 +115,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
         "isola_merge_delta": l.isola_merge_delta,
         "equal_peak_bandwidth": bandwidth,
         "beta": p.beta,
-        "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
+        "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude, "curve": f.curve})).collect::<Vec<_>>(),
+        "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, "delta": c.point.delta, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
         "neimark_sacker_locus": l.neimark_sacker_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
     });
     if args.json {
@@ -137,13 +125,67 @@ pub fn run(args: &LociArgs) -> Result<()> {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.5}"));
         println!(
             "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; \
-             peaks within 2 % up to delta = {}; {} fold points",
+             peaks within 2 % up to delta = {}; {} fold loci ({} points)",
             args.controller,
             show(l.isola_birth_delta),
             show(l.isola_merge_delta),
             show(bandwidth),
+            l.fold_locus.last().map_or(0, |f| f.curve),
             l.fold_locus.len()
         );
     }
     Ok(())
+}
+
+/// The fold loci of `l` as lines (one per curve), its isola births, merges and cusps as
+/// markers and its sampled Neimark-Sacker points, labelled with `suffix`.
+pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
+    let mut first = true;
+    for curve in 1..=l.fold_locus.last().map_or(0, |f| f.curve) {
+        let (w, d): (Vec<f64>, Vec<f64>) = l
+            .fold_locus
+            .iter()
+            .filter(|f| f.curve == curve)
+            .map(|f| (f.omega, f.delta))
+            .unzip();
+        let mut line = Line::new(&w, &d).colour(colour);
+        if first {
+            line = line.label(format!("fold loci{suffix}"));
+            first = false;
+        }
+        fig.add(line);
+    }
+    for (kind, marker, name) in [
+        (CriticalKind::IsolaBirth, Marker::Circle, "isola born"),
+        (CriticalKind::Merge, Marker::Square, "isola merges"),
+        (CriticalKind::Cusp, Marker::Cross, "cusp"),
+    ] {
+        let (w, d): (Vec<f64>, Vec<f64>) = l
+            .critical
+            .iter()
+            .filter(|c| c.kind == kind)
+            .map(|c| (c.point.omega, c.point.delta))
+            .unzip();
+        if !w.is_empty() {
+            fig.add(
+                Markers::new(&w, &d, marker)
+                    .colour(colour)
+                    .size(6.0)
+                    .label(format!("{name}{suffix}")),
+            );
+        }
+    }
+    let (w, d): (Vec<f64>, Vec<f64>) = l
+        .neimark_sacker_locus
+        .iter()
+        .map(|f| (f.omega, f.delta))
+        .unzip();
+    if !w.is_empty() {
+        fig.add(
+            Markers::new(&w, &d, Marker::TriangleDown)
+                .colour(colour)
+                .size(4.0)
+                .label(format!("Neimark-Sacker (sampled){suffix}")),
+        );
+    }
 }

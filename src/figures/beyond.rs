@@ -4,7 +4,9 @@
 
 use anyhow::Result;
 use nppf_engine::frf::FrfOptions;
-use nppf_plot::{Figure, Line, Marker, Markers, CYCLE};
+use nppf_plot::{Figure, Line, CYCLE};
+
+use crate::commands::loci::add_loci;
 use nppf_ppf::loci::{equal_peak_bandwidth, loci};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::forcing::{optimal_beta, worst_response};
@@ -23,7 +25,8 @@ pub fn run_loci(out: &Output) -> Result<Section> {
         "Beyond the paper: fold loci and the isola",
         "(not in the paper) section 2.4 explains the LPPF's sudden detuning between δ = 0.003 and 0.005 by an \
          isola merging with the main curve, and says the NPPF delays the merge; here the folds of the main \
-         branch and of the isolas are collected on a δ grid, and the isola's birth and merge located.",
+         branch and of the isolas are continued in (Ω, δ) (minimally augmented fold condition), and the \
+         isola's birth and merge located as extrema of δ along them.",
     );
     let opts = options(RANGE);
     let mut fig = Figure::new().x_label("Ω").y_label("δ");
@@ -45,52 +48,42 @@ pub fn run_loci(out: &Output) -> Result<Section> {
     for (i, (label, p, control)) in cases.into_iter().enumerate() {
         let l = loci(&p, control, &opts, &deltas())?;
         let bw = equal_peak_bandwidth(&p, control, &opts, &deltas(), l.isola_merge_delta)?;
-        let (w, d): (Vec<f64>, Vec<f64>) = l.fold_locus.iter().map(|f| (f.omega, f.delta)).unzip();
         if i < 2 {
-            fig.add(
-                Markers::new(
-                    &w,
-                    &d,
-                    if i == 0 {
-                        Marker::Circle
-                    } else {
-                        Marker::Square
-                    },
-                )
-                .colour(CYCLE[i])
-                .size(5.0)
-                .label(format!("folds, {label}")),
-            );
-            let (w, d): (Vec<f64>, Vec<f64>) = l
-                .neimark_sacker_locus
-                .iter()
-                .map(|f| (f.omega, f.delta))
-                .unzip();
-            fig.add(
-                Markers::new(&w, &d, Marker::TriangleDown)
-                    .colour(CYCLE[i])
-                    .size(5.0)
-                    .label(format!("Neimark-Sacker, {label}")),
-            );
+            add_loci(&mut fig, &l, CYCLE[i], &format!(", {label}"));
         }
-        rows.extend(
-            l.fold_locus
-                .iter()
-                .map(|f| format!("{label},{:.6},{:.6},{:.6e}", f.omega, f.delta, f.amplitude)),
-        );
-        let show = |v: Option<f64>| v.map_or("none up to 0.01".into(), |d| format!("{d:.5}"));
+        rows.extend(l.fold_locus.iter().map(|f| {
+            format!(
+                "{label},{},{:.6},{:.8},{:.6e}",
+                f.curve, f.omega, f.delta, f.amplitude
+            )
+        }));
+        let show = |v: Option<f64>| v.map_or("none up to 0.01".into(), |d| format!("{d:.6}"));
+        let critical: Vec<String> = l
+            .critical
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} at δ = {:.6}, Ω = {:.4}",
+                    c.kind.name(),
+                    c.point.delta,
+                    c.point.omega
+                )
+            })
+            .collect();
         s.found.push(format!(
-            "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) up to δ = {}",
+            "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) up to δ = {}; \
+             extrema of δ on the fold loci: {}",
             show(l.isola_birth_delta),
             show(l.isola_merge_delta),
-            show(bw)
+            show(bw),
+            critical.join("; ")
         ));
     }
     out.figure(&mut s, "beyond_fold_loci", &fig)?;
     out.csv(
         &mut s,
         "beyond_fold_loci",
-        "controller,omega,delta,amplitude",
+        "controller,curve,omega,delta,amplitude",
         &rows,
     )?;
     Ok(s)

@@ -104,7 +104,7 @@ fn one_harmonic_fold_locus_is_the_closed_form_fold_and_ends_at_the_cusp() {
     let (omega_c, s_c, a_c) = cusp();
     assert_eq!(locus.extrema.len(), 1, "{:?}", locus.extrema);
     let e = &locus.extrema[0];
-    assert!(e.located && !e.maximum, "{e:?}");
+    assert!(e.located && !e.maximum && e.cusp, "{e:?}");
     let a = (e.point.x[1].powi(2) + e.point.x[2].powi(2)).sqrt();
     assert!(
         (e.point.scale - s_c).abs() < 1e-7 * s_c,

@@ -48,7 +48,7 @@ pub fn isolas(
             }
             if known
                 .iter()
-                .any(|branch| on_branch(&mut corrector, branch, &x, omega))
+                .any(|branch| on_branch(&mut corrector, branch, &x, omega, SAME))
             {
                 continue;
             }
@@ -70,13 +70,15 @@ pub fn isolas(
         .collect()
 }
 
-/// Whether `x` at `Ω` is one of the branch's solutions there: each segment of the branch
-/// that crosses `Ω` is interpolated and corrected at `Ω`, and compared with `x`.
-fn on_branch(
+/// Whether `x` at `Ω` is one of the branch's solutions there (within the relative
+/// distance `same`): each segment of the branch that crosses `Ω` is interpolated and
+/// corrected at `Ω`, and compared with `x`.
+pub(crate) fn on_branch(
     corrector: &mut Corrector<'_, '_>,
     branch: &[BranchPoint],
     x: &[f64],
     omega: f64,
+    same: f64,
 ) -> bool {
     branch.windows(2).any(|w| {
         let (lo, hi) = (w[0].omega.min(w[1].omega), w[0].omega.max(w[1].omega));
@@ -91,6 +93,6 @@ fn on_branch(
             .map(|(a, b)| a + f * (b - a))
             .collect();
         corrector.solve_fixed_omega(&mut y, omega, 30).is_ok()
-            && corrector.distance(x, omega, &y, omega) < SAME
+            && corrector.distance(x, omega, &y, omega) < same
     })
 }

@@ -1,21 +1,27 @@
 //! Where the isola of the PPF system is born and where it merges with the main branch, as
-//! δ grows, and the folds of both in the (Ω, δ) plane.
+//! δ grows: the fold loci in the (Ω, δ) plane, continued in two parameters.
 //!
-//! The fold locus is sampled: at each δ of a grid the main branch and its isolas
-//! ([`crate::isola::isolas`]) are continued and their located folds collected (not a
-//! continuation of the fold condition in two parameters). The isola's birth is the first δ
-//! at which an isola is found, its merge the first δ after that at which it is gone while
-//! the main branch's maximum jumps up to the isola's level; both are refined by bisection
-//! on δ between the grid points (to `1e-6`). An isola narrower than the probe spacing of
-//! [`crate::isola::isolas`] is found late, so the birth is an upper bound at that
-//! resolution.
+//! δ enters eq. (5)-(6) only as a factor of both cubic terms, so δ = s δ₀ with `s` the
+//! engine's nonlinear scale, and [`nppf_engine::locus::fold_locus`] continues each fold in
+//! (Ω, δ) with the minimally augmented fold condition. The loci are seeded by the located
+//! folds of the main branch and of its isolas ([`crate::isola::isolas`]) on a grid of δ; a
+//! fold already on a continued locus seeds nothing.
+//!
+//! The isola's birth and merge are extrema of δ along a fold locus (located to the
+//! corrector's tolerance, not to a grid): an extremum that is not a cusp is a critical
+//! point of δ on the solution surface, an isola's centre if it lies off the main branch
+//! (a smallest δ: the isola is born; a largest: it dies), a meeting of two branches if it
+//! lies on the main branch (a merge when an isola born below it has not merged or died
+//! yet, otherwise a split). Neimark-Sacker points are collected on the seed grid only (not continued).
 
 use nppf_engine::bifurcation::BifurcationKind;
+use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
-use nppf_engine::hb::max_abs;
+use nppf_engine::hb::{max_abs, HarmonicBalance};
+use nppf_engine::locus::{self, LocusOptions, LocusPoint};
 use nppf_engine::EngineError;
 
-use crate::isola::isolas;
+use crate::isola::{isolas, on_branch};
 use crate::model::Normalised;
 use crate::system::{normalised_system, Control};
 
@@ -24,27 +30,65 @@ use crate::system::{normalised_system, Control};
 pub struct FoldPoint {
     pub omega: f64,
     pub delta: f64,
-    /// `max |y1|` at the fold.
+    /// `max |y1|` at the point.
     pub amplitude: f64,
+    /// Which continued curve it belongs to (0 for the sampled Neimark-Sacker points).
+    pub curve: usize,
+}
+
+/// What an extremum of δ along a fold locus is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CriticalKind {
+    /// A pair of folds is born or dies on one branch.
+    Cusp,
+    IsolaBirth,
+    IsolaDeath,
+    /// An isola joins the main branch.
+    Merge,
+    /// A closed curve detaches from the main branch.
+    Split,
+}
+
+impl CriticalKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cusp => "cusp",
+            Self::IsolaBirth => "isola_birth",
+            Self::IsolaDeath => "isola_death",
+            Self::Merge => "merge",
+            Self::Split => "split",
+        }
+    }
+}
+
+/// A located extremum of δ along a fold locus.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Critical {
+    pub kind: CriticalKind,
+    pub point: FoldPoint,
+    /// Harmonic coefficients there.
+    pub x: Vec<f64>,
 }
 
 /// The result of [`loci`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loci {
+    /// The smallest δ at which an isola exists (the first δ of the range if one exists
+    /// there already).
     pub isola_birth_delta: Option<f64>,
+    /// The first merge with the main branch above the birth.
     pub isola_merge_delta: Option<f64>,
+    /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
-    /// The Neimark-Sacker points found the same way.
+    pub critical: Vec<Critical>,
+    /// The Neimark-Sacker points of the seed grid's responses.
     pub neimark_sacker_locus: Vec<FoldPoint>,
 }
 
-/// What one δ gives: the main branch's maximum, the isolas' largest response (0 if none)
-/// and the folds.
+/// The main branch and the isolas at one δ.
 struct AtDelta {
-    main_max: f64,
-    isola_max: f64,
-    folds: Vec<FoldPoint>,
-    neimark_sacker: Vec<FoldPoint>,
+    main: FrequencyResponse,
+    isolas: Vec<FrequencyResponse>,
 }
 
 fn at_delta(
@@ -55,28 +99,187 @@ fn at_delta(
 ) -> Result<AtDelta, EngineError> {
     let q = Normalised { delta, ..*p };
     let sys = normalised_system(&q, control)?;
-    let h = options.hb.harmonics;
-    let y1 = |x: &[f64]| max_abs(x, sys.dofs(), h, 0);
     let main = frequency_response(&sys, options, |_| {})?;
-    let detached = isolas(&q, control, options, &main, 60)?;
-    let top = |r: &FrequencyResponse| r.points().iter().map(|pt| y1(&pt.x)).fold(0.0, f64::max);
-    let points = |kind: BifurcationKind| -> Vec<FoldPoint> {
-        std::iter::once(&main)
-            .chain(&detached)
-            .flat_map(|r| r.bifurcations.iter().filter(move |b| b.kind == kind))
-            .map(|b| FoldPoint {
+    let isolas = isolas(&q, control, options, &main, 60)?;
+    Ok(AtDelta { main, isolas })
+}
+
+/// Whether the point `(Ω, δ, x)` lies on a continued curve: a segment of it that brackets
+/// δ passes within `2e-3` of Ω (relative to the range) and `1e-2` of the amplitude
+/// (linear interpolation between points up to a step apart).
+fn on_curves(curves: &[FoldPoint], point: &FoldPoint, width: f64) -> bool {
+    curves.windows(2).any(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        if a.curve != b.curve || (a.delta - point.delta) * (b.delta - point.delta) > 0.0 {
+            return false;
+        }
+        let f = if b.delta == a.delta {
+            0.0
+        } else {
+            (point.delta - a.delta) / (b.delta - a.delta)
+        };
+        let omega = a.omega + f * (b.omega - a.omega);
+        let amplitude = a.amplitude + f * (b.amplitude - a.amplitude);
+        (omega - point.omega).abs() < 2e-3 * width
+            && (amplitude - point.amplitude).abs() < 1e-2 * point.amplitude
+    })
+}
+
+/// The loci of `p` (its δ is ignored) for δ in `[deltas[0], deltas.last()]`, seeded on
+/// `deltas` (increasing).
+pub fn loci(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    deltas: &[f64],
+) -> Result<Loci, EngineError> {
+    let (Some(&lo), Some(&hi)) = (deltas.first(), deltas.last()) else {
+        return Err(EngineError::InvalidInput("deltas: empty".into()));
+    };
+    if !(lo > 0.0 && deltas.windows(2).all(|w| w[0] < w[1])) {
+        return Err(EngineError::InvalidInput(
+            "deltas: need positive, increasing values".into(),
+        ));
+    }
+    let (w0, w1) = (
+        options
+            .continuation
+            .omega_start
+            .min(options.continuation.omega_end),
+        options
+            .continuation
+            .omega_start
+            .max(options.continuation.omega_end),
+    );
+    let h = options.hb.harmonics;
+    let mut fold_locus: Vec<FoldPoint> = Vec::new();
+    let mut neimark_sacker_locus = Vec::new();
+    let mut extrema: Vec<(FoldPoint, Vec<f64>, bool, bool)> = Vec::new();
+    let mut isola_at_first = false;
+    let mut curves = 0;
+    for (i, &delta) in deltas.iter().enumerate() {
+        let r = at_delta(p, control, options, delta)?;
+        isola_at_first |= i == 0 && !r.isolas.is_empty();
+        let q = Normalised { delta, ..*p };
+        let sys = normalised_system(&q, control)?;
+        let y1 = |x: &[f64]| max_abs(x, sys.dofs(), h, 0);
+        let mut hb = HarmonicBalance::new(&sys, options.hb)?;
+        for b in std::iter::once(&r.main)
+            .chain(&r.isolas)
+            .flat_map(|resp| &resp.bifurcations)
+        {
+            let point = FoldPoint {
                 omega: b.omega,
                 delta,
                 amplitude: y1(&b.x),
-            })
-            .collect()
+                curve: 0,
+            };
+            match b.kind {
+                BifurcationKind::NeimarkSacker => neimark_sacker_locus.push(point),
+                BifurcationKind::Fold if b.located => {
+                    if on_curves(&fold_locus, &point, w1 - w0) {
+                        continue;
+                    }
+
+                    let locus_options = LocusOptions {
+                        omega: (w0, w1),
+                        scale: (lo / delta, hi / delta),
+                        ..Default::default()
+                    };
+                    let Ok(l) = locus::fold_locus(&mut hb, &b.x, b.omega, locus_options) else {
+                        continue;
+                    };
+                    curves += 1;
+                    let to_point = |q: &LocusPoint| FoldPoint {
+                        omega: q.omega,
+                        delta: q.scale * delta,
+                        amplitude: y1(&q.x),
+                        curve: curves,
+                    };
+                    fold_locus.extend(l.points.iter().map(to_point));
+                    extrema.extend(
+                        l.extrema
+                            .iter()
+                            .filter(|e| e.located)
+                            .map(|e| (to_point(&e.point), e.point.x.clone(), e.cusp, e.maximum)),
+                    );
+                }
+                _ => {}
+            }
+        }
+    }
+    // In order of δ; an isola alive at a critical point on the main branch merges there.
+    extrema.sort_by(|a, b| a.0.delta.total_cmp(&b.0.delta));
+    let mut alive = usize::from(isola_at_first);
+    let mut critical = Vec::new();
+    for (point, x, cusp, maximum) in extrema {
+        let kind = if cusp {
+            CriticalKind::Cusp
+        } else if on_main(p, control, options, &point, &x)? {
+            if alive > 0 {
+                CriticalKind::Merge
+            } else {
+                CriticalKind::Split
+            }
+        } else if maximum {
+            CriticalKind::IsolaDeath
+        } else {
+            CriticalKind::IsolaBirth
+        };
+        match kind {
+            CriticalKind::IsolaBirth | CriticalKind::Split => alive += 1,
+            CriticalKind::IsolaDeath | CriticalKind::Merge => alive = alive.saturating_sub(1),
+            CriticalKind::Cusp => {}
+        }
+        critical.push(Critical { kind, point, x });
+    }
+    let first = |kind: CriticalKind, above: f64| {
+        critical
+            .iter()
+            .find(|c| c.kind == kind && c.point.delta > above)
+            .map(|c| c.point.delta)
     };
-    Ok(AtDelta {
-        main_max: top(&main),
-        isola_max: detached.iter().map(top).fold(0.0, f64::max),
-        folds: points(BifurcationKind::Fold),
-        neimark_sacker: points(BifurcationKind::NeimarkSacker),
+    let isola_birth_delta = if isola_at_first {
+        Some(lo)
+    } else {
+        first(CriticalKind::IsolaBirth, 0.0)
+    };
+    let isola_merge_delta = first(CriticalKind::Merge, isola_birth_delta.unwrap_or(0.0));
+    Ok(Loci {
+        isola_birth_delta,
+        isola_merge_delta,
+        fold_locus,
+        critical,
+        neimark_sacker_locus,
     })
+}
+
+/// Relative distance within which a critical point counts as on the main branch.
+const ON_MAIN: f64 = 1e-3;
+
+/// Whether the critical point `point` (coefficients `x`) lies on the main branch at its δ.
+fn on_main(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    point: &FoldPoint,
+    x: &[f64],
+) -> Result<bool, EngineError> {
+    let q = Normalised {
+        delta: point.delta,
+        ..*p
+    };
+    let sys = normalised_system(&q, control)?;
+    let main = frequency_response(&sys, options, |_| {})?;
+    let mut hb = HarmonicBalance::new(&sys, options.hb)?;
+    let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    Ok(on_branch(
+        &mut corrector,
+        main.points(),
+        x,
+        point.omega,
+        ON_MAIN,
+    ))
 }
 
 /// Bisection on δ in `(lo, hi)` for the change of `test`, which is false at `lo` and
@@ -95,50 +298,6 @@ fn refine(
         }
     }
     Ok(0.5 * (lo + hi))
-}
-
-/// The loci of `p` (its δ is ignored) for δ on `deltas` (increasing).
-pub fn loci(
-    p: &Normalised,
-    control: Control,
-    options: &FrfOptions,
-    deltas: &[f64],
-) -> Result<Loci, EngineError> {
-    let mut fold_locus = Vec::new();
-    let mut neimark_sacker_locus = Vec::new();
-    let mut results = Vec::with_capacity(deltas.len());
-    for &delta in deltas {
-        let r = at_delta(p, control, options, delta)?;
-        fold_locus.extend(r.folds.iter().copied());
-        neimark_sacker_locus.extend(r.neimark_sacker.iter().copied());
-        results.push(r);
-    }
-    let has_isola =
-        |d: f64| Ok::<bool, EngineError>(at_delta(p, control, options, d)?.isola_max > 0.0);
-    let born = (0..deltas.len()).find(|&i| results[i].isola_max > 0.0);
-    let isola_birth_delta = match born {
-        Some(0) => Some(deltas[0]),
-        Some(i) => Some(refine(deltas[i - 1], deltas[i], has_isola)?),
-        None => None,
-    };
-    let merged = born.and_then(|b| {
-        (b + 1..deltas.len()).find(|&i| {
-            let (before, after) = (&results[i - 1], &results[i]);
-            after.isola_max == 0.0
-                && after.main_max > 0.5 * before.isola_max
-                && after.main_max > 1.5 * before.main_max
-        })
-    });
-    let isola_merge_delta = match merged {
-        Some(i) => Some(refine(deltas[i - 1], deltas[i], |d| Ok(!has_isola(d)?))?),
-        None => None,
-    };
-    Ok(Loci {
-        isola_birth_delta,
-        isola_merge_delta,
-        fold_locus,
-        neimark_sacker_locus,
-    })
 }
 
 /// Relative peak difference allowed by the equal-peak bandwidth (issue: 2 %).

@@ -15,7 +15,7 @@
 //! `∂J/∂s` are exact (`R` is affine in `s`). `b` and `c` are the left and right null
 //! vectors at the previous point.
 
-use super::{residual_scale, Augmented, Locus, LocusOptions, LocusPoint, Tracer};
+use super::{residual_scale, Augmented, Locus, LocusOptions, Tracer};
 use crate::hb::HarmonicBalance;
 use crate::linalg::LuWorkspace;
 use crate::EngineError;
@@ -198,17 +198,20 @@ impl Augmented for Fold<'_, '_> {
         Ok(())
     }
 
-    fn point(&self, y: &[f64], scale_slope: f64) -> LocusPoint {
-        LocusPoint {
-            omega: self.so * y[self.len],
-            scale: self.ss * y[self.len + 1],
-            x: y[..self.len].iter().map(|v| v * self.sx).collect(),
-            scale_slope,
-        }
+    fn unscale(&self, y: &[f64]) -> (f64, f64, Vec<f64>) {
+        (
+            self.so * y[self.len],
+            self.ss * y[self.len + 1],
+            y[..self.len].iter().map(|v| v * self.sx).collect(),
+        )
     }
 
     fn scale_index(&self) -> usize {
         self.len + 1
+    }
+
+    fn scales(&self) -> (f64, f64) {
+        (self.so, self.ss)
     }
 }
 

@@ -94,7 +94,9 @@ pub struct LocusPoint {
     pub scale: f64,
     /// Harmonic coefficients (layout of [`HarmonicBalance`]).
     pub x: Vec<f64>,
-    /// `ds/dσ` along the locus (scaled units): zero at an extremum of `s`.
+    /// `dΩ/dσ` and `ds/dσ` along the locus (scaled units, `σ` the arclength in the
+    /// direction of the points).
+    pub omega_slope: f64,
     pub scale_slope: f64,
 }
 
@@ -111,12 +113,21 @@ pub enum LocusEnd {
     MaxPoints,
 }
 
-/// An extremum of `s` along a locus.
+/// `|dΩ/dσ|` below which an extremum of `s` is a cusp.
+pub const CUSP_SLOPE: f64 = 1e-4;
+
+/// An extremum of `s` along a fold locus. At a cusp the locus is tangent to the `X`
+/// directions (`Ω` is stationary too) and one branch gains or loses a pair of folds; any
+/// other extremum is a critical point of `s` on the solution surface `R(X, Ω, s) = 0`:
+/// the centre where an isola is born or dies, or a simple bifurcation where two branches
+/// meet (an isola merging with another branch).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScaleExtremum {
     pub point: LocusPoint,
     /// A largest `s` (the pair of folds exists below it) rather than a smallest.
     pub maximum: bool,
+    /// `|dΩ/dσ| < CUSP_SLOPE` at the located point.
+    pub cusp: bool,
     /// False when regula falsi did not converge (then the nearer bracketing point).
     pub located: bool,
 }
@@ -140,10 +151,25 @@ trait Augmented {
     fn evaluate(&mut self, y: &[f64], f: &mut [f64], df: &mut [f64]) -> Result<(), EngineError>;
     /// Called at every accepted point (to adapt the bordering vectors).
     fn accept(&mut self, y: &[f64]) -> Result<(), EngineError>;
-    /// The point in original units.
-    fn point(&self, y: &[f64], scale_slope: f64) -> LocusPoint;
-    /// Index of `s / σ_s` in `y`.
+    /// `(Ω, s, X)` in original units.
+    fn unscale(&self, y: &[f64]) -> (f64, f64, Vec<f64>);
+    /// Index of `s / σ_s` in `y` (`Ω / σ_Ω` is the one before).
     fn scale_index(&self) -> usize;
+    /// `(σ_Ω, σ_s)`.
+    fn scales(&self) -> (f64, f64);
+
+    /// The point `y` with tangent `t` in original units.
+    fn point(&self, y: &[f64], t: &[f64]) -> LocusPoint {
+        let k = self.scale_index();
+        let (omega, scale, x) = self.unscale(y);
+        LocusPoint {
+            omega,
+            scale,
+            x,
+            omega_slope: t[k - 1],
+            scale_slope: t[k],
+        }
+    }
 }
 
 /// Pseudo-arclength continuation of an [`Augmented`] curve, with its scratch memory.
@@ -205,25 +231,16 @@ impl<A: Augmented> Tracer<A> {
         Ok(self.dy.iter().map(|v| v / sign).collect())
     }
 
-    /// Newton on `[F(y); t·(y − y0) − ds] = 0` from the predictor `y0 + ds t`. A point
-    /// farther from the predictor than `ds` (a jump to another part of the curve) is
-    /// refused. Returns the point and the iterations.
-    fn correct(
-        &mut self,
-        y0: &[f64],
-        t: &[f64],
-        ds: f64,
-    ) -> Result<(Vec<f64>, usize), EngineError> {
+    /// Newton on `[F(y); row·y − target] = 0` from `y`, in place. Returns the iterations.
+    fn newton(&mut self, y: &mut [f64], row: &[f64], target: f64) -> Result<usize, EngineError> {
         let m = self.m;
-        let mut y: Vec<f64> = (0..m).map(|i| y0[i] + ds * t[i]).collect();
         let tol = self.options.tolerance;
         for it in 1..=self.options.max_iterations {
-            self.factor(&y, t)?;
-            let arc: f64 = (0..m).map(|i| t[i] * (y[i] - y0[i])).sum::<f64>() - ds;
+            self.factor(y, row)?;
             for i in 0..m - 1 {
                 self.rhs[i] = -self.f[i];
             }
-            self.rhs[m - 1] = -arc;
+            self.rhs[m - 1] = target - (0..m).map(|i| row[i] * y[i]).sum::<f64>();
             self.lu.solve(&self.rhs, &mut self.dy);
             let fmax = self.f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let step = self.dy.iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -234,14 +251,7 @@ impl<A: Augmented> Tracer<A> {
                 break;
             }
             if fmax <= tol && step <= tol.sqrt() {
-                let off: f64 = (0..m)
-                    .map(|i| (y[i] - y0[i] - ds * t[i]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                if ds > 0.0 && off > ds {
-                    break;
-                }
-                return Ok((y, it));
+                return Ok(it);
             }
         }
         Err(EngineError::Diverged(
@@ -249,10 +259,61 @@ impl<A: Augmented> Tracer<A> {
         ))
     }
 
-    fn inside(&self, y: &[f64]) -> bool {
-        let p = self.system.point(y, 0.0);
+    /// A pseudo-arclength step: Newton on `[F(y); t·(y − y0) − ds] = 0` from the predictor
+    /// `y0 + ds t`. A point farther from the predictor than `ds` (a jump to another part
+    /// of the curve) is refused. Returns the point and the iterations.
+    fn correct(
+        &mut self,
+        y0: &[f64],
+        t: &[f64],
+        ds: f64,
+    ) -> Result<(Vec<f64>, usize), EngineError> {
+        let m = self.m;
+        let mut y: Vec<f64> = (0..m).map(|i| y0[i] + ds * t[i]).collect();
+        let target = (0..m).map(|i| t[i] * y0[i]).sum::<f64>() + ds;
+        let it = self.newton(&mut y, t, target)?;
+        let off: f64 = (0..m)
+            .map(|i| (y[i] - y0[i] - ds * t[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if ds > 0.0 && off > ds {
+            return Err(EngineError::Diverged("locus corrector jumped".into()));
+        }
+        Ok((y, it))
+    }
+
+    /// The point where the segment from `a` (inside) to `b` (outside) crosses the box's
+    /// boundary, corrected onto the curve with that coordinate fixed.
+    fn on_boundary(&mut self, a: &State, b: &[f64]) -> Option<State> {
+        let k = self.system.scale_index();
+        let (sw, ss) = self.system.scales();
         let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.scale);
-        p.omega >= w0 && p.omega <= w1 && p.scale >= s0 && p.scale <= s1
+        let bounds = [(k - 1, w0 / sw, w1 / sw), (k, s0 / ss, s1 / ss)];
+        let (index, bound, f) = bounds
+            .iter()
+            .filter_map(|&(i, lo, hi)| {
+                let bound = if b[i] > hi {
+                    hi
+                } else if b[i] < lo {
+                    lo
+                } else {
+                    return None;
+                };
+                Some((i, bound, (bound - a.y[i]) / (b[i] - a.y[i])))
+            })
+            .min_by(|p, q| p.2.total_cmp(&q.2))?;
+        let mut y: Vec<f64> = (0..self.m).map(|i| a.y[i] + f * (b[i] - a.y[i])).collect();
+        let mut row = vec![0.0; self.m];
+        row[index] = 1.0;
+        self.newton(&mut y, &row, bound).ok()?;
+        let t = self.tangent(&y, &a.t).ok()?;
+        Some(State { y, t })
+    }
+
+    fn inside(&self, y: &[f64]) -> bool {
+        let (omega, scale, _) = self.system.unscale(y);
+        let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.scale);
+        omega >= w0 && omega <= w1 && scale >= s0 && scale <= s1
     }
 
     /// Follows the curve from `start` along its tangent; returns the states after `start`,
@@ -292,6 +353,15 @@ impl<A: Augmented> Tracer<A> {
                 break LocusEnd::StepTooSmall;
             }
             if !self.inside(&y) {
+                if let Some(edge) = self.on_boundary(&last, &y) {
+                    if last.t[k] * edge.t[k] < 0.0 {
+                        let arc: f64 = (0..self.m)
+                            .map(|i| last.t[i] * (edge.y[i] - last.y[i]))
+                            .sum();
+                        extrema.push(self.locate_extremum(&last, edge.t[k], arc));
+                    }
+                    states.push(edge);
+                }
                 break LocusEnd::LeftRange;
             }
             if last.t[k] * t[k] < 0.0 {
@@ -324,7 +394,7 @@ impl<A: Augmented> Tracer<A> {
         let k = self.system.scale_index();
         let maximum = a.t[k] > 0.0;
         let (mut lo, mut hi, mut g_lo, mut g_hi) = (0.0, ds, a.t[k], slope_b);
-        let mut best: Option<(Vec<f64>, f64)> = None;
+        let mut best: Option<(Vec<f64>, Vec<f64>)> = None;
         let mut side = 0i8;
         for _ in 0..60 {
             let s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
@@ -340,8 +410,8 @@ impl<A: Augmented> Tracer<A> {
                 break;
             };
             let g = t[k];
-            if best.as_ref().is_none_or(|b| g.abs() < b.1.abs()) {
-                best = Some((y, g));
+            if best.as_ref().is_none_or(|b| g.abs() < b.1[k].abs()) {
+                best = Some((y, t));
             }
             if g.abs() < 1e-12 || hi - lo < 1e-12 * ds {
                 break;
@@ -360,28 +430,25 @@ impl<A: Augmented> Tracer<A> {
                 side = 1;
             }
         }
-        match best {
-            Some((y, g)) if g.abs() < 1e-8 => ScaleExtremum {
-                point: self.system.point(&y, g),
-                maximum,
-                located: true,
-            },
-            _ => ScaleExtremum {
-                point: self.system.point(&a.y, a.t[k]),
-                maximum,
-                located: false,
-            },
+        let (point, located) = match best {
+            Some((y, t)) if t[k].abs() < 1e-8 => (self.system.point(&y, &t), true),
+            _ => (self.system.point(&a.y, &a.t), false),
+        };
+        ScaleExtremum {
+            cusp: point.omega_slope.abs() < CUSP_SLOPE,
+            point,
+            maximum,
+            located,
         }
     }
 
     /// The whole locus through `y0` (on the curve): both directions from it, the first
     /// along `hint`.
     fn run(&mut self, y0: Vec<f64>, hint: &[f64]) -> Result<Locus, EngineError> {
-        let k = self.system.scale_index();
         let t = self.tangent(&y0, hint)?;
         let start = State { y: y0, t };
         let (forward, end_f, mut extrema) = self.trace(&start);
-        let point = |sys: &A, s: &State| sys.point(&s.y, s.t[k]);
+        let point = |sys: &A, s: &State| sys.point(&s.y, &s.t);
         if end_f == LocusEnd::Closed {
             let points = std::iter::once(&start)
                 .chain(&forward)
@@ -399,19 +466,20 @@ impl<A: Augmented> Tracer<A> {
             y: start.y.clone(),
         };
         let (backward, end_b, extrema_b) = self.trace(&back_start);
+        // Traced backwards, the slopes' signs are reversed.
+        let reverse = |mut p: LocusPoint| {
+            p.omega_slope = -p.omega_slope;
+            p.scale_slope = -p.scale_slope;
+            p
+        };
         extrema.extend(extrema_b.into_iter().map(|mut e| {
-            // Traced backwards, the slope's sign is reversed.
-            e.point.scale_slope = -e.point.scale_slope;
+            e.point = reverse(e.point);
             e
         }));
         let points = backward
             .iter()
             .rev()
-            .map(|s| {
-                let mut p = point(&self.system, s);
-                p.scale_slope = -p.scale_slope;
-                p
-            })
+            .map(|s| reverse(point(&self.system, s)))
             .chain(
                 std::iter::once(&start)
                     .chain(&forward)
