@@ -31,21 +31,26 @@ fn lppf_isola_merges_between_0_003_and_0_005_and_the_nppf_later() {
     );
     let n = common::json(&["loci", "--controller", "nppf", "--json"]);
     assert!(f(&n, "isola_merge_delta") > merge_l + 0.001);
-    // Its Neimark-Sacker locus at δ = 0.008 holds the pair that `nppf frf` locates there.
+    // Its continued Neimark-Sacker loci pass through the points that `nppf frf` locates at
+    // δ = 0.008.
     let frf = common::json(&["frf", "--delta", "0.008", "--omega", "0.6:2.4", "--json"]);
     let ns = n["neimark_sacker_locus"].as_array().unwrap();
-    for b in frf["bifurcations"]
+    let located: Vec<f64> = frf["bifurcations"]
         .as_array()
         .unwrap()
         .iter()
         .filter(|b| b["kind"] == "neimark_sacker")
-    {
-        let w = f(b, "omega");
-        assert!(
-            ns.iter()
-                .any(|p| (f(p, "delta") - 0.008).abs() < 1e-9 && (f(p, "omega") - w).abs() < 1e-6),
-            "NS at {w}"
-        );
+        .map(|b| f(b, "omega"))
+        .collect();
+    assert!(!located.is_empty());
+    for w in located {
+        let hit = ns.windows(2).any(|s| {
+            let (a, b) = (&s[0], &s[1]);
+            a["curve"] == b["curve"]
+                && (f(a, "delta") - 0.008) * (f(b, "delta") - 0.008) <= 0.0
+                && (f(a, "omega") - w).abs().max((f(b, "omega") - w).abs()) < 5e-3
+        });
+        assert!(hit, "NS at {w} not on the continued loci");
     }
 }
 

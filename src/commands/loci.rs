@@ -8,8 +8,8 @@ use clap::{Args, ValueEnum};
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
-use nppf_plot::{Figure, Line, Marker, Markers, Rgb, CYCLE};
-use nppf_ppf::loci::{CriticalKind, Loci};
+use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
+use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::{lppf, nppf};
@@ -117,7 +117,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         "beta": p.beta,
         "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude, "curve": f.curve})).collect::<Vec<_>>(),
         "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, "delta": c.point.delta, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
-        "neimark_sacker_locus": l.neimark_sacker_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude})).collect::<Vec<_>>(),
+        "neimark_sacker_locus": l.neimark_sacker_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude, "curve": f.curve})).collect::<Vec<_>>(),
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -125,36 +125,62 @@ pub fn run(args: &LociArgs) -> Result<()> {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.5}"));
         println!(
             "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; \
-             peaks within 2 % up to delta = {}; {} fold loci ({} points)",
+             peaks within 2 % up to delta = {}; {} fold loci ({} points), {} Neimark-Sacker loci",
             args.controller,
             show(l.isola_birth_delta),
             show(l.isola_merge_delta),
             show(bandwidth),
-            l.fold_locus.last().map_or(0, |f| f.curve),
-            l.fold_locus.len()
+            curves(&l.fold_locus),
+            l.fold_locus.len(),
+            curves(&l.neimark_sacker_locus)
         );
     }
     Ok(())
 }
 
-/// The fold loci of `l` as lines (one per curve), its isola births, merges and cusps as
-/// markers and its sampled Neimark-Sacker points, labelled with `suffix`.
-pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
-    let mut first = true;
-    for curve in 1..=l.fold_locus.last().map_or(0, |f| f.curve) {
-        let (w, d): (Vec<f64>, Vec<f64>) = l
-            .fold_locus
+/// The number of curves in `points`.
+fn curves(points: &[FoldPoint]) -> usize {
+    let mut c: Vec<usize> = points.iter().map(|f| f.curve).collect();
+    c.dedup();
+    c.len()
+}
+
+/// One line per curve of `points`, the first labelled `label`.
+fn add_curves(fig: &mut Figure, points: &[FoldPoint], colour: Rgb, dash: Dash, label: String) {
+    let mut curves: Vec<usize> = points.iter().map(|f| f.curve).collect();
+    curves.dedup();
+    for (i, curve) in curves.into_iter().enumerate() {
+        let (w, d): (Vec<f64>, Vec<f64>) = points
             .iter()
             .filter(|f| f.curve == curve)
             .map(|f| (f.omega, f.delta))
             .unzip();
-        let mut line = Line::new(&w, &d).colour(colour);
-        if first {
-            line = line.label(format!("fold loci{suffix}"));
-            first = false;
+        let mut line = Line::new(&w, &d).colour(colour).dash(dash);
+        if i == 0 {
+            line = line.label(label.clone());
         }
         fig.add(line);
     }
+}
+
+/// The fold loci of `l` (solid) and its Neimark-Sacker loci (dashed), one line per
+/// curve, with the isola's births, merges and the cusps as markers, labelled with
+/// `suffix`.
+pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
+    add_curves(
+        fig,
+        &l.fold_locus,
+        colour,
+        Dash::Solid,
+        format!("fold loci{suffix}"),
+    );
+    add_curves(
+        fig,
+        &l.neimark_sacker_locus,
+        colour,
+        Dash::Dashed,
+        format!("Neimark-Sacker loci{suffix}"),
+    );
     for (kind, marker, name) in [
         (CriticalKind::IsolaBirth, Marker::Circle, "isola born"),
         (CriticalKind::Merge, Marker::Square, "isola merges"),
@@ -174,18 +200,5 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
                     .label(format!("{name}{suffix}")),
             );
         }
-    }
-    let (w, d): (Vec<f64>, Vec<f64>) = l
-        .neimark_sacker_locus
-        .iter()
-        .map(|f| (f.omega, f.delta))
-        .unzip();
-    if !w.is_empty() {
-        fig.add(
-            Markers::new(&w, &d, Marker::TriangleDown)
-                .colour(colour)
-                .size(4.0)
-                .label(format!("Neimark-Sacker (sampled){suffix}")),
-        );
     }
 }

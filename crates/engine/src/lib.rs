@@ -11,9 +11,10 @@
 //! | [`stability`] | Hill's method: Floquet exponents and multipliers |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
-//! | [`locus`] | fold points continued in two parameters (Ω and the nonlinear scale) |
+//! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and the nonlinear scale) |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
+//! | [`deflation`] | every solution at one frequency by deflated Newton; isolas of general systems |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
 

@@ -18,7 +18,7 @@ use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
-use nppf_engine::locus::{self, LocusOptions, LocusPoint};
+use nppf_engine::locus::{self, Locus, LocusOptions, LocusPoint};
 use nppf_engine::EngineError;
 
 use crate::isola::{isolas, on_branch};
@@ -32,7 +32,7 @@ pub struct FoldPoint {
     pub delta: f64,
     /// `max |y1|` at the point.
     pub amplitude: f64,
-    /// Which continued curve it belongs to (0 for the sampled Neimark-Sacker points).
+    /// Which continued curve it belongs to (numbered from 1).
     pub curve: usize,
 }
 
@@ -81,7 +81,7 @@ pub struct Loci {
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
-    /// The Neimark-Sacker points of the seed grid's responses.
+    /// The continued Neimark-Sacker loci, likewise (curve numbers continue the folds').
     pub neimark_sacker_locus: Vec<FoldPoint>,
 }
 
@@ -174,37 +174,45 @@ pub fn loci(
                 amplitude: y1(&b.x),
                 curve: 0,
             };
-            match b.kind {
-                BifurcationKind::NeimarkSacker => neimark_sacker_locus.push(point),
-                BifurcationKind::Fold if b.located => {
-                    if on_curves(&fold_locus, &point, w1 - w0) {
-                        continue;
-                    }
-
-                    let locus_options = LocusOptions {
-                        omega: (w0, w1),
-                        scale: (lo / delta, hi / delta),
-                        ..Default::default()
-                    };
-                    let Ok(l) = locus::fold_locus(&mut hb, &b.x, b.omega, locus_options) else {
-                        continue;
-                    };
-                    curves += 1;
-                    let to_point = |q: &LocusPoint| FoldPoint {
-                        omega: q.omega,
-                        delta: q.scale * delta,
-                        amplitude: y1(&q.x),
-                        curve: curves,
-                    };
-                    fold_locus.extend(l.points.iter().map(to_point));
-                    extrema.extend(
-                        l.extrema
-                            .iter()
-                            .filter(|e| e.located)
-                            .map(|e| (to_point(&e.point), e.point.x.clone(), e.cusp, e.maximum)),
-                    );
+            type Continue = fn(
+                &mut HarmonicBalance<'_>,
+                &[f64],
+                f64,
+                LocusOptions,
+            ) -> Result<Locus, EngineError>;
+            let (known, start): (&mut Vec<FoldPoint>, Continue) = match b.kind {
+                BifurcationKind::Fold => (&mut fold_locus, locus::fold_locus),
+                BifurcationKind::NeimarkSacker => {
+                    (&mut neimark_sacker_locus, locus::neimark_sacker_locus)
                 }
-                _ => {}
+                BifurcationKind::PeriodDoubling => continue,
+            };
+            if !b.located || on_curves(known, &point, w1 - w0) {
+                continue;
+            }
+            let locus_options = LocusOptions {
+                omega: (w0, w1),
+                scale: (lo / delta, hi / delta),
+                ..Default::default()
+            };
+            let Ok(l) = start(&mut hb, &b.x, b.omega, locus_options) else {
+                continue;
+            };
+            curves += 1;
+            let to_point = |q: &LocusPoint| FoldPoint {
+                omega: q.omega,
+                delta: q.scale * delta,
+                amplitude: y1(&q.x),
+                curve: curves,
+            };
+            known.extend(l.points.iter().map(to_point));
+            if b.kind == BifurcationKind::Fold {
+                extrema.extend(
+                    l.extrema
+                        .iter()
+                        .filter(|e| e.located)
+                        .map(|e| (to_point(&e.point), e.point.x.clone(), e.cusp, e.maximum)),
+                );
             }
         }
     }

@@ -1,5 +1,6 @@
-//! Bifurcation loci in two parameters: fold points continued in `(Ω, s)`, where `s`
-//! multiplies every nonlinear force ([`HarmonicBalance::set_nonlinear_scale`]).
+//! Bifurcation loci in two parameters: fold and Neimark-Sacker points continued in
+//! `(Ω, s)`, where `s` multiplies every nonlinear force
+//! ([`HarmonicBalance::set_nonlinear_scale`]).
 //!
 //! `s` is the second parameter because it is one for every system: for the Duffing
 //! oscillator `s` scales the cubic coefficient, and for a system whose nonlinear elements
@@ -7,9 +8,11 @@
 //! `s^{-1/(p-1)}` (response scaled accordingly).
 //!
 //! A locus is a curve in `y = (X, Ω, s)` defined by the harmonic balance `R(X, Ω, s) = 0`
-//! and one test function that vanishes on the bifurcation, here the minimally augmented
-//! fold condition of [`fold`] (Govaerts, *Numerical Methods for Bifurcations of Dynamical
-//! Equilibria*, SIAM 2000, ch. 4). It is followed by pseudo-arclength continuation in
+//! and test functions that vanish on the bifurcation: the minimally augmented fold
+//! condition of [`fold_locus`], or the complex Neimark-Sacker condition of
+//! [`neimark_sacker_locus`] with the critical exponent's frequency as one more unknown
+//! (Govaerts, *Numerical Methods for Bifurcations of Dynamical Equilibria*, SIAM 2000,
+//! ch. 4). It is followed by pseudo-arclength continuation in
 //! scaled unknowns (`X / σ_X`, `Ω / σ_Ω`, `s / σ_s`, with `σ_X` the largest coefficient at
 //! the start and `σ_Ω`, `σ_s` the widths of the ranges), in both directions from the start
 //! until it leaves the `(Ω, s)` box, closes on itself, or a step below `min_step` fails.
@@ -18,8 +21,10 @@
 //! born or dies (a cusp, the birth of an isola, the merge of an isola with another branch).
 
 mod fold;
+mod neimark_sacker;
 
 pub use fold::fold_locus;
+pub use neimark_sacker::neimark_sacker_locus;
 
 use crate::hb::HarmonicBalance;
 use crate::linalg::LuWorkspace;
@@ -111,6 +116,9 @@ pub enum LocusEnd {
     StepTooSmall,
     /// `max_points` points in this direction.
     MaxPoints,
+    /// The bifurcation degenerated: on a Neimark-Sacker locus the critical pair of
+    /// multipliers met at `+1` (the locus reached the fold locus).
+    Degenerate,
 }
 
 /// `|dΩ/dσ|` below which an extremum of `s` is a cusp.
@@ -157,6 +165,10 @@ trait Augmented {
     fn scale_index(&self) -> usize;
     /// `(σ_Ω, σ_s)`.
     fn scales(&self) -> (f64, f64);
+    /// Whether the curve has reached a point where its bifurcation degenerates.
+    fn degenerate(&self, _y: &[f64]) -> bool {
+        false
+    }
 
     /// The point `y` with tangent `t` in original units.
     fn point(&self, y: &[f64], t: &[f64]) -> LocusPoint {
@@ -351,6 +363,9 @@ impl<A: Augmented> Tracer<A> {
             }
             if self.system.accept(&y).is_err() {
                 break LocusEnd::StepTooSmall;
+            }
+            if self.system.degenerate(&y) {
+                break LocusEnd::Degenerate;
             }
             if !self.inside(&y) {
                 if let Some(edge) = self.on_boundary(&last, &y) {
