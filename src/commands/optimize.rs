@@ -1,6 +1,9 @@
 //! `nppf optimize`: the NPPF's cubic coefficient β that minimises the largest response
-//! over the frequency range at a given δ (full harmonic balance, isolas included), beside
-//! the fixed rules eq. (37) and (36); with `--delta-range`, the one β best over a range of δ.
+//! over the frequency range at a given δ (full harmonic balance, isolas included and
+//! continued in β), beside the fixed rules eq. (37) and (36); with `--delta-range`, the one
+//! β best over a range of δ. The β range starts at 4 times the rules and is doubled while
+//! the best value lies at its end (`at_bound` if it still does after the last doubling);
+//! `at_range_end` when the largest response lies at an end of `--omega`.
 
 use anyhow::{bail, Result};
 use clap::Args;
@@ -8,7 +11,7 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta, robust_beta, worst_response};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, robust_beta_search, MAX_DOUBLINGS};
 use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::json;
 
@@ -93,17 +96,22 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         zeta: args.zeta,
     };
     let (series, exact) = (nppf::beta_opt_series(g), nppf::beta_opt_exact(g)?);
+    // The first range searched; doubled while the best value lies at its end, up to
+    // 2^MAX_DOUBLINGS times (`at_bound` when the best value is still there).
     let beta_max = 4.0 * series.max(exact);
     let rules = [series, exact];
-    let (beta, peak) = optimal_beta(&p, &options, beta_max, &rules)?;
-    let peak_series = worst_response(&Normalised { beta: series, ..p }, &options)?;
-    let peak_exact = worst_response(&Normalised { beta: exact, ..p }, &options)?;
+    let best = optimal_beta_search(&p, &options, beta_max, &rules)?;
+    let (beta, peak) = (best.beta, best.peak);
+    // At the rules with every isola the search met (the probe search alone may miss one).
+    let (peak_series, peak_exact) = (best.at_rules[0], best.at_rules[1]);
     let mut out = json!({
         "delta": args.delta, "g": g,
         "beta": beta, "peak": peak,
         "beta_series": series, "peak_series": peak_series,
         "beta_exact": exact, "peak_exact": peak_exact,
-        "beta_searched": [0.0, beta_max],
+        "beta_searched": [0.0, best.beta_max],
+        "at_bound": best.at_bound,
+        "omega_peak": best.omega, "at_range_end": best.at_range_end,
     });
     if let Some(range) = &args.delta_range {
         let [a, b] = parse_range("--delta-range", range)?;
@@ -113,8 +121,12 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         let deltas: Vec<f64> = (0..args.deltas)
             .map(|i| a + (b - a) * i as f64 / (args.deltas - 1) as f64)
             .collect();
-        let (rb, rp) = robust_beta(&p, &deltas, &options, beta_max, &rules)?;
-        out["robust"] = json!({ "deltas": deltas, "beta": rb, "worst_peak": rp });
+        let r = robust_beta_search(&p, &deltas, &options, beta_max, &rules)?;
+        out["robust"] = json!({
+            "deltas": deltas, "beta": r.beta, "worst_peak": r.peak,
+            "beta_searched": [0.0, r.beta_max], "at_bound": r.at_bound,
+            "omega_peak": r.omega, "at_range_end": r.at_range_end,
+        });
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -123,6 +135,20 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
             "delta = {}: optimal beta = {beta:.5} gives max |y1| = {peak:.4}",
             args.delta
         );
+        if best.at_bound {
+            println!(
+                "  (at the end of the range searched, [0, {:.4}] after {MAX_DOUBLINGS} doublings: \
+                 a bound, not a minimum)",
+                best.beta_max
+            );
+        }
+        if best.at_range_end {
+            println!(
+                "  (the largest response is at the end of --omega, Omega = {}: the resonance lies \
+                 beyond it; widen the range)",
+                best.omega
+            );
+        }
         println!("  eq. (37) beta = {series:.5}: {peak_series:.4};  root of (36) beta = {exact:.5}: {peak_exact:.4}");
         if let Some(r) = out.get("robust") {
             println!(
@@ -131,6 +157,11 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
                 r["beta"],
                 r["worst_peak"]
             );
+            if r["at_bound"].as_bool() == Some(true) {
+                println!(
+                    "  (that beta is at the end of the range searched: a bound, not a minimum)"
+                );
+            }
         }
     }
     Ok(())

@@ -1,26 +1,33 @@
-//! Forcing-dependent NPPF tuning: the optimised beta is no worse than either rule and than
-//! any beta of an independent fine scan.
+//! Forcing-dependent NPPF tuning. At δ = 0.005 (g = 0.05) the isola dominates every β up
+//! to 6.39 times eq. (37), beyond the old search bound of 4 times: the search must go past
+//! it, stop just where the isola vanishes (the objective is lower on neither side), and
+//! never do worse than the rules. At δ = 0.003 the probe search alone misses an isola
+//! that exists at eq. (37) (stable in part; confirmed by time integration when this was
+//! written): continued in β from where the probes find it, it counts.
 
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta, worst_response};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, TrackedObjective};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
-#[test]
-fn optimal_beta_beats_the_rules_and_a_fine_scan() {
-    let g: f64 = 0.05;
-    let p = Normalised {
+const G: f64 = 0.05;
+
+fn params(delta: f64) -> Normalised {
+    Normalised {
         omega_1: 1.0,
         mu: 1.0,
-        g,
-        delta: 0.005,
+        g: G,
+        delta,
         beta: 0.0,
-        alpha: (3.0 * g / (4.0 * (2.0 - g))).sqrt(),
+        alpha: (3.0 * G / (4.0 * (2.0 - G))).sqrt(),
         zeta: 0.01,
-    };
-    let options = FrfOptions {
+    }
+}
+
+fn options() -> FrfOptions {
+    FrfOptions {
         hb: HbOptions {
             harmonics: 3,
             time_samples: None,
@@ -31,21 +38,88 @@ fn optimal_beta_beats_the_rules_and_a_fine_scan() {
             ..Default::default()
         },
         skip_stability: true,
-    };
-    let rules = [beta_opt_series(g), beta_opt_exact(g).unwrap()];
-    let beta_max = 4.0 * rules[0];
-    let (beta, peak) = optimal_beta(&p, &options, beta_max, &rules).unwrap();
-    for r in rules {
-        let at_rule = worst_response(&Normalised { beta: r, ..p }, &options).unwrap();
-        assert!(peak <= at_rule + 1e-12, "optimum {peak} vs rule {at_rule}");
     }
-    // An independent scan on a different grid finds nothing noticeably lower.
-    for i in 0..=24 {
-        let b = beta_max * (i as f64 + 0.5) / 25.0;
-        let v = worst_response(&Normalised { beta: b, ..p }, &options).unwrap();
+}
+
+#[test]
+fn the_search_goes_past_the_old_bound_to_where_the_isola_vanishes() {
+    let (p, options) = (params(0.005), options());
+    let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
+    let old_bound = 4.0 * rules[0];
+    let o = optimal_beta_search(&p, &options, old_bound, &rules).unwrap();
+    assert!(!o.at_bound && !o.at_range_end, "{o:?}");
+    assert!(o.beta > 1.5 * old_bound && o.beta < o.beta_max, "{o:?}");
+    // Never above the rules, and the rules' values are no lower than the probe search's.
+    for (&r, &v) in rules.iter().zip(&o.at_rules) {
+        assert!(o.peak <= v, "optimum {} vs rule {v}", o.peak);
+        let probes = worst_response(&Normalised { beta: r, ..p }, &options).unwrap();
         assert!(
-            v >= peak * (1.0 - 2e-3),
-            "beta {b}: {v} below the optimum {peak} at {beta}"
+            v >= probes * (1.0 - 1e-9),
+            "rule {r}: {v} below the probes' {probes}"
         );
+    }
+    // A minimum: a step to the right is not lower (the main branch's peak grows with β),
+    // and a step to the left is far higher (the isola, continued from eq. 37, is back).
+    let h = 1e-3 * o.beta;
+    let right = worst_response(
+        &Normalised {
+            beta: o.beta + h,
+            ..p
+        },
+        &options,
+    )
+    .unwrap();
+    assert!(right >= o.peak * (1.0 - 1e-9), "{right} right of {o:?}");
+    let mut objective = TrackedObjective::new(&p, &options);
+    objective.eval(rules[0]).unwrap();
+    let left = objective.eval(o.beta - h).unwrap();
+    assert!(left > 1.5 * o.peak, "{left} left of {o:?}");
+}
+
+#[test]
+fn an_isola_the_probes_miss_is_continued_in_beta() {
+    let (p, options) = (params(0.003), options());
+    let series = beta_opt_series(G);
+    let mut objective = TrackedObjective::new(&p, &options);
+    let lppf = objective.eval(0.0).unwrap();
+    assert!(lppf > 20.0, "the LPPF's isola at delta = 0.003: {lppf}");
+    let tracked = objective.eval(series).unwrap();
+    let probes = worst_response(&Normalised { beta: series, ..p }, &options).unwrap();
+    assert!(tracked > 20.0 && tracked >= probes, "{tracked} vs {probes}");
+    // Evaluating again, with more known, never gives less.
+    assert!(objective.eval(series).unwrap() >= tracked);
+}
+
+/// The objective over 0 to 40 times eq. (37) at three δ, printed (H = 5): the isola's
+/// plateau, the drop where it vanishes, the main branch's peak growing after it.
+#[test]
+#[ignore = "about 10 s: cargo test --release -p nppf-ppf --test forcing_tuning -- --ignored --nocapture"]
+fn objective_over_a_wide_range_of_beta() {
+    let options = FrfOptions {
+        hb: HbOptions::default(),
+        ..options()
+    };
+    let series = beta_opt_series(G);
+    for delta in [0.005, 0.007, 0.01] {
+        let p = params(delta);
+        let mut objective = TrackedObjective::new(&p, &options);
+        let values: Vec<(f64, f64)> = (0..=80)
+            .map(|i| {
+                let r = i as f64 / 2.0;
+                (r, objective.eval(r * series).unwrap())
+            })
+            .collect();
+        let drop = values
+            .windows(2)
+            .max_by(|a, b| (a[0].1 - a[1].1).total_cmp(&(b[0].1 - b[1].1)))
+            .unwrap();
+        println!(
+            "delta {delta}: {:.3} at eq. (37), drop from {:.3} to {:.3} between {} and {} times it, {:.3} at 40 times",
+            values[2].1, drop[0].1, drop[1].1, drop[0].0, drop[1].0, values[80].1
+        );
+        // After the drop the objective only grows: the minimum is at the drop.
+        let after = values.iter().position(|v| v.0 == drop[1].0).unwrap();
+        assert!(values[after..].windows(2).all(|w| w[1].1 >= w[0].1));
+        assert!(drop[0].1 - drop[1].1 > 3.0);
     }
 }
