@@ -81,3 +81,49 @@ fn the_equal_peak_bandwidth_is_where_frf_sees_the_peaks_part() {
     assert!(gap(bw - 1e-4) <= 0.02, "below the bandwidth");
     assert!(gap(bw + 1e-4) > 0.02, "above the bandwidth");
 }
+
+#[test]
+fn in_beta_the_isola_splits_off_where_frf_all_sees_it_detach() {
+    // At δ = 0.008 the NPPF of eq. (37) has merged with its isola; raising β detaches it.
+    let v = common::json(&[
+        "loci",
+        "--controller",
+        "nppf",
+        "--parameter",
+        "beta",
+        "--delta",
+        "0.008",
+        "--json",
+    ]);
+    assert_eq!(v["parameter"], "beta");
+    let split = v["critical_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["kind"] == "split")
+        .and_then(|c| c["beta"].as_f64())
+        .expect("a split in beta");
+    assert!(
+        split > v["beta"].as_f64().unwrap() && split < 0.2,
+        "{split}"
+    );
+    // The polynomial isola search of `frf --all` on either side of it.
+    let branches = |beta: f64| {
+        common::json(&[
+            "frf",
+            "--delta",
+            "0.008",
+            "--beta",
+            &beta.to_string(),
+            "--omega",
+            "0.6:2.4",
+            "--all",
+            "--json",
+        ])["branches"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
+    assert_eq!(branches(split - 0.01), 1, "merged below the split");
+    assert_eq!(branches(split + 0.01), 2, "detached above it");
+}

@@ -9,7 +9,7 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
-use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci};
+use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci, Parameter};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::{lppf, nppf};
@@ -22,6 +22,14 @@ use super::system_args::parse_range;
 pub enum LociController {
     Lppf,
     Nppf,
+}
+
+/// The parameter continued with Ω.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LociParameter {
+    Delta,
+    Beta,
+    G,
 }
 
 /// Arguments of `nppf loci`.
@@ -38,13 +46,20 @@ pub struct LociArgs {
     /// Frequency range MIN:MAX of each response.
     #[arg(long, default_value = "0.6:2.4")]
     pub omega: String,
-    /// Largest δ of the grid.
-    #[arg(long, default_value_t = 0.01)]
-    pub delta_max: f64,
-    /// Step of the δ grid on which folds seed the continued loci (and the equal-peak
-    /// bandwidth is bracketed before bisection).
-    #[arg(long, default_value_t = 0.0005)]
-    pub delta_step: f64,
+    /// The second parameter of the loci, beside Ω (β: NPPF only; g: μ and α of the
+    /// `--g` design held).
+    #[arg(long, value_enum, default_value = "delta")]
+    pub parameter: LociParameter,
+    /// δ when the parameter is β or g.
+    #[arg(long, default_value_t = 0.008)]
+    pub delta: f64,
+    /// Range MIN:MAX of the parameter whose grid values seed the loci (default
+    /// 0.0005:0.01 for δ, 0.01:0.4 for β, 0.01:0.2 for g).
+    #[arg(long, value_name = "MIN:MAX")]
+    pub grid: Option<String>,
+    /// Number of evenly spaced grid values.
+    #[arg(long, default_value_t = 20)]
+    pub grid_points: usize,
     /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
     #[arg(long, value_enum, default_value = "series")]
     pub beta_rule: super::system_args::BetaRule,
@@ -64,11 +79,27 @@ pub fn run(args: &LociArgs) -> Result<()> {
     if !(args.zeta.is_finite() && args.zeta >= 0.0) {
         bail!("--zeta: must be finite and non-negative, got {}", args.zeta);
     }
-    if !(args.delta_step > 0.0
-        && args.delta_max >= args.delta_step
-        && args.delta_max / args.delta_step <= 400.0)
-    {
-        bail!("--delta-step, --delta-max: need 0 < step <= max and at most 400 grid points");
+    if !(2..=400).contains(&args.grid_points) {
+        bail!("--grid-points: need 2 to 400, got {}", args.grid_points);
+    }
+    if !(args.delta.is_finite() && args.delta > 0.0) {
+        bail!("--delta: must be positive, got {}", args.delta);
+    }
+    let parameter = match args.parameter {
+        LociParameter::Delta => Parameter::Delta,
+        LociParameter::Beta => Parameter::Beta,
+        LociParameter::G => Parameter::G,
+    };
+    let [lo, hi] = match &args.grid {
+        Some(text) => parse_range("--grid", text)?,
+        None => match parameter {
+            Parameter::Delta => [0.0005, 0.01],
+            Parameter::Beta => [0.01, 0.4],
+            Parameter::G => [0.01, 0.2],
+        },
+    };
+    if !(lo > 0.0 && lo < hi) {
+        bail!("--grid: need 0 < MIN < MAX, got {lo}:{hi}");
     }
     let omega = parse_range("--omega", &args.omega)?;
     let control = match args.controller {
@@ -80,7 +111,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         omega_1: 1.0,
         mu: lppf::MU_OPT,
         g,
-        delta: 0.0,
+        delta: args.delta,
         beta: match (control, args.beta_rule) {
             (Control::Nppf, super::system_args::BetaRule::Series) => nppf::beta_opt_series(g),
             (Control::Nppf, super::system_args::BetaRule::Exact) => nppf::beta_opt_exact(g)?,
@@ -98,42 +129,76 @@ pub fn run(args: &LociArgs) -> Result<()> {
         },
         skip_stability: false,
     };
-    let n = (args.delta_max / args.delta_step).round() as usize;
-    let deltas: Vec<f64> = (1..=n).map(|i| args.delta_step * i as f64).collect();
-    let l = nppf_ppf::loci::loci(&p, control, &options, &deltas)?;
-    let bandwidth =
-        nppf_ppf::loci::equal_peak_bandwidth(&p, control, &options, &deltas, l.isola_merge_delta)?;
+    let n = args.grid_points;
+    let grid: Vec<f64> = (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect();
+    let l = nppf_ppf::loci::loci(&p, control, &options, parameter, &grid)?;
+    let bandwidth = match parameter {
+        Parameter::Delta => {
+            nppf_ppf::loci::equal_peak_bandwidth(&p, control, &options, &grid, l.isola_merge)?
+        }
+        _ => None,
+    };
+    let name = parameter.name();
     if let Some(path) = &args.plot {
-        let mut fig = Figure::new().x_label("Ω").y_label("δ");
+        let symbol = match parameter {
+            Parameter::Delta => "δ",
+            Parameter::Beta => "β",
+            Parameter::G => "g",
+        };
+        let mut fig = Figure::new().x_label("Ω").y_label(symbol);
         add_loci(&mut fig, &l, CYCLE[0], "");
         crate::plots::save(&fig, path)?;
     }
-    let out = json!({
+    let points = |v: &[FoldPoint]| -> Vec<serde_json::Value> {
+        v.iter()
+            .map(|f| json!({"omega": f.omega, name: f.parameter, "amplitude": f.amplitude, "curve": f.curve}))
+            .collect()
+    };
+    let mut out = json!({
         "controller": format!("{:?}", args.controller).to_lowercase(),
+        "parameter": name,
         "g": g,
-        "isola_birth_delta": l.isola_birth_delta,
-        "isola_merge_delta": l.isola_merge_delta,
-        "equal_peak_bandwidth": bandwidth,
         "beta": p.beta,
-        "fold_locus": l.fold_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude, "curve": f.curve})).collect::<Vec<_>>(),
-        "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, "delta": c.point.delta, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
-        "neimark_sacker_locus": l.neimark_sacker_locus.iter().map(|f| json!({"omega": f.omega, "delta": f.delta, "amplitude": f.amplitude, "curve": f.curve})).collect::<Vec<_>>(),
+        format!("isola_birth_{name}"): l.isola_birth,
+        format!("isola_merge_{name}"): l.isola_merge,
+        "equal_peak_bandwidth": bandwidth,
+        "fold_locus": points(&l.fold_locus),
+        "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, name: c.point.parameter, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
+        "neimark_sacker_locus": points(&l.neimark_sacker_locus),
     });
+    if parameter != Parameter::Delta {
+        out["delta"] = json!(p.delta);
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.5}"));
+        let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.6}"));
+        let bandwidth = match parameter {
+            Parameter::Delta => format!("; peaks within 2 % up to delta = {}", show(bandwidth)),
+            _ => String::new(),
+        };
         println!(
-            "{:?}, g = {g}: isola born at delta = {}, merges with the main branch at delta = {}; \
-             peaks within 2 % up to delta = {}; {} fold loci ({} points), {} Neimark-Sacker loci",
+            "{:?}, g = {g}: isola born at {name} = {}, merges with the main branch at {name} = {}{}; \
+             {} fold loci ({} points), {} Neimark-Sacker loci",
             args.controller,
-            show(l.isola_birth_delta),
-            show(l.isola_merge_delta),
-            show(bandwidth),
+            show(l.isola_birth),
+            show(l.isola_merge),
+            bandwidth,
             curves(&l.fold_locus),
             l.fold_locus.len(),
             curves(&l.neimark_sacker_locus)
         );
+        for c in &l.critical {
+            println!(
+                "  {:<12} {name} = {:.6}, Omega = {:.5}, max |y1| = {:.4}",
+                c.kind.name(),
+                c.point.parameter,
+                c.point.omega,
+                c.point.amplitude
+            );
+        }
     }
     Ok(())
 }
@@ -153,7 +218,7 @@ fn add_curves(fig: &mut Figure, points: &[FoldPoint], colour: Rgb, dash: Dash, l
         let (w, d): (Vec<f64>, Vec<f64>) = points
             .iter()
             .filter(|f| f.curve == curve)
-            .map(|f| (f.omega, f.delta))
+            .map(|f| (f.omega, f.parameter))
             .unzip();
         let mut line = Line::new(&w, &d).colour(colour).dash(dash);
         if i == 0 {
@@ -190,7 +255,7 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
             .critical
             .iter()
             .filter(|c| c.kind == kind)
-            .map(|c| (c.point.omega, c.point.delta))
+            .map(|c| (c.point.omega, c.point.parameter))
             .unzip();
         if !w.is_empty() {
             fig.add(

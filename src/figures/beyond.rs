@@ -7,7 +7,7 @@ use nppf_engine::frf::FrfOptions;
 use nppf_plot::{Figure, Line, CYCLE};
 
 use crate::commands::loci::add_loci;
-use nppf_ppf::loci::{equal_peak_bandwidth, loci};
+use nppf_ppf::loci::{equal_peak_bandwidth, loci, Parameter};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::forcing::{optimal_beta, worst_response};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
@@ -46,15 +46,15 @@ pub fn run_loci(out: &Output) -> Result<Section> {
         ),
     ];
     for (i, (label, p, control)) in cases.into_iter().enumerate() {
-        let l = loci(&p, control, &opts, &deltas())?;
-        let bw = equal_peak_bandwidth(&p, control, &opts, &deltas(), l.isola_merge_delta)?;
+        let l = loci(&p, control, &opts, Parameter::Delta, &deltas())?;
+        let bw = equal_peak_bandwidth(&p, control, &opts, &deltas(), l.isola_merge)?;
         if i < 2 {
             add_loci(&mut fig, &l, CYCLE[i], &format!(", {label}"));
         }
         rows.extend(l.fold_locus.iter().map(|f| {
             format!(
                 "{label},{},{:.6},{:.8},{:.6e}",
-                f.curve, f.omega, f.delta, f.amplitude
+                f.curve, f.omega, f.parameter, f.amplitude
             )
         }));
         let show = |v: Option<f64>| v.map_or("none up to 0.01".into(), |d| format!("{d:.6}"));
@@ -65,7 +65,7 @@ pub fn run_loci(out: &Output) -> Result<Section> {
                 format!(
                     "{} at δ = {:.6}, Ω = {:.4}",
                     c.kind.name(),
-                    c.point.delta,
+                    c.point.parameter,
                     c.point.omega
                 )
             })
@@ -73,8 +73,8 @@ pub fn run_loci(out: &Output) -> Result<Section> {
         s.found.push(format!(
             "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) up to δ = {}; \
              extrema of δ on the fold loci: {}",
-            show(l.isola_birth_delta),
-            show(l.isola_merge_delta),
+            show(l.isola_birth),
+            show(l.isola_merge),
             show(bw),
             critical.join("; ")
         ));

@@ -6,8 +6,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
-use nppf_engine::hb::{HarmonicBalance, HbOptions};
-use nppf_engine::locus::{fold_locus, neimark_sacker_locus, LocusOptions};
+use nppf_engine::hb::HbOptions;
+use nppf_engine::locus::{
+    critical_frequency, fold_locus, neimark_sacker_locus, Family, LocusOptions,
+};
 use std::hint::black_box;
 
 #[path = "../tests/support/mod.rs"]
@@ -38,20 +40,24 @@ fn bench(c: &mut Criterion) {
     );
     let locus = LocusOptions {
         omega: (0.6, 2.4),
-        scale: (0.0625, 1.25),
+        parameter: (0.0625, 1.25),
         ..Default::default()
     };
-    let mut hb = HarmonicBalance::new(&sys, HbOptions::default()).unwrap();
+    let mut family = Family::nonlinear_scale(&sys, HbOptions::default()).unwrap();
+    let kappa = critical_frequency(ns).unwrap();
     let mut group = c.benchmark_group("locus");
     group.sample_size(20);
     group.bench_function("fold_locus_nppf", |b| {
-        b.iter(|| fold_locus(&mut hb, black_box(&fold.x), fold.omega, locus).unwrap())
+        b.iter(|| fold_locus(&mut family, black_box(&fold.x), fold.omega, 1.0, locus).unwrap())
     });
     group.bench_function("neimark_sacker_locus_nppf", |b| {
-        b.iter(|| neimark_sacker_locus(&mut hb, black_box(&ns.x), ns.omega, locus).unwrap())
+        b.iter(|| {
+            neimark_sacker_locus(&mut family, black_box(&ns.x), ns.omega, 1.0, kappa, locus)
+                .unwrap()
+        })
     });
-    let l = fold_locus(&mut hb, &fold.x, fold.omega, locus).unwrap();
-    let m = neimark_sacker_locus(&mut hb, &ns.x, ns.omega, locus).unwrap();
+    let l = fold_locus(&mut family, &fold.x, fold.omega, 1.0, locus).unwrap();
+    let m = neimark_sacker_locus(&mut family, &ns.x, ns.omega, 1.0, kappa, locus).unwrap();
     eprintln!(
         "fold locus: {} points, ends {:?}; Neimark-Sacker locus: {} points, ends {:?}",
         l.points.len(),

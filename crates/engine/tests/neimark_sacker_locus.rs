@@ -9,7 +9,9 @@ use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{sin_slot, time_value, HarmonicBalance, HbOptions};
-use nppf_engine::locus::{neimark_sacker_locus, LocusEnd, LocusOptions};
+use nppf_engine::locus::{
+    critical_frequency, neimark_sacker_locus, Family, LocusEnd, LocusOptions,
+};
 use nppf_engine::time::{monodromy, Dop853Options};
 use support::nppf;
 
@@ -44,23 +46,48 @@ fn the_neimark_sacker_locus_has_multipliers_on_the_unit_circle() {
         !ns.is_empty(),
         "the NPPF at delta = 0.008 has Neimark-Sacker points"
     );
+    // κ from the critical multipliers against Hill's exponent nearest the axis.
+    let kappa = critical_frequency(ns[0]).expect("a complex pair");
     let mut hb = HarmonicBalance::new(&sys, options().hb).unwrap();
+    let hill = nppf_engine::stability::hill(&mut hb, &ns[0].x, ns[0].omega).unwrap();
+    let nearest = hill
+        .exponents
+        .iter()
+        .filter(|l| l.im > 0.0 && l.im < 0.5 * ns[0].omega)
+        .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
+        .unwrap();
+    assert!(
+        (nearest.im - kappa).abs() < 1e-8 * kappa,
+        "{nearest} vs {kappa}"
+    );
+    // δ = 0.008 p: the family scales the nonlinear forces.
+    let mut family = Family::nonlinear_scale(&sys, options().hb).unwrap();
     let locus_options = LocusOptions {
         omega: (0.6, 1.5),
-        scale: (0.6, 1.2),
+        parameter: (0.6, 1.2),
         ..Default::default()
     };
-    let l = neimark_sacker_locus(&mut hb, &ns[0].x, ns[0].omega, locus_options).unwrap();
+    let l = neimark_sacker_locus(
+        &mut family,
+        &ns[0].x,
+        ns[0].omega,
+        1.0,
+        kappa,
+        locus_options,
+    )
+    .unwrap();
     assert!(
         l.points.len() > 10,
         "{} points, ends {:?}",
         l.points.len(),
         l.ends
     );
-    let spread = l.points.iter().map(|p| p.scale).fold(0.0f64, f64::max)
+    // Below, the pair of multipliers meets at +1: the locus ends on the fold locus.
+    assert!(l.ends.contains(&LocusEnd::Degenerate), "{:?}", l.ends);
+    let spread = l.points.iter().map(|p| p.parameter).fold(0.0f64, f64::max)
         - l.points
             .iter()
-            .map(|p| p.scale)
+            .map(|p| p.parameter)
             .fold(f64::INFINITY, f64::min);
     assert!(spread > 0.1, "the locus spans delta: {spread}");
     let n = sys.dofs();
@@ -69,11 +96,11 @@ fn the_neimark_sacker_locus_has_multipliers_on_the_unit_circle() {
     let away: Vec<_> = l
         .points
         .iter()
-        .filter(|p| p.scale * DELTA > 0.007)
+        .filter(|p| p.parameter * DELTA > 0.007)
         .collect();
     assert!(away.len() > 10);
     for p in away.iter().step_by(away.len() / 4) {
-        let delta = p.scale * DELTA;
+        let delta = p.parameter * DELTA;
         let s = nppf(delta);
         // Time integration over one period from the harmonic-balance state.
         let q: Vec<f64> = (0..n).map(|i| time_value(&p.x, n, H, i, 0.0)).collect();
@@ -120,9 +147,17 @@ fn the_neimark_sacker_locus_has_multipliers_on_the_unit_circle() {
 }
 
 #[test]
-fn a_start_without_a_complex_pair_is_refused() {
+fn a_start_off_the_locus_is_refused() {
     let sys = nppf(DELTA);
-    let mut hb = HarmonicBalance::new(&sys, options().hb).unwrap();
-    let x = hb.linear_solution(0.6).unwrap();
-    assert!(neimark_sacker_locus(&mut hb, &x, 0.6, LocusOptions::default()).is_err());
+    let x = HarmonicBalance::new(&sys, options().hb)
+        .unwrap()
+        .linear_solution(0.6)
+        .unwrap();
+    let mut family = Family::nonlinear_scale(&sys, options().hb).unwrap();
+    let options = LocusOptions {
+        parameter: (0.5, 1.5),
+        ..Default::default()
+    };
+    assert!(neimark_sacker_locus(&mut family, &x, 0.6, 1.0, 0.1, options).is_err());
+    assert!(neimark_sacker_locus(&mut family, &x, 0.6, 1.0, 0.0, options).is_err());
 }

@@ -1,42 +1,76 @@
-//! Where the isola of the PPF system is born and where it merges with the main branch, as
-//! δ grows: the fold loci in the (Ω, δ) plane, continued in two parameters.
+//! Where the isola of the PPF system is born and where it merges with the main branch:
+//! the fold and Neimark-Sacker loci in the plane of Ω and a second parameter (δ by
+//! default, or β or g), continued in two parameters.
 //!
-//! δ enters eq. (5)-(6) only as a factor of both cubic terms, so δ = s δ₀ with `s` the
-//! engine's nonlinear scale, and [`nppf_engine::locus::fold_locus`] continues each fold in
-//! (Ω, δ) with the minimally augmented fold condition. The loci are seeded by the located
-//! folds of the main branch and of its isolas ([`crate::isola::isolas`]) on a grid of δ; a
-//! fold already on a continued locus seeds nothing.
+//! Eq. (5)-(6) are affine in δ, in β and in g (with μ and α held), so the systems between
+//! the parameter's values 0 and 1 form a [`Family`] and
+//! [`nppf_engine::locus::fold_locus`] continues each fold with the minimally augmented fold
+//! condition. The loci are seeded by the located folds and Neimark-Sacker points of the main
+//! branch and of its isolas ([`crate::isola::isolas`]) on a grid of the parameter; a point
+//! already on a continued locus seeds nothing.
 //!
-//! The isola's birth and merge are extrema of δ along a fold locus (located to the
-//! corrector's tolerance, not to a grid): an extremum that is not a cusp is a critical
-//! point of δ on the solution surface, an isola's centre if it lies off the main branch
-//! (a smallest δ: the isola is born; a largest: it dies), a meeting of two branches if it
-//! lies on the main branch (a merge when an isola born below it has not merged or died
-//! yet, otherwise a split). Neimark-Sacker points are collected on the seed grid only (not continued).
+//! The isola's birth and merge are extrema of the parameter along a fold locus (located to
+//! the corrector's tolerance, not to a grid): an extremum that is not a cusp is a critical
+//! point of the parameter on the solution surface, an isola's centre if it lies off the
+//! main branch (a smallest value: the isola is born as the parameter grows; a largest: it
+//! dies), a meeting of two branches if it lies on the main branch (a merge when an isola
+//! born below it has not merged or died yet, otherwise a split).
 
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
-use nppf_engine::locus::{self, Locus, LocusOptions, LocusPoint};
+use nppf_engine::locus::{self, Family, LocusOptions, LocusPoint};
 use nppf_engine::EngineError;
 
 use crate::isola::{isolas, on_branch};
 use crate::model::Normalised;
 use crate::system::{normalised_system, Control};
 
+/// The second parameter of the loci, beside Ω.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    /// The normalised nonlinearity δ (eq. 4).
+    Delta,
+    /// The NPPF's cubic coefficient β (eq. 6).
+    Beta,
+    /// The normalised gain g (eq. 4), with μ and α held.
+    G,
+}
+
+impl Parameter {
+    /// `delta`, `beta` or `g`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Delta => "delta",
+            Self::Beta => "beta",
+            Self::G => "g",
+        }
+    }
+
+    /// `p` with this parameter set to `value`.
+    pub fn set(self, p: &Normalised, value: f64) -> Normalised {
+        match self {
+            Self::Delta => Normalised { delta: value, ..*p },
+            Self::Beta => Normalised { beta: value, ..*p },
+            Self::G => Normalised { g: value, ..*p },
+        }
+    }
+}
+
 /// One point of a bifurcation locus.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FoldPoint {
     pub omega: f64,
-    pub delta: f64,
+    /// The value of the [`Parameter`].
+    pub parameter: f64,
     /// `max |y1|` at the point.
     pub amplitude: f64,
     /// Which continued curve it belongs to (numbered from 1).
     pub curve: usize,
 }
 
-/// What an extremum of δ along a fold locus is.
+/// What an extremum of the parameter along a fold locus is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CriticalKind {
     /// A pair of folds is born or dies on one branch.
@@ -61,7 +95,7 @@ impl CriticalKind {
     }
 }
 
-/// A located extremum of δ along a fold locus.
+/// A located extremum of the parameter along a fold locus.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Critical {
     pub kind: CriticalKind,
@@ -73,11 +107,12 @@ pub struct Critical {
 /// The result of [`loci`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loci {
-    /// The smallest δ at which an isola exists (the first δ of the range if one exists
+    pub parameter: Parameter,
+    /// The smallest value at which an isola exists (the first of the grid if one exists
     /// there already).
-    pub isola_birth_delta: Option<f64>,
+    pub isola_birth: Option<f64>,
     /// The first merge with the main branch above the birth.
-    pub isola_merge_delta: Option<f64>,
+    pub isola_merge: Option<f64>,
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
@@ -85,39 +120,44 @@ pub struct Loci {
     pub neimark_sacker_locus: Vec<FoldPoint>,
 }
 
-/// The main branch and the isolas at one δ.
-struct AtDelta {
+/// The main branch and the isolas of `p`.
+struct Responses {
     main: FrequencyResponse,
     isolas: Vec<FrequencyResponse>,
 }
 
-fn at_delta(
+fn responses(
     p: &Normalised,
     control: Control,
     options: &FrfOptions,
-    delta: f64,
-) -> Result<AtDelta, EngineError> {
-    let q = Normalised { delta, ..*p };
-    let sys = normalised_system(&q, control)?;
+) -> Result<Responses, EngineError> {
+    let sys = normalised_system(p, control)?;
     let main = frequency_response(&sys, options, |_| {})?;
-    let isolas = isolas(&q, control, options, &main, 60)?;
-    Ok(AtDelta { main, isolas })
+    let isolas = isolas(p, control, options, &main, 60)?;
+    Ok(Responses { main, isolas })
 }
 
-/// Whether the point `(Ω, δ, x)` lies on a continued curve: a segment of it that brackets
-/// δ passes within `2e-3` of Ω (relative to the range) and `1e-2` of the amplitude
-/// (linear interpolation between points up to a step apart).
+/// Whether `point` lies on a continued curve: a segment of it that brackets its parameter
+/// passes within `2e-3` of Ω (relative to the range) and `1e-2` of the amplitude (linear
+/// interpolation between points up to a step apart).
 fn on_curves(curves: &[FoldPoint], point: &FoldPoint, width: f64) -> bool {
-    curves.windows(2).any(|w| {
-        let (a, b) = (&w[0], &w[1]);
-        if a.curve != b.curve || (a.delta - point.delta) * (b.delta - point.delta) > 0.0 {
-            return false;
-        }
-        let f = if b.delta == a.delta {
+    // Offsets in the parameter, with a point landed on the range's end (to rounding)
+    // counting as at it.
+    let offset = |v: f64| {
+        let d = v - point.parameter;
+        if d.abs() <= 1e-9 * point.parameter.abs() {
             0.0
         } else {
-            (point.delta - a.delta) / (b.delta - a.delta)
-        };
+            d
+        }
+    };
+    curves.windows(2).any(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        let (da, db) = (offset(a.parameter), offset(b.parameter));
+        if a.curve != b.curve || da * db > 0.0 {
+            return false;
+        }
+        let f = if da == db { 0.0 } else { da / (da - db) };
         let omega = a.omega + f * (b.omega - a.omega);
         let amplitude = a.amplitude + f * (b.amplitude - a.amplitude);
         (omega - point.omega).abs() < 2e-3 * width
@@ -125,20 +165,27 @@ fn on_curves(curves: &[FoldPoint], point: &FoldPoint, width: f64) -> bool {
     })
 }
 
-/// The loci of `p` (its δ is ignored) for δ in `[deltas[0], deltas.last()]`, seeded on
-/// `deltas` (increasing).
+/// The loci of `p` in Ω and `parameter` (its value in `p` is ignored) for the parameter
+/// in `[grid[0], grid.last()]`, seeded on `grid` (increasing).
 pub fn loci(
     p: &Normalised,
     control: Control,
     options: &FrfOptions,
-    deltas: &[f64],
+    parameter: Parameter,
+    grid: &[f64],
 ) -> Result<Loci, EngineError> {
-    let (Some(&lo), Some(&hi)) = (deltas.first(), deltas.last()) else {
-        return Err(EngineError::InvalidInput("deltas: empty".into()));
+    let (Some(&lo), Some(&hi)) = (grid.first(), grid.last()) else {
+        return Err(EngineError::InvalidInput("grid: empty".into()));
     };
-    if !(lo > 0.0 && deltas.windows(2).all(|w| w[0] < w[1])) {
+    if !(lo >= 0.0 && lo < hi && grid.windows(2).all(|w| w[0] < w[1])) {
+        return Err(EngineError::InvalidInput(format!(
+            "{}: need at least two non-negative, increasing values",
+            parameter.name()
+        )));
+    }
+    if parameter == Parameter::Beta && control != Control::Nppf {
         return Err(EngineError::InvalidInput(
-            "deltas: need positive, increasing values".into(),
+            "beta: only the NPPF has a cubic coefficient beta".into(),
         ));
     }
     let (w0, w1) = (
@@ -152,39 +199,33 @@ pub fn loci(
             .max(options.continuation.omega_end),
     );
     let h = options.hb.harmonics;
+    let (at_0, at_1) = (
+        normalised_system(&parameter.set(p, 0.0), control)?,
+        normalised_system(&parameter.set(p, 1.0), control)?,
+    );
+    let mut family = Family::between(&at_0, &at_1, options.hb)?;
+    let y1 = |x: &[f64]| max_abs(x, at_1.dofs(), h, 0);
     let mut fold_locus: Vec<FoldPoint> = Vec::new();
     let mut neimark_sacker_locus = Vec::new();
     let mut extrema: Vec<(FoldPoint, Vec<f64>, bool, bool)> = Vec::new();
     let mut isola_at_first = false;
     let mut curves = 0;
-    for (i, &delta) in deltas.iter().enumerate() {
-        let r = at_delta(p, control, options, delta)?;
+    for (i, &value) in grid.iter().enumerate() {
+        let r = responses(&parameter.set(p, value), control, options)?;
         isola_at_first |= i == 0 && !r.isolas.is_empty();
-        let q = Normalised { delta, ..*p };
-        let sys = normalised_system(&q, control)?;
-        let y1 = |x: &[f64]| max_abs(x, sys.dofs(), h, 0);
-        let mut hb = HarmonicBalance::new(&sys, options.hb)?;
         for b in std::iter::once(&r.main)
             .chain(&r.isolas)
             .flat_map(|resp| &resp.bifurcations)
         {
             let point = FoldPoint {
                 omega: b.omega,
-                delta,
+                parameter: value,
                 amplitude: y1(&b.x),
                 curve: 0,
             };
-            type Continue = fn(
-                &mut HarmonicBalance<'_>,
-                &[f64],
-                f64,
-                LocusOptions,
-            ) -> Result<Locus, EngineError>;
-            let (known, start): (&mut Vec<FoldPoint>, Continue) = match b.kind {
-                BifurcationKind::Fold => (&mut fold_locus, locus::fold_locus),
-                BifurcationKind::NeimarkSacker => {
-                    (&mut neimark_sacker_locus, locus::neimark_sacker_locus)
-                }
+            let known = match b.kind {
+                BifurcationKind::Fold => &mut fold_locus,
+                BifurcationKind::NeimarkSacker => &mut neimark_sacker_locus,
                 BifurcationKind::PeriodDoubling => continue,
             };
             if !b.located || on_curves(known, &point, w1 - w0) {
@@ -192,16 +233,32 @@ pub fn loci(
             }
             let locus_options = LocusOptions {
                 omega: (w0, w1),
-                scale: (lo / delta, hi / delta),
+                parameter: (lo, hi),
                 ..Default::default()
             };
-            let Ok(l) = start(&mut hb, &b.x, b.omega, locus_options) else {
+            let l = match b.kind {
+                BifurcationKind::Fold => {
+                    locus::fold_locus(&mut family, &b.x, b.omega, value, locus_options)
+                }
+                _ => match locus::critical_frequency(b) {
+                    Some(kappa) => locus::neimark_sacker_locus(
+                        &mut family,
+                        &b.x,
+                        b.omega,
+                        value,
+                        kappa,
+                        locus_options,
+                    ),
+                    None => continue,
+                },
+            };
+            let Ok(l) = l else {
                 continue;
             };
             curves += 1;
             let to_point = |q: &LocusPoint| FoldPoint {
                 omega: q.omega,
-                delta: q.scale * delta,
+                parameter: q.parameter,
                 amplitude: y1(&q.x),
                 curve: curves,
             };
@@ -216,14 +273,21 @@ pub fn loci(
             }
         }
     }
-    // In order of δ; an isola alive at a critical point on the main branch merges there.
-    extrema.sort_by(|a, b| a.0.delta.total_cmp(&b.0.delta));
+    // In order of the parameter; an isola alive at a critical point on the main branch
+    // merges there.
+    extrema.sort_by(|a, b| a.0.parameter.total_cmp(&b.0.parameter));
     let mut alive = usize::from(isola_at_first);
     let mut critical = Vec::new();
     for (point, x, cusp, maximum) in extrema {
         let kind = if cusp {
             CriticalKind::Cusp
-        } else if on_main(p, control, options, &point, &x)? {
+        } else if on_main(
+            &parameter.set(p, point.parameter),
+            control,
+            options,
+            &point,
+            &x,
+        )? {
             if alive > 0 {
                 CriticalKind::Merge
             } else {
@@ -244,18 +308,22 @@ pub fn loci(
     let first = |kind: CriticalKind, above: f64| {
         critical
             .iter()
-            .find(|c| c.kind == kind && c.point.delta > above)
-            .map(|c| c.point.delta)
+            .find(|c| c.kind == kind && c.point.parameter > above)
+            .map(|c| c.point.parameter)
     };
-    let isola_birth_delta = if isola_at_first {
+    let isola_birth = if isola_at_first {
         Some(lo)
     } else {
-        first(CriticalKind::IsolaBirth, 0.0)
+        first(CriticalKind::IsolaBirth, f64::NEG_INFINITY)
     };
-    let isola_merge_delta = first(CriticalKind::Merge, isola_birth_delta.unwrap_or(0.0));
+    let isola_merge = first(
+        CriticalKind::Merge,
+        isola_birth.unwrap_or(f64::NEG_INFINITY),
+    );
     Ok(Loci {
-        isola_birth_delta,
-        isola_merge_delta,
+        parameter,
+        isola_birth,
+        isola_merge,
         fold_locus,
         critical,
         neimark_sacker_locus,
@@ -265,19 +333,15 @@ pub fn loci(
 /// Relative distance within which a critical point counts as on the main branch.
 const ON_MAIN: f64 = 1e-3;
 
-/// Whether the critical point `point` (coefficients `x`) lies on the main branch at its δ.
+/// Whether the critical point `point` (coefficients `x`) lies on the main branch of `q`.
 fn on_main(
-    p: &Normalised,
+    q: &Normalised,
     control: Control,
     options: &FrfOptions,
     point: &FoldPoint,
     x: &[f64],
 ) -> Result<bool, EngineError> {
-    let q = Normalised {
-        delta: point.delta,
-        ..*p
-    };
-    let sys = normalised_system(&q, control)?;
+    let sys = normalised_system(q, control)?;
     let main = frequency_response(&sys, options, |_| {})?;
     let mut hb = HarmonicBalance::new(&sys, options.hb)?;
     let mut corrector = Corrector::new(&mut hb, options.continuation)?;

@@ -9,7 +9,7 @@ use nppf_engine::frf::{analyse, frequency_response, FrfOptions};
 use nppf_engine::hb::{max_abs, sin_slot, time_value, HarmonicBalance, HbOptions};
 use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
 use nppf_ppf::isola::isolas;
-use nppf_ppf::loci::{loci, CriticalKind, Loci};
+use nppf_ppf::loci::{loci, CriticalKind, Loci, Parameter};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 
@@ -40,7 +40,14 @@ fn options() -> FrfOptions {
 
 fn lppf_loci() -> Loci {
     let deltas: Vec<f64> = (1..=20).map(|i| 0.0005 * i as f64).collect();
-    loci(&lppf(0.0), Control::Lppf, &options(), &deltas).unwrap()
+    loci(
+        &lppf(0.0),
+        Control::Lppf,
+        &options(),
+        Parameter::Delta,
+        &deltas,
+    )
+    .unwrap()
 }
 
 fn y1(x: &[f64]) -> f64 {
@@ -60,11 +67,11 @@ fn the_loci_are_the_folds_of_the_frequency_responses() {
     // frequency response at their δ locates by the sign change of dΩ/ds (a method that
     // knows nothing of the augmented system).
     let curve = &l.fold_locus;
-    let late: Vec<_> = curve.iter().filter(|f| f.delta > 0.0035).collect();
+    let late: Vec<_> = curve.iter().filter(|f| f.parameter > 0.0035).collect();
     assert!(late.len() > 50);
     for &i in &[late.len() / 5, late.len() / 2, 4 * late.len() / 5] {
         let f = *late[i];
-        let sys = normalised_system(&lppf(f.delta), Control::Lppf).unwrap();
+        let sys = normalised_system(&lppf(f.parameter), Control::Lppf).unwrap();
         let r = frequency_response(&sys, &options(), |_| {}).unwrap();
         let nearest = r
             .bifurcations
@@ -87,7 +94,7 @@ fn the_loci_are_the_folds_of_the_frequency_responses() {
             .filter(|b| b.kind == BifurcationKind::Fold)
         {
             let hit = curve.windows(2).any(|w| {
-                (w[0].delta - delta) * (w[1].delta - delta) <= 0.0
+                (w[0].parameter - delta) * (w[1].parameter - delta) <= 0.0
                     && w[0].curve == w[1].curve
                     && (w[0].omega - b.omega)
                         .abs()
@@ -106,7 +113,7 @@ fn the_loci_are_the_folds_of_the_frequency_responses() {
 #[test]
 fn the_merge_is_where_the_sampled_isola_search_loses_the_isola() {
     let l = lppf_loci();
-    let merge = l.isola_merge_delta.expect("the LPPF isola merges");
+    let merge = l.isola_merge.expect("the LPPF isola merges");
     // Section 2.4: between 0.003 and 0.005; to three digits:
     assert!((merge - 0.00312).abs() < 5e-6, "{merge}");
     let kinds: Vec<CriticalKind> = l.critical.iter().map(|c| c.kind).collect();
@@ -153,9 +160,13 @@ fn the_isola_is_born_at_the_located_delta_and_time_integration_confirms_it() {
         .iter()
         .find(|c| c.kind == CriticalKind::IsolaBirth)
         .expect("a birth");
-    let (db, wb, ab) = (birth.point.delta, birth.point.omega, birth.point.amplitude);
-    assert_eq!(l.isola_birth_delta, Some(db));
-    assert!(db < l.isola_merge_delta.unwrap());
+    let (db, wb, ab) = (
+        birth.point.parameter,
+        birth.point.omega,
+        birth.point.amplitude,
+    );
+    assert_eq!(l.isola_birth, Some(db));
+    assert!(db < l.isola_merge.unwrap());
     // Below the birth there is no solution near the birth point (Newton from it fails or
     // falls to the much smaller main branch); above it there is.
     if let Some((_, a)) = solve_at_birth(db * (1.0 - 2e-3), wb, &birth.x) {

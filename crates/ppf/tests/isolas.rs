@@ -6,6 +6,7 @@ use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{max_abs, sin_slot, time_value, HbOptions};
 use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
 use nppf_ppf::isola::isolas;
+use nppf_ppf::loci::Parameter;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 
@@ -130,19 +131,20 @@ fn the_nppf_delays_the_isola_merge() {
         skip_stability: false,
         ..options()
     };
-    let l = nppf_ppf::loci::loci(&lppf(0.0), Control::Lppf, &opts, &deltas).unwrap();
-    let merge_l = l.isola_merge_delta.expect("the LPPF isola merges");
+    let l =
+        nppf_ppf::loci::loci(&lppf(0.0), Control::Lppf, &opts, Parameter::Delta, &deltas).unwrap();
+    let merge_l = l.isola_merge.expect("the LPPF isola merges");
     assert!(merge_l > 0.003 && merge_l < 0.005, "{merge_l}");
-    let birth = l.isola_birth_delta.unwrap();
+    let birth = l.isola_birth.unwrap();
     assert!(birth < merge_l);
     let g: f64 = 0.05;
     let nppf = Normalised {
         beta: 2.0 * g - 9.0 / 16.0 * g * g,
         ..lppf(0.0)
     };
-    let n = nppf_ppf::loci::loci(&nppf, Control::Nppf, &opts, &deltas).unwrap();
+    let n = nppf_ppf::loci::loci(&nppf, Control::Nppf, &opts, Parameter::Delta, &deltas).unwrap();
     let merge_n = n
-        .isola_merge_delta
+        .isola_merge
         .expect("the NPPF isola merges within δ <= 0.01");
     assert!(
         merge_n > merge_l + 0.001,
@@ -152,5 +154,5 @@ fn the_nppf_delays_the_isola_merge() {
     assert!(l
         .fold_locus
         .iter()
-        .any(|f| f.delta <= 0.003 && f.amplitude > 20.0));
+        .any(|f| f.parameter <= 0.003 && f.amplitude > 20.0));
 }

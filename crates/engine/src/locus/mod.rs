@@ -1,32 +1,32 @@
 //! Bifurcation loci in two parameters: fold and Neimark-Sacker points continued in
-//! `(Ω, s)`, where `s` multiplies every nonlinear force
-//! ([`HarmonicBalance::set_nonlinear_scale`]).
+//! `(Ω, p)`, where `p` is the parameter of a [`Family`] of systems affine in it: the factor
+//! of every nonlinear force ([`Family::nonlinear_scale`], a parameter every system has;
+//! for the Duffing oscillator its cubic coefficient) or the interpolation between two
+//! systems of the same structure ([`Family::between`]: a gain, a damping, one cubic
+//! coefficient).
 //!
-//! `s` is the second parameter because it is one for every system: for the Duffing
-//! oscillator `s` scales the cubic coefficient, and for a system whose nonlinear elements
-//! are all homogeneous of degree `p` it is equivalent to scaling the forcing by
-//! `s^{-1/(p-1)}` (response scaled accordingly).
-//!
-//! A locus is a curve in `y = (X, Ω, s)` defined by the harmonic balance `R(X, Ω, s) = 0`
+//! A locus is a curve in `y = (X, Ω, p)` defined by the harmonic balance `R(X, Ω, p) = 0`
 //! and test functions that vanish on the bifurcation: the minimally augmented fold
 //! condition of [`fold_locus`], or the complex Neimark-Sacker condition of
 //! [`neimark_sacker_locus`] with the critical exponent's frequency as one more unknown
 //! (Govaerts, *Numerical Methods for Bifurcations of Dynamical Equilibria*, SIAM 2000,
-//! ch. 4). It is followed by pseudo-arclength continuation in
-//! scaled unknowns (`X / σ_X`, `Ω / σ_Ω`, `s / σ_s`, with `σ_X` the largest coefficient at
-//! the start and `σ_Ω`, `σ_s` the widths of the ranges), in both directions from the start
-//! until it leaves the `(Ω, s)` box, closes on itself, or a step below `min_step` fails.
-//! Extrema of `s` along the locus (where `ds/dσ = 0`, `σ` the arclength) are located by
-//! regula falsi: on a fold locus they are the values of `s` at which a pair of folds is
-//! born or dies (a cusp, the birth of an isola, the merge of an isola with another branch).
+//! ch. 4). It is followed by pseudo-arclength continuation in scaled unknowns
+//! (`X / σ_X`, `Ω / σ_Ω`, `p / σ_p`, with `σ_X` the largest coefficient at the start and
+//! `σ_Ω`, `σ_p` the widths of the ranges), in both directions from the start until it
+//! leaves the `(Ω, p)` box (the last point lands on its boundary), closes on itself, or a
+//! step below `min_step` fails. Extrema of `p` along the locus (where `dp/dσ = 0`, `σ` the
+//! arclength) are located by regula falsi: on a fold locus they are the values of `p` at
+//! which a pair of folds is born or dies (a cusp, the birth of an isola, the merge of an
+//! isola with another branch).
 
+mod family;
 mod fold;
 mod neimark_sacker;
 
+pub use family::Family;
 pub use fold::fold_locus;
-pub use neimark_sacker::neimark_sacker_locus;
+pub use neimark_sacker::{critical_frequency, neimark_sacker_locus};
 
-use crate::hb::HarmonicBalance;
 use crate::linalg::LuWorkspace;
 use crate::EngineError;
 
@@ -35,8 +35,8 @@ use crate::EngineError;
 pub struct LocusOptions {
     /// Frequency range `(min, max)`; the locus ends where it leaves it.
     pub omega: (f64, f64),
-    /// Range `(min, max)` of the nonlinear scale `s` (both positive).
-    pub scale: (f64, f64),
+    /// Range `(min, max)` of the family's parameter `p`.
+    pub parameter: (f64, f64),
     /// Initial, smallest and largest step (scaled arclength).
     pub initial_step: f64,
     pub min_step: f64,
@@ -53,7 +53,7 @@ impl Default for LocusOptions {
     fn default() -> Self {
         Self {
             omega: (0.5, 1.5),
-            scale: (0.1, 2.0),
+            parameter: (0.1, 2.0),
             initial_step: 0.01,
             min_step: 1e-6,
             max_step: 0.05,
@@ -68,12 +68,12 @@ impl LocusOptions {
     fn validate(&self) -> Result<(), EngineError> {
         let bad = |m: &str| Err(EngineError::InvalidInput(m.into()));
         let (w0, w1) = self.omega;
-        let (s0, s1) = self.scale;
+        let (s0, s1) = self.parameter;
         if !(w0.is_finite() && w1.is_finite() && 0.0 < w0 && w0 < w1) {
             return bad("omega: need a finite range 0 < min < max");
         }
-        if !(s0.is_finite() && s1.is_finite() && 0.0 < s0 && s0 < s1) {
-            return bad("scale: need a finite range 0 < min < max");
+        if !(s0.is_finite() && s1.is_finite() && s0 < s1) {
+            return bad("parameter: need a finite range min < max");
         }
         if !(self.min_step > 0.0
             && self.min_step <= self.initial_step
@@ -95,20 +95,20 @@ impl LocusOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LocusPoint {
     pub omega: f64,
-    /// The nonlinear scale `s`.
-    pub scale: f64,
+    /// The family's parameter `p`.
+    pub parameter: f64,
     /// Harmonic coefficients (layout of [`HarmonicBalance`]).
     pub x: Vec<f64>,
-    /// `dΩ/dσ` and `ds/dσ` along the locus (scaled units, `σ` the arclength in the
+    /// `dΩ/dσ` and `dp/dσ` along the locus (scaled units, `σ` the arclength in the
     /// direction of the points).
     pub omega_slope: f64,
-    pub scale_slope: f64,
+    pub parameter_slope: f64,
 }
 
 /// Why one direction of a locus ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LocusEnd {
-    /// It left the `(Ω, s)` box.
+    /// It left the `(Ω, p)` box (its last point is on the boundary).
     LeftRange,
     /// It came back to its start: a closed curve, complete.
     Closed,
@@ -121,18 +121,18 @@ pub enum LocusEnd {
     Degenerate,
 }
 
-/// `|dΩ/dσ|` below which an extremum of `s` is a cusp.
+/// `|dΩ/dσ|` below which an extremum of `p` is a cusp.
 pub const CUSP_SLOPE: f64 = 1e-4;
 
-/// An extremum of `s` along a fold locus. At a cusp the locus is tangent to the `X`
+/// An extremum of `p` along a fold locus. At a cusp the locus is tangent to the `X`
 /// directions (`Ω` is stationary too) and one branch gains or loses a pair of folds; any
-/// other extremum is a critical point of `s` on the solution surface `R(X, Ω, s) = 0`:
+/// other extremum is a critical point of `p` on the solution surface `R(X, Ω, p) = 0`:
 /// the centre where an isola is born or dies, or a simple bifurcation where two branches
 /// meet (an isola merging with another branch).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ScaleExtremum {
+pub struct ParameterExtremum {
     pub point: LocusPoint,
-    /// A largest `s` (the pair of folds exists below it) rather than a smallest.
+    /// A largest `p` (the pair of folds exists below it) rather than a smallest.
     pub maximum: bool,
     /// `|dΩ/dσ| < CUSP_SLOPE` at the located point.
     pub cusp: bool,
@@ -141,17 +141,17 @@ pub struct ScaleExtremum {
 }
 
 /// A continued locus: points in order along the curve, how each end was reached, and the
-/// extrema of `s` on it.
+/// extrema of `p` on it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Locus {
     pub points: Vec<LocusPoint>,
     /// The ends of the first and the last point (both [`LocusEnd::Closed`] for a closed
     /// curve).
     pub ends: [LocusEnd; 2],
-    pub extrema: Vec<ScaleExtremum>,
+    pub extrema: Vec<ParameterExtremum>,
 }
 
-/// A curve `F(y) = 0`, `F: R^{m} → R^{m−1}`, in scaled unknowns `y = (X, Ω, s, …)/σ`.
+/// A curve `F(y) = 0`, `F: R^{m} → R^{m−1}`, in scaled unknowns `y = (X, Ω, p, …)/σ`.
 trait Augmented {
     /// Number of unknowns `m`.
     fn unknowns(&self) -> usize;
@@ -159,11 +159,11 @@ trait Augmented {
     fn evaluate(&mut self, y: &[f64], f: &mut [f64], df: &mut [f64]) -> Result<(), EngineError>;
     /// Called at every accepted point (to adapt the bordering vectors).
     fn accept(&mut self, y: &[f64]) -> Result<(), EngineError>;
-    /// `(Ω, s, X)` in original units.
+    /// `(Ω, p, X)` in original units.
     fn unscale(&self, y: &[f64]) -> (f64, f64, Vec<f64>);
-    /// Index of `s / σ_s` in `y` (`Ω / σ_Ω` is the one before).
-    fn scale_index(&self) -> usize;
-    /// `(σ_Ω, σ_s)`.
+    /// Index of `p / σ_p` in `y` (`Ω / σ_Ω` is the one before).
+    fn parameter_index(&self) -> usize;
+    /// `(σ_Ω, σ_p)`.
     fn scales(&self) -> (f64, f64);
     /// Whether the curve has reached a point where its bifurcation degenerates.
     fn degenerate(&self, _y: &[f64]) -> bool {
@@ -172,14 +172,14 @@ trait Augmented {
 
     /// The point `y` with tangent `t` in original units.
     fn point(&self, y: &[f64], t: &[f64]) -> LocusPoint {
-        let k = self.scale_index();
-        let (omega, scale, x) = self.unscale(y);
+        let k = self.parameter_index();
+        let (omega, parameter, x) = self.unscale(y);
         LocusPoint {
             omega,
-            scale,
+            parameter,
             x,
             omega_slope: t[k - 1],
-            scale_slope: t[k],
+            parameter_slope: t[k],
         }
     }
 }
@@ -297,9 +297,9 @@ impl<A: Augmented> Tracer<A> {
     /// The point where the segment from `a` (inside) to `b` (outside) crosses the box's
     /// boundary, corrected onto the curve with that coordinate fixed.
     fn on_boundary(&mut self, a: &State, b: &[f64]) -> Option<State> {
-        let k = self.system.scale_index();
+        let k = self.system.parameter_index();
         let (sw, ss) = self.system.scales();
-        let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.scale);
+        let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.parameter);
         let bounds = [(k - 1, w0 / sw, w1 / sw), (k, s0 / ss, s1 / ss)];
         let (index, bound, f) = bounds
             .iter()
@@ -323,16 +323,16 @@ impl<A: Augmented> Tracer<A> {
     }
 
     fn inside(&self, y: &[f64]) -> bool {
-        let (omega, scale, _) = self.system.unscale(y);
-        let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.scale);
-        omega >= w0 && omega <= w1 && scale >= s0 && scale <= s1
+        let (omega, p, _) = self.system.unscale(y);
+        let ((w0, w1), (p0, p1)) = (self.options.omega, self.options.parameter);
+        omega >= w0 && omega <= w1 && p >= p0 && p <= p1
     }
 
     /// Follows the curve from `start` along its tangent; returns the states after `start`,
-    /// the end, and the extrema of `s` met.
-    fn trace(&mut self, start: &State) -> (Vec<State>, LocusEnd, Vec<ScaleExtremum>) {
+    /// the end, and the extrema of `p` met.
+    fn trace(&mut self, start: &State) -> (Vec<State>, LocusEnd, Vec<ParameterExtremum>) {
         let o = self.options;
-        let k = self.system.scale_index();
+        let k = self.system.parameter_index();
         let mut states: Vec<State> = Vec::new();
         let mut extrema = Vec::new();
         let mut ds = o.initial_step;
@@ -403,10 +403,10 @@ impl<A: Augmented> Tracer<A> {
         (states, end, extrema)
     }
 
-    /// The extremum of `s` between `a` and the point a step `ds` further on, whose
-    /// tangent has `s`-component `slope_b`: Illinois regula falsi on the arclength.
-    fn locate_extremum(&mut self, a: &State, slope_b: f64, ds: f64) -> ScaleExtremum {
-        let k = self.system.scale_index();
+    /// The extremum of `p` between `a` and the point a step `ds` further on, whose
+    /// tangent has `p`-component `slope_b`: Illinois regula falsi on the arclength.
+    fn locate_extremum(&mut self, a: &State, slope_b: f64, ds: f64) -> ParameterExtremum {
+        let k = self.system.parameter_index();
         let maximum = a.t[k] > 0.0;
         let (mut lo, mut hi, mut g_lo, mut g_hi) = (0.0, ds, a.t[k], slope_b);
         let mut best: Option<(Vec<f64>, Vec<f64>)> = None;
@@ -449,7 +449,7 @@ impl<A: Augmented> Tracer<A> {
             Some((y, t)) if t[k].abs() < 1e-8 => (self.system.point(&y, &t), true),
             _ => (self.system.point(&a.y, &a.t), false),
         };
-        ScaleExtremum {
+        ParameterExtremum {
             cusp: point.omega_slope.abs() < CUSP_SLOPE,
             point,
             maximum,
@@ -484,7 +484,7 @@ impl<A: Augmented> Tracer<A> {
         // Traced backwards, the slopes' signs are reversed.
         let reverse = |mut p: LocusPoint| {
             p.omega_slope = -p.omega_slope;
-            p.scale_slope = -p.scale_slope;
+            p.parameter_slope = -p.parameter_slope;
             p
         };
         extrema.extend(extrema_b.into_iter().map(|mut e| {
@@ -509,16 +509,26 @@ impl<A: Augmented> Tracer<A> {
     }
 }
 
-/// Largest absolute forcing amplitude (1 for an unforced system): the residual's scale.
-fn residual_scale(hb: &HarmonicBalance<'_>) -> f64 {
-    let f = hb
-        .system()
-        .forcing()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    if f > 0.0 {
-        f
-    } else {
-        1.0
+/// Checks a locus start: coefficients of the family's layout, `Ω > 0`, `p` inside the
+/// range, valid options.
+fn check_start(
+    family: &Family<'_>,
+    x: &[f64],
+    omega: f64,
+    p: f64,
+    options: &LocusOptions,
+) -> Result<(), EngineError> {
+    options.validate()?;
+    let len = family.len();
+    if x.len() != len || !x.iter().all(|v| v.is_finite()) || !(omega > 0.0) {
+        return Err(EngineError::InvalidInput(format!(
+            "locus start: need {len} finite coefficients and Omega > 0"
+        )));
     }
+    if !(options.parameter.0 <= p && p <= options.parameter.1) {
+        return Err(EngineError::InvalidInput(format!(
+            "parameter: the range must contain the start's value {p}"
+        )));
+    }
+    Ok(())
 }

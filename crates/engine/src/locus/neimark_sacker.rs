@@ -1,4 +1,4 @@
-//! The Neimark-Sacker locus: `R(X, Ω, s) = 0` with a complex pair of Floquet exponents
+//! The Neimark-Sacker locus: `R(X, Ω, p) = 0` with a complex pair of Floquet exponents
 //! `±iκ` on the imaginary axis. In Hill's formulation the perturbation `e^{iκt} p(t)` exists
 //! when the quadratic pencil `Q(κ) = ∂R/∂X − κ² Δ2 + iκ Δ1`
 //! ([`HarmonicBalance::hill_matrices`]) is singular, so with `κ` as an extra unknown the
@@ -9,24 +9,23 @@
 //! [ cᴴ  0 ] [g] = [1],      Q̂ = Q σ_X / ρ,
 //! ```
 //!
-//! two real equations (`Re g = Im g = 0`) for the two extra unknowns `s` and `κ`, which
+//! two real equations (`Re g = Im g = 0`) for the two extra unknowns `p` and `κ`, which
 //! leaves a curve. The bordered system is solved in its real form (`[[A, −B], [B, A]]` for
 //! `A + iB`). Derivatives are `∂g/∂z = −wᵀ (∂Q̂/∂z) v`, with `w` from `Q̂ᵀ`: the `X`-row
 //! uses the symmetry of the second derivatives of `R` as for folds
 //! ([`super::fold_locus`]), a derivative of `∂R/∂X` along `Re v` and along `Im v`; `Δ1`
 //! depends on `X` only through velocity-dependent forces, whose contribution is taken by
 //! central differences column by column (only when the system has custom force laws,
-//! which may depend on `q'`); `∂/∂Ω` by central differences, `∂/∂s` exactly (all affine in
-//! `s`), `∂/∂κ` exactly. The locus ends where `κ` reaches 0: the two multipliers meet at
+//! which may depend on `q'`); `∂/∂Ω` by central differences, `∂/∂p` exactly (all affine in
+//! `p`), `∂/∂κ` exactly. The locus ends where `κ` reaches 0: the two multipliers meet at
 //! `+1` (a point of the fold locus).
 
 use num_complex::Complex;
 
-use super::{residual_scale, Augmented, Locus, LocusOptions, Tracer};
-use crate::hb::HarmonicBalance;
+use super::family::{Family, Matrices};
+use super::{check_start, Augmented, Locus, LocusOptions, Tracer};
+use crate::bifurcation::Bifurcation;
 use crate::linalg::LuWorkspace;
-use crate::stability::hill;
-use crate::system::NonlinearElement;
 use crate::EngineError;
 
 type C = Complex<f64>;
@@ -37,31 +36,12 @@ const FD_STEP: f64 = 1e-4;
 /// `κ / Ω` below which the locus has reached the fold locus.
 const KAPPA_END: f64 = 1e-3;
 
-/// Real `len × len` matrices of one evaluation point.
-struct Matrices {
-    r: Vec<f64>,
-    jo: Vec<f64>,
-    j: Vec<f64>,
-    d1: Vec<f64>,
-}
-
-impl Matrices {
-    fn new(n: usize) -> Self {
-        Self {
-            r: vec![0.0; n],
-            jo: vec![0.0; n],
-            j: vec![0.0; n * n],
-            d1: vec![0.0; n * n],
-        }
-    }
-}
-
-struct NeimarkSacker<'h, 'a> {
-    hb: &'h mut HarmonicBalance<'a>,
+struct NeimarkSacker<'f, 'a> {
+    family: &'f mut Family<'a>,
     len: usize,
     sx: f64,
     so: f64,
-    ss: f64,
+    sp: f64,
     rho: f64,
     /// Whether `Δ1` may depend on `X` (custom force laws).
     velocity: bool,
@@ -76,9 +56,8 @@ struct NeimarkSacker<'h, 'a> {
     row: Vec<C>,
     x: Vec<f64>,
     xp: Vec<f64>,
-    d2: Vec<f64>,
-    scale0: Matrices,
-    scale1: Matrices,
+    end0: Matrices,
+    end1: Matrices,
     plus: Matrices,
     minus: Matrices,
 }
@@ -89,70 +68,53 @@ impl NeimarkSacker<'_, '_> {
             self.x[i] = self.sx * y[i];
         }
         let n = self.len;
-        (self.so * y[n], self.ss * y[n + 1], self.so * y[n + 2])
+        (self.so * y[n], self.sp * y[n + 1], self.so * y[n + 2])
     }
 
-    /// Residual, Jacobian and `Δ1` at `(x, Ω)` and the current scale into `m`.
-    fn matrices_at(
-        hb: &mut HarmonicBalance<'_>,
-        x: &[f64],
-        omega: f64,
-        m: &mut Matrices,
-        d2: &mut [f64],
-    ) {
-        hb.residual_jacobian(x, omega, &mut m.r, &mut m.j, &mut m.jo);
-        hb.hill_matrices(omega, &mut m.d1, d2);
+    /// Both ends of the family at `(x, Ω)`, with Hill's matrices.
+    fn ends(&mut self, omega: f64) {
+        self.family
+            .evaluate(&self.x, omega, 0.0, &mut self.end0, true);
+        self.family
+            .evaluate(&self.x, omega, 1.0, &mut self.end1, true);
     }
 
-    /// The parts at scale 0 and 1 (everything is affine in `s`).
-    fn affine_parts(&mut self, omega: f64) {
-        self.hb.set_nonlinear_scale(0.0);
-        Self::matrices_at(self.hb, &self.x, omega, &mut self.scale0, &mut self.d2);
-        self.hb.set_nonlinear_scale(1.0);
-        Self::matrices_at(self.hb, &self.x, omega, &mut self.scale1, &mut self.d2);
-    }
-
-    /// Entry `k` of `J` and `Δ1` at scale `s`.
-    fn at_scale(&self, k: usize, s: f64) -> (f64, f64) {
-        let (a, b) = (&self.scale0, &self.scale1);
+    /// Entry `k` of `J`, `Δ1`, `Δ2` at `p`.
+    fn at(&self, k: usize, p: f64) -> (f64, f64, f64) {
+        let (a, b) = (&self.end0, &self.end1);
         (
-            a.j[k] + s * (b.j[k] - a.j[k]),
-            a.d1[k] + s * (b.d1[k] - a.d1[k]),
+            a.j[k] + p * (b.j[k] - a.j[k]),
+            a.d1[k] + p * (b.d1[k] - a.d1[k]),
+            a.d2[k] + p * (b.d2[k] - a.d2[k]),
         )
     }
 
-    /// Factors the real form of the bordered matrix of `Q̂(κ)` at scale `s` and solves for
-    /// `v` and `w`; returns `g`.
-    fn bordered(&mut self, s: f64, kappa: f64) -> Result<C, EngineError> {
+    /// Factors the real form of the bordered matrix of `Q̂(κ)` at `p` and solves for `v`
+    /// and `w`; returns `g`.
+    fn bordered(&mut self, p: f64, kappa: f64) -> Result<C, EngineError> {
         let n = self.len;
         let big = n + 1;
         let dim = 2 * big;
         let cx = self.sx / self.rho;
-        {
-            let a = self.border.matrix_mut();
-            a.fill(0.0);
-            let mut put = |i: usize, j: usize, z: C| {
-                a[i * dim + j] = z.re;
-                a[i * dim + big + j] = -z.im;
-                a[(big + i) * dim + j] = z.im;
-                a[(big + i) * dim + big + j] = z.re;
-            };
-            for i in 0..n {
-                for j in 0..n {
-                    let k = i * n + j;
-                    let (p, q) = (&self.scale0, &self.scale1);
-                    let jv = p.j[k] + s * (q.j[k] - p.j[k]);
-                    let d1 = p.d1[k] + s * (q.d1[k] - p.d1[k]);
-                    put(
-                        i,
-                        j,
-                        C::new(jv - kappa * kappa * self.d2[k], kappa * d1) * cx,
-                    );
-                }
-                put(i, n, self.b[i]);
-                put(n, i, self.c[i].conj());
+        let put = |a: &mut [f64], i: usize, j: usize, z: C| {
+            a[i * dim + j] = z.re;
+            a[i * dim + big + j] = -z.im;
+            a[(big + i) * dim + j] = z.im;
+            a[(big + i) * dim + big + j] = z.re;
+        };
+        for i in 0..n {
+            for j in 0..n {
+                let (jv, d1, d2) = self.at(i * n + j, p);
+                let z = C::new(jv - kappa * kappa * d2, kappa * d1) * cx;
+                put(self.border.matrix_mut(), i, j, z);
             }
         }
+        let a = self.border.matrix_mut();
+        for i in 0..n {
+            put(a, i, n, self.b[i]);
+            put(a, n, i, self.c[i].conj());
+        }
+        put(a, n, n, C::new(0.0, 0.0));
         self.border.factor()?;
         self.rhs.fill(0.0);
         self.rhs[n] = 1.0;
@@ -181,6 +143,14 @@ impl NeimarkSacker<'_, '_> {
         }
         q
     }
+
+    /// `wᵀ (∂Q/∂z) v` from the central differences in `plus` and `minus` (step `2h`).
+    fn difference(&self, kappa: f64, h: f64) -> C {
+        (self.form(&self.plus.j, &self.minus.j)
+            - kappa * kappa * self.form(&self.plus.d2, &self.minus.d2)
+            + C::i() * kappa * self.form(&self.plus.d1, &self.minus.d1))
+            / (2.0 * h)
+    }
 }
 
 impl Augmented for NeimarkSacker<'_, '_> {
@@ -190,59 +160,57 @@ impl Augmented for NeimarkSacker<'_, '_> {
 
     fn evaluate(&mut self, y: &[f64], f: &mut [f64], df: &mut [f64]) -> Result<(), EngineError> {
         let (n, m) = (self.len, self.len + 3);
-        let (omega, s, kappa) = self.unpack(y);
-        if !(omega > 0.0 && s.is_finite() && kappa.is_finite()) {
+        let (omega, p, kappa) = self.unpack(y);
+        if !(omega > 0.0 && p.is_finite() && kappa.is_finite()) {
             return Err(EngineError::Diverged("locus left Omega > 0".into()));
         }
-        self.affine_parts(omega);
-        let g = self.bordered(s, kappa)?;
-        let (cx, co, cs) = (self.sx / self.rho, self.so / self.rho, self.ss / self.rho);
+        self.ends(omega);
+        let g = self.bordered(p, kappa)?;
+        let (cx, co, cp) = (self.sx / self.rho, self.so / self.rho, self.sp / self.rho);
         df.fill(0.0);
         for i in 0..n {
-            let (a, b) = (&self.scale0, &self.scale1);
-            let nl = b.r[i] - a.r[i];
-            f[i] = (a.r[i] + s * nl) / self.rho;
+            let (a, b) = (&self.end0, &self.end1);
+            f[i] = (a.r[i] + p * (b.r[i] - a.r[i])) / self.rho;
             for j in 0..n {
-                df[i * m + j] = self.at_scale(i * n + j, s).0 * cx;
+                df[i * m + j] = self.at(i * n + j, p).0 * cx;
             }
-            df[i * m + n] = (a.jo[i] + s * (b.jo[i] - a.jo[i])) * co;
-            df[i * m + n + 1] = nl * cs;
+            df[i * m + n] = (a.jo[i] + p * (b.jo[i] - a.jo[i])) * co;
+            df[i * m + n + 1] = (b.r[i] - a.r[i]) * cp;
         }
         f[n] = g.re;
         f[n + 1] = g.im;
-        let mut put = |col: usize, z: C| {
+        let put = |df: &mut [f64], col: usize, z: C| {
             df[n * m + col] = z.re;
             df[(n + 1) * m + col] = z.im;
         };
-        // ∂/∂s: (J1 − J0) + iκ (Δ1,1 − Δ1,0).
-        let ds = self.form(&self.scale1.j, &self.scale0.j)
-            + C::i() * kappa * self.form(&self.scale1.d1, &self.scale0.d1);
-        put(n + 1, -ds * cx * self.ss);
+        // ∂/∂p: everything is affine in p.
+        let (e0, e1) = (&self.end0, &self.end1);
+        let dp = self.form(&e1.j, &e0.j) - kappa * kappa * self.form(&e1.d2, &e0.d2)
+            + C::i() * kappa * self.form(&e1.d1, &e0.d1);
+        put(df, n + 1, -dp * cx * self.sp);
         // ∂/∂κ: −2κ Δ2 + i Δ1.
         let mut dk = C::new(0.0, 0.0);
         for i in 0..n {
             let mut row = C::new(0.0, 0.0);
             for l in 0..n {
-                let (_, d1) = self.at_scale(i * n + l, s);
-                row += self.v[l] * C::new(-2.0 * kappa * self.d2[i * n + l], d1);
+                let (_, d1, d2) = self.at(i * n + l, p);
+                row += self.v[l] * C::new(-2.0 * kappa * d2, d1);
             }
             dk += self.w[i] * row;
         }
-        put(n + 2, -dk * cx * self.so);
-        self.hb.set_nonlinear_scale(s);
-        // ∂/∂Ω by central differences of J and Δ1.
+        put(df, n + 2, -dk * cx * self.so);
+        // ∂/∂Ω by central differences of J, Δ1 and Δ2.
         let h = FD_STEP * omega;
-        Self::matrices_at(self.hb, &self.x, omega + h, &mut self.plus, &mut self.d2);
-        Self::matrices_at(self.hb, &self.x, omega - h, &mut self.minus, &mut self.d2);
-        let dw = (self.form(&self.plus.j, &self.minus.j)
-            + C::i() * kappa * self.form(&self.plus.d1, &self.minus.d1))
-            / (2.0 * h);
-        put(n, -dw * cx * self.so);
+        self.family
+            .evaluate(&self.x, omega + h, p, &mut self.plus, true);
+        self.family
+            .evaluate(&self.x, omega - h, p, &mut self.minus, true);
+        put(df, n, -self.difference(kappa, h) * cx * self.so);
         // ∂/∂z_X, J part: Σ_i w_i (D_v J)_ik with D_v J = D_{Re v} J + i D_{Im v} J.
         let mut row = std::mem::take(&mut self.row);
         row.fill(C::new(0.0, 0.0));
         for part in 0..2 {
-            for (sign, plus) in [(1.0, true), (-1.0, false)] {
+            for sign in [1.0, -1.0] {
                 for i in 0..n {
                     let d = if part == 0 {
                         self.v[i].re
@@ -251,12 +219,12 @@ impl Augmented for NeimarkSacker<'_, '_> {
                     };
                     self.xp[i] = self.x[i] + sign * FD_STEP * self.sx * d;
                 }
-                let target = if plus {
+                let out = if sign > 0.0 {
                     &mut self.plus
                 } else {
                     &mut self.minus
                 };
-                Self::matrices_at(self.hb, &self.xp, omega, target, &mut self.d2);
+                self.family.evaluate(&self.xp, omega, p, out, false);
             }
             let unit = if part == 0 { C::new(1.0, 0.0) } else { C::i() };
             for (k, r) in row.iter_mut().enumerate() {
@@ -270,15 +238,15 @@ impl Augmented for NeimarkSacker<'_, '_> {
         // Δ1 part, iκ wᵀ (∂Δ1/∂z_k) v, for force laws that may depend on q'.
         if self.velocity {
             for (k, r) in row.iter_mut().enumerate() {
-                for (sign, plus) in [(1.0, true), (-1.0, false)] {
+                for sign in [1.0, -1.0] {
                     self.xp.copy_from_slice(&self.x);
                     self.xp[k] += sign * FD_STEP * self.sx;
-                    let target = if plus {
+                    let out = if sign > 0.0 {
                         &mut self.plus
                     } else {
                         &mut self.minus
                     };
-                    Self::matrices_at(self.hb, &self.xp, omega, target, &mut self.d2);
+                    self.family.evaluate(&self.xp, omega, p, out, true);
                 }
                 *r += C::i() * kappa * self.form(&self.plus.d1, &self.minus.d1) / (2.0 * FD_STEP);
             }
@@ -288,14 +256,13 @@ impl Augmented for NeimarkSacker<'_, '_> {
             df[(n + 1) * m + k] = -r.im * cx;
         }
         self.row = row;
-        self.hb.set_nonlinear_scale(1.0);
         Ok(())
     }
 
     fn accept(&mut self, y: &[f64]) -> Result<(), EngineError> {
-        let (omega, s, kappa) = self.unpack(y);
-        self.affine_parts(omega);
-        self.bordered(s, kappa)?;
+        let (omega, p, kappa) = self.unpack(y);
+        self.ends(omega);
+        self.bordered(p, kappa)?;
         let n = self.len;
         let nv = self.v[..n].iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         let nw = self.w[..n].iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
@@ -314,17 +281,17 @@ impl Augmented for NeimarkSacker<'_, '_> {
     fn unscale(&self, y: &[f64]) -> (f64, f64, Vec<f64>) {
         (
             self.so * y[self.len],
-            self.ss * y[self.len + 1],
+            self.sp * y[self.len + 1],
             y[..self.len].iter().map(|v| v * self.sx).collect(),
         )
     }
 
-    fn scale_index(&self) -> usize {
+    fn parameter_index(&self) -> usize {
         self.len + 1
     }
 
     fn scales(&self) -> (f64, f64) {
-        (self.so, self.ss)
+        (self.so, self.sp)
     }
 
     fn degenerate(&self, y: &[f64]) -> bool {
@@ -333,51 +300,38 @@ impl Augmented for NeimarkSacker<'_, '_> {
     }
 }
 
-/// The Neimark-Sacker locus through the Neimark-Sacker point `(x, Ω)` of `hb`'s system at
-/// nonlinear scale `s = 1` (e.g. a located [`crate::bifurcation::Bifurcation`] of that
-/// kind), continued in `(Ω, s)` within `options`' ranges. `κ` starts from the Hill
-/// exponent nearest the imaginary axis with `0 < Im λ < Ω/2`. Leaves `hb` at scale 1.
-/// [`super::LocusPoint::x`] holds the coefficients; the exponent's `κ` is not reported.
+/// `κ` of a located Neimark-Sacker point: the angle of its critical multiplier
+/// `e^{iκT}` with positive imaginary part, times `Ω / 2π`.
+pub fn critical_frequency(b: &Bifurcation) -> Option<f64> {
+    b.critical_multipliers
+        .iter()
+        .filter(|m| m.im > 0.0)
+        .map(|m| m.arg() * b.omega / std::f64::consts::TAU)
+        .find(|&k| k > KAPPA_END * b.omega)
+}
+
+/// The Neimark-Sacker locus of `family` through the Neimark-Sacker point `(x, Ω)` at
+/// parameter `p` whose critical Floquet exponents are `±iκ` (`κ` from
+/// [`critical_frequency`]), continued in `(Ω, p)` within `options`' ranges.
 pub fn neimark_sacker_locus(
-    hb: &mut HarmonicBalance<'_>,
+    family: &mut Family<'_>,
     x: &[f64],
     omega: f64,
+    p: f64,
+    kappa: f64,
     options: LocusOptions,
 ) -> Result<Locus, EngineError> {
-    options.validate()?;
-    let len = hb.len();
-    if x.len() != len || !x.iter().all(|v| v.is_finite()) || !(omega > 0.0) {
+    check_start(family, x, omega, p, &options)?;
+    if !(kappa > KAPPA_END * omega && kappa.is_finite()) {
         return Err(EngineError::InvalidInput(format!(
-            "Neimark-Sacker start: need {len} finite coefficients and Omega > 0"
+            "kappa: a Neimark-Sacker point needs 0 < kappa, got {kappa:e}"
         )));
     }
-    if !(options.scale.0 <= 1.0 && 1.0 <= options.scale.1) {
-        return Err(EngineError::InvalidInput(
-            "scale: the range must contain the start's scale 1".into(),
-        ));
-    }
-    hb.set_nonlinear_scale(1.0);
-    let floquet = hill(hb, x, omega)?;
-    let kappa = floquet
-        .exponents
-        .iter()
-        .filter(|l| l.im > KAPPA_END * omega && l.im < 0.5 * omega * (1.0 - KAPPA_END))
-        .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
-        .map(|l| l.im)
-        .ok_or_else(|| {
-            EngineError::InvalidInput(format!(
-                "no complex Floquet pair at Omega = {omega:e} (is it a Neimark-Sacker point?)"
-            ))
-        })?;
+    let n = family.len();
     let sx = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let sx = if sx > 0.0 { sx } else { 1.0 };
-    let rho = residual_scale(hb);
-    let velocity = hb
-        .system()
-        .nonlinear()
-        .iter()
-        .any(|e| matches!(e, NonlinearElement::Custom(_)));
-    let n = len;
+    let rho = family.residual_scale();
+    let velocity = family.velocity_dependent();
     let start: Vec<C> = (0..n)
         .map(|i| {
             C::new(
@@ -389,11 +343,11 @@ pub fn neimark_sacker_locus(
     let norm = start.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
     let unit: Vec<C> = start.iter().map(|z| z / norm).collect();
     let ns = NeimarkSacker {
-        hb,
-        len,
+        family,
+        len: n,
         sx,
         so: options.omega.1 - options.omega.0,
-        ss: options.scale.1 - options.scale.0,
+        sp: options.parameter.1 - options.parameter.0,
         rho,
         velocity,
         b: unit.clone(),
@@ -406,31 +360,26 @@ pub fn neimark_sacker_locus(
         row: vec![C::new(0.0, 0.0); n],
         x: vec![0.0; n],
         xp: vec![0.0; n],
-        d2: vec![0.0; n * n],
-        scale0: Matrices::new(n),
-        scale1: Matrices::new(n),
+        end0: Matrices::new(n),
+        end1: Matrices::new(n),
         plus: Matrices::new(n),
         minus: Matrices::new(n),
     };
     let mut y: Vec<f64> = x.iter().map(|v| v / sx).collect();
     y.push(omega / ns.so);
-    y.push(1.0 / ns.ss);
+    y.push(p / ns.sp);
     y.push(kappa / ns.so);
     let mut tracer = Tracer::new(ns, options);
-    let result = (|| {
-        for _ in 0..3 {
-            tracer.system.accept(&y)?;
-        }
-        let mut fix_s = vec![0.0; n + 3];
-        fix_s[n + 1] = 1.0;
-        let (y0, _) = tracer.correct(&y, &fix_s, 0.0).map_err(|_| {
-            EngineError::Diverged(format!(
-                "no Neimark-Sacker point near the start at Omega = {omega:e}"
-            ))
-        })?;
-        tracer.system.accept(&y0)?;
-        tracer.run(y0, &fix_s)
-    })();
-    tracer.system.hb.set_nonlinear_scale(1.0);
-    result
+    for _ in 0..3 {
+        tracer.system.accept(&y)?;
+    }
+    let mut fix_p = vec![0.0; n + 3];
+    fix_p[n + 1] = 1.0;
+    let (y0, _) = tracer.correct(&y, &fix_p, 0.0).map_err(|_| {
+        EngineError::Diverged(format!(
+            "no Neimark-Sacker point near the start at Omega = {omega:e}"
+        ))
+    })?;
+    tracer.system.accept(&y0)?;
+    tracer.run(y0, &fix_p)
 }
