@@ -9,7 +9,7 @@ use nppf_plot::{Figure, Line, CYCLE};
 use crate::commands::loci::add_loci;
 use nppf_ppf::loci::{equal_peak_bandwidth, loci, Parameter};
 use nppf_ppf::system::Control;
-use nppf_ppf::tuning::forcing::{optimal_beta, worst_response};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 use super::{options, paper_params, Output, Section};
@@ -106,20 +106,18 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
     let mut curves: [Vec<f64>; 4] = Default::default();
     let mut betas = Vec::new();
     let mut rows = Vec::new();
+    let mut at_bound = false;
     for &delta in &grid {
         let lppf = worst_response(&paper_params(delta, 0.0), &opts)?;
-        let at = |beta: f64| {
-            let mut p = paper_params(delta, 1.0);
-            p.beta = beta;
-            worst_response(&p, &opts)
-        };
-        let (s37, s36) = (at(series)?, at(exact)?);
-        let (b, best) = optimal_beta(
+        // The rules are evaluated with every isola the search followed in β.
+        let found = optimal_beta_search(
             &paper_params(delta, 1.0),
             &opts,
             4.0 * exact,
             &[series, exact],
         )?;
+        let (s37, s36, b, best) = (found.at_rules[0], found.at_rules[1], found.beta, found.peak);
+        at_bound |= found.at_bound;
         for (c, v) in curves.iter_mut().zip([lppf, s37, s36, best]) {
             c.push(v);
         }
@@ -160,8 +158,11 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
         ));
     }
     s.found.push(format!(
-        "β searched on [0, {:.4}] (4 × the root of 36); H = 5; isolas included (60 probes)",
-        4.0 * exact
+        "β searched from [0, {:.4}] (4 × the root of 36), the range doubled while the best value lay at its end{}; \
+         H = 5; isolas included (40 probes, and every isola met followed in β); the LPPF's isolas by the probes \
+         alone, which miss the narrow isola just after its birth (δ = 0.002523 to about 0.0029)",
+        4.0 * exact,
+        if at_bound { " (the optimum lay at the last bound at some δ)" } else { "" }
     ));
     Ok(s)
 }

@@ -495,8 +495,9 @@ pub fn trace_from(
     on_point(&first);
     let mut points = vec![first];
     let mut ds = options.initial_step;
-    // Set once the branch is far (scaled distance above 0.5) from its first point, so that
-    // coming back within a step of it closes the curve.
+    // Set once the branch is far from its first point (scaled distance above 0.5 or four
+    // steps, so that a small isola counts too), so that coming back within a step of it,
+    // in its first direction, closes the curve.
     let mut away = false;
     let termination = loop {
         let last = points.last().expect("branch has a first point");
@@ -579,11 +580,12 @@ pub fn trace_from(
         };
         on_point(&p);
         let back = corrector.distance(&points[0].x, points[0].omega, &p.x, p.omega);
+        let along = corrector.cosine(&p.x, &p.tangent, &points[0].tangent);
         points.push(p);
-        if away && back < 1.5 * ds {
+        if away && back < 1.5 * ds && along > 0.0 {
             break Termination::Closed;
         }
-        away |= back > 0.5;
+        away |= back > 0.5f64.min(4.0 * ds);
         let target = options.target_iterations;
         ds = if iterations < target {
             ds * 1.5

@@ -186,16 +186,17 @@ fn the_general_search_finds_the_lppf_isola() {
 }
 
 #[test]
-fn the_nppf_test_system_has_its_isola_at_delta_0_005_not_at_0_003() {
-    // With β from eq. (37) the NPPF's isola appears later than the LPPF's: none at
-    // δ = 0.003, one at δ = 0.005 (the PPF crate's polynomial search: Ω = 1.250 to 1.814).
+fn the_nppf_test_system_has_its_isola_at_delta_0_005_not_at_0_0025() {
+    // With β from eq. (37) the NPPF's isola appears later than the LPPF's (its fold locus,
+    // `nppf loci`, has the birth at δ = 0.002913): none at δ = 0.0025, one at δ = 0.005
+    // (the PPF crate's polynomial search: Ω = 1.250 to 1.814).
     let opts = options();
     let search = IsolaSearchOptions {
         probes: 20,
         ..Default::default()
     };
     let spacing = (2.4 - 0.6) / (search.probes + 1) as f64;
-    let sys = support::nppf(0.003);
+    let sys = support::nppf(0.0025);
     let main = frequency_response(&sys, &opts, |_| {}).unwrap();
     assert!(isolas(&sys, &opts, &main, &search).unwrap().is_empty());
     let sys = support::nppf(0.005);

@@ -14,7 +14,11 @@
 //! point of the parameter on the solution surface, an isola's centre if it lies off the
 //! main branch (a smallest value: the isola is born as the parameter grows; a largest: it
 //! dies), a meeting of two branches if it lies on the main branch (a merge when an isola
-//! born below it has not merged or died yet, otherwise a split).
+//! born below it, or found by the probe search at the grid's first value, has not merged
+//! or died yet, otherwise a split). Limits: an isola narrower than the probe spacing at
+//! the grid's first value is not counted (its merge then reads as a split); the test for
+//! lying on the main branch runs at the critical point itself, a singular point of the
+//! branch, with a relative tolerance of `1e-3`.
 
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
@@ -116,8 +120,12 @@ pub struct Loci {
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
-    /// The continued Neimark-Sacker loci, likewise (curve numbers continue the folds').
+    /// The continued Neimark-Sacker loci, likewise (curves of both kinds are numbered
+    /// by one counter, in the order they were seeded).
     pub neimark_sacker_locus: Vec<FoldPoint>,
+    /// Seeds from which no locus could be continued and extrema that could not be
+    /// located (left out above).
+    pub skipped: usize,
 }
 
 /// The main branch and the isolas of `p`.
@@ -208,11 +216,14 @@ pub fn loci(
     let mut fold_locus: Vec<FoldPoint> = Vec::new();
     let mut neimark_sacker_locus = Vec::new();
     let mut extrema: Vec<(FoldPoint, Vec<f64>, bool, bool)> = Vec::new();
-    let mut isola_at_first = false;
+    let mut isolas_at_first = 0;
     let mut curves = 0;
+    let mut skipped = 0;
     for (i, &value) in grid.iter().enumerate() {
         let r = responses(&parameter.set(p, value), control, options)?;
-        isola_at_first |= i == 0 && !r.isolas.is_empty();
+        if i == 0 {
+            isolas_at_first = r.isolas.len();
+        }
         for b in std::iter::once(&r.main)
             .chain(&r.isolas)
             .flat_map(|resp| &resp.bifurcations)
@@ -249,10 +260,14 @@ pub fn loci(
                         kappa,
                         locus_options,
                     ),
-                    None => continue,
+                    None => {
+                        skipped += 1;
+                        continue;
+                    }
                 },
             };
             let Ok(l) = l else {
+                skipped += 1;
                 continue;
             };
             curves += 1;
@@ -264,6 +279,7 @@ pub fn loci(
             };
             known.extend(l.points.iter().map(to_point));
             if b.kind == BifurcationKind::Fold {
+                skipped += l.extrema.iter().filter(|e| !e.located).count();
                 extrema.extend(
                     l.extrema
                         .iter()
@@ -276,7 +292,12 @@ pub fn loci(
     // In order of the parameter; an isola alive at a critical point on the main branch
     // merges there.
     extrema.sort_by(|a, b| a.0.parameter.total_cmp(&b.0.parameter));
-    let mut alive = usize::from(isola_at_first);
+    // A locus seeded twice (a seed its interpolation missed) reports its extrema twice.
+    extrema.dedup_by(|b, a| {
+        (a.0.parameter - b.0.parameter).abs() <= 1e-9 * a.0.parameter.abs()
+            && (a.0.omega - b.0.omega).abs() <= 1e-6 * a.0.omega
+    });
+    let mut alive = isolas_at_first;
     let mut critical = Vec::new();
     for (point, x, cusp, maximum) in extrema {
         let kind = if cusp {
@@ -311,7 +332,7 @@ pub fn loci(
             .find(|c| c.kind == kind && c.point.parameter > above)
             .map(|c| c.point.parameter)
     };
-    let isola_birth = if isola_at_first {
+    let isola_birth = if isolas_at_first > 0 {
         Some(lo)
     } else {
         first(CriticalKind::IsolaBirth, f64::NEG_INFINITY)
@@ -327,6 +348,7 @@ pub fn loci(
         fold_locus,
         critical,
         neimark_sacker_locus,
+        skipped,
     })
 }
 

@@ -23,7 +23,7 @@ use crate::EngineError;
 /// Relative step of the central differences of the Jacobian.
 const FD_STEP: f64 = 1e-4;
 
-struct Fold<'f, 'a> {
+pub(super) struct Fold<'f, 'a> {
     family: &'f mut Family<'a>,
     len: usize,
     /// `σ_X, σ_Ω, σ_p, ρ`.
@@ -129,6 +129,54 @@ impl Fold<'_, '_> {
     }
 }
 
+impl<'f, 'a> Fold<'f, 'a> {
+    /// The fold system with generic bordering vectors, and the start `(x, Ω, p)` in its
+    /// scaled unknowns.
+    pub(super) fn new(
+        family: &'f mut Family<'a>,
+        x: &[f64],
+        omega: f64,
+        p: f64,
+        options: &LocusOptions,
+    ) -> (Self, Vec<f64>) {
+        let n = family.len();
+        let sx = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let sx = if sx > 0.0 { sx } else { 1.0 };
+        let rho = family.residual_scale();
+        // Alternating-sign start for the bordering vectors, refined by inverse iteration
+        // (each bordered solve is one step of it).
+        let start_vector: Vec<f64> = (0..n)
+            .map(|i| (1.0 + i as f64 / n as f64) * if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let norm = start_vector.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let unit: Vec<f64> = start_vector.iter().map(|v| v / norm).collect();
+        let fold = Fold {
+            family,
+            len: n,
+            sx,
+            so: options.omega.1 - options.omega.0,
+            sp: options.parameter.1 - options.parameter.0,
+            rho,
+            b: unit.clone(),
+            c: unit,
+            border: LuWorkspace::new(n + 1),
+            v: vec![0.0; n + 1],
+            w: vec![0.0; n + 1],
+            unit: vec![0.0; n + 1],
+            x: vec![0.0; n],
+            xp: vec![0.0; n],
+            end0: Matrices::new(n),
+            end1: Matrices::new(n),
+            plus: Matrices::new(n),
+            minus: Matrices::new(n),
+        };
+        let mut y: Vec<f64> = x.iter().map(|v| v / sx).collect();
+        y.push(omega / fold.so);
+        y.push(p / fold.sp);
+        (fold, y)
+    }
+}
+
 impl Augmented for Fold<'_, '_> {
     fn unknowns(&self) -> usize {
         self.len + 2
@@ -226,39 +274,7 @@ pub fn fold_locus(
 ) -> Result<Locus, EngineError> {
     check_start(family, x, omega, p, &options)?;
     let n = family.len();
-    let sx = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let sx = if sx > 0.0 { sx } else { 1.0 };
-    let rho = family.residual_scale();
-    // Alternating-sign start for the bordering vectors, refined below by inverse iteration
-    // (each bordered solve is one step of it).
-    let start_vector: Vec<f64> = (0..n)
-        .map(|i| (1.0 + i as f64 / n as f64) * if i % 2 == 0 { 1.0 } else { -1.0 })
-        .collect();
-    let norm = start_vector.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let unit: Vec<f64> = start_vector.iter().map(|v| v / norm).collect();
-    let fold = Fold {
-        family,
-        len: n,
-        sx,
-        so: options.omega.1 - options.omega.0,
-        sp: options.parameter.1 - options.parameter.0,
-        rho,
-        b: unit.clone(),
-        c: unit,
-        border: LuWorkspace::new(n + 1),
-        v: vec![0.0; n + 1],
-        w: vec![0.0; n + 1],
-        unit: vec![0.0; n + 1],
-        x: vec![0.0; n],
-        xp: vec![0.0; n],
-        end0: Matrices::new(n),
-        end1: Matrices::new(n),
-        plus: Matrices::new(n),
-        minus: Matrices::new(n),
-    };
-    let mut y: Vec<f64> = x.iter().map(|v| v / sx).collect();
-    y.push(omega / fold.so);
-    y.push(p / fold.sp);
+    let (fold, y) = Fold::new(family, x, omega, p, &options);
     let mut tracer = Tracer::new(fold, options);
     for _ in 0..3 {
         tracer.system.accept(&y)?;

@@ -13,8 +13,9 @@
 //! ch. 4). It is followed by pseudo-arclength continuation in scaled unknowns
 //! (`X / σ_X`, `Ω / σ_Ω`, `p / σ_p`, with `σ_X` the largest coefficient at the start and
 //! `σ_Ω`, `σ_p` the widths of the ranges), in both directions from the start until it
-//! leaves the `(Ω, p)` box (the last point lands on its boundary), closes on itself, or a
-//! step below `min_step` fails. Extrema of `p` along the locus (where `dp/dσ = 0`, `σ` the
+//! leaves the `(Ω, p)` box (the last point lands on its boundary), closes on itself, a step
+//! below `min_step` fails, `max_points` are reached, or the bifurcation degenerates
+//! ([`LocusEnd`]). Extrema of `p` along the locus (where `dp/dσ = 0`, `σ` the
 //! arclength) are located by regula falsi: on a fold locus they are the values of `p` at
 //! which a pair of folds is born or dies (a cusp, the birth of an isola, the merge of an
 //! isola with another branch).
@@ -43,8 +44,8 @@ pub struct LocusOptions {
     pub max_step: f64,
     /// Bound on the points of each direction.
     pub max_points: usize,
-    /// Newton converges when every scaled equation is below `tolerance` and the scaled
-    /// update below `tolerance.sqrt()`.
+    /// Newton stops at an iterate where every scaled equation is below `tolerance` and the
+    /// scaled update from it below `tolerance.sqrt()` (that update applied).
     pub tolerance: f64,
     pub max_iterations: usize,
 }
@@ -136,7 +137,7 @@ pub struct ParameterExtremum {
     pub maximum: bool,
     /// `|dΩ/dσ| < CUSP_SLOPE` at the located point.
     pub cusp: bool,
-    /// False when regula falsi did not converge (then the nearer bracketing point).
+    /// False when regula falsi did not converge (then the point before the bracket).
     pub located: bool,
 }
 
@@ -254,6 +255,9 @@ impl<A: Augmented> Tracer<A> {
             }
             self.rhs[m - 1] = target - (0..m).map(|i| row[i] * y[i]).sum::<f64>();
             self.lu.solve(&self.rhs, &mut self.dy);
+            if !self.f.iter().all(|v| v.is_finite()) {
+                break;
+            }
             let fmax = self.f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let step = self.dy.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             for i in 0..m {
@@ -323,7 +327,9 @@ impl<A: Augmented> Tracer<A> {
     }
 
     fn inside(&self, y: &[f64]) -> bool {
-        let (omega, p, _) = self.system.unscale(y);
+        let k = self.system.parameter_index();
+        let (so, sp) = self.system.scales();
+        let (omega, p) = (so * y[k - 1], sp * y[k]);
         let ((w0, w1), (p0, p1)) = (self.options.omega, self.options.parameter);
         omega >= w0 && omega <= w1 && p >= p0 && p <= p1
     }
@@ -387,10 +393,15 @@ impl<A: Augmented> Tracer<A> {
                 .zip(&start.y)
                 .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
             states.push(State { y, t });
-            if away && back < 1.5 * ds {
+            // Closed when back within a step of the start, in the start's direction, after
+            // having been more than four steps away from it.
+            let along: f64 = states
+                .last()
+                .map_or(0.0, |s| s.t.iter().zip(&start.t).map(|(a, b)| a * b).sum());
+            if away && back < 1.5 * ds && along > 0.0 {
                 break LocusEnd::Closed;
             }
-            away |= back > 0.5;
+            away |= back > 4.0 * ds;
             ds = if iterations < 3 {
                 ds * 1.5
             } else if iterations > 4 {
@@ -531,4 +542,117 @@ fn check_start(
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    //! The analytic Jacobians of both augmented systems against central differences of
+    //! their own equations, at points off the locus (the equations are smooth functions of
+    //! `y` once the bordering vectors are fixed).
+
+    use std::sync::Arc;
+
+    use nalgebra::DMatrix;
+
+    use super::fold::Fold;
+    use super::neimark_sacker::NeimarkSacker;
+    use super::*;
+    use crate::hb::HbOptions;
+    use crate::system::{MechanicalSystem, NonlinearElement, NonlinearForce};
+
+    /// A 2-DOF chain with a cubic spring, and optionally a velocity-dependent custom law
+    /// `c q0² q0'` (Van der Pol-like), so that `Δ1` depends on `X`.
+    fn system(cubic: f64, custom: bool) -> MechanicalSystem {
+        struct Quadratic(f64);
+        impl NonlinearForce for Quadratic {
+            fn eval(&self, q: &[f64], qd: &[f64], force: &mut [f64]) {
+                force[0] += self.0 * q[0] * q[0] * qd[0];
+            }
+            fn jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+                dq[0] += 2.0 * self.0 * q[0] * qd[0];
+                dqd[0] += self.0 * q[0] * q[0];
+            }
+        }
+        let mut elements = vec![NonlinearElement::cubic(0, None, cubic)];
+        if custom {
+            elements.push(NonlinearElement::Custom(Arc::new(Quadratic(0.3))));
+        }
+        MechanicalSystem::new(
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.5]),
+            DMatrix::from_row_slice(2, 2, &[0.05, -0.01, -0.01, 0.04]),
+            DMatrix::from_row_slice(2, 2, &[2.0, -1.0, -1.0, 1.5]),
+            vec![0.4, 0.1],
+            elements,
+        )
+        .unwrap()
+    }
+
+    /// Largest `|analytic − central difference|` of `∂F/∂y` relative to the column's size.
+    fn derivative_error<A: Augmented>(sys: &mut A, y: &[f64]) -> f64 {
+        let m = sys.unknowns();
+        let (mut f, mut df) = (vec![0.0; m - 1], vec![0.0; (m - 1) * m]);
+        sys.accept(y).unwrap();
+        sys.evaluate(y, &mut f, &mut df).unwrap();
+        let (mut fp, mut fm, mut scratch) = (vec![0.0; m - 1], vec![0.0; m - 1], df.clone());
+        let mut worst = 0.0f64;
+        for j in 0..m {
+            let h = 1e-6 * y[j].abs().max(1e-2);
+            let mut yp = y.to_vec();
+            yp[j] += h;
+            sys.evaluate(&yp, &mut fp, &mut scratch).unwrap();
+            yp[j] -= 2.0 * h;
+            sys.evaluate(&yp, &mut fm, &mut scratch).unwrap();
+            let size = (0..m - 1).map(|i| df[i * m + j].abs()).fold(1e-8, f64::max);
+            for i in 0..m - 1 {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                worst = worst.max((fd - df[i * m + j]).abs() / size);
+            }
+        }
+        worst
+    }
+
+    /// A point of the harmonic balance (the linear solution, perturbed) to test at.
+    fn start(at_1: &MechanicalSystem, harmonics: usize, omega: f64) -> Vec<f64> {
+        let hb = crate::hb::HarmonicBalance::new(
+            at_1,
+            HbOptions {
+                harmonics,
+                time_samples: None,
+            },
+        )
+        .unwrap();
+        let mut x = hb.linear_solution(omega).unwrap();
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = 1.3 * *v + 0.05 * ((i as f64) * 0.7).sin();
+        }
+        x
+    }
+
+    #[test]
+    fn fold_and_neimark_sacker_jacobians_match_central_differences() {
+        let options = LocusOptions {
+            omega: (0.5, 2.0),
+            parameter: (0.0, 2.0),
+            ..Default::default()
+        };
+        let hb = HbOptions {
+            harmonics: 3,
+            time_samples: None,
+        };
+        for custom in [false, true] {
+            let (a, b) = (system(0.2, custom), system(1.1, custom));
+            let x = start(&b, 3, 1.1);
+            // Between two systems, and by nonlinear scale.
+            let mut between = Family::between(&a, &b, hb).unwrap();
+            let mut scale = Family::nonlinear_scale(&b, hb).unwrap();
+            for family in [&mut between, &mut scale] {
+                let (mut fold, y) = Fold::new(family, &x, 1.1, 0.7, &options);
+                let e = derivative_error(&mut fold, &y);
+                assert!(e < 1e-6, "fold, custom {custom}: {e:e}");
+                let (mut ns, y) = NeimarkSacker::new(family, &x, 1.1, 0.7, 0.31, &options);
+                let e = derivative_error(&mut ns, &y);
+                assert!(e < 1e-6, "Neimark-Sacker, custom {custom}: {e:e}");
+            }
+        }
+    }
 }

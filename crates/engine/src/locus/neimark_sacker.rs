@@ -36,7 +36,7 @@ const FD_STEP: f64 = 1e-4;
 /// `κ / Ω` below which the locus has reached the fold locus.
 const KAPPA_END: f64 = 1e-3;
 
-struct NeimarkSacker<'f, 'a> {
+pub(super) struct NeimarkSacker<'f, 'a> {
     family: &'f mut Family<'a>,
     len: usize,
     sx: f64,
@@ -150,6 +150,63 @@ impl NeimarkSacker<'_, '_> {
             - kappa * kappa * self.form(&self.plus.d2, &self.minus.d2)
             + C::i() * kappa * self.form(&self.plus.d1, &self.minus.d1))
             / (2.0 * h)
+    }
+}
+
+impl<'f, 'a> NeimarkSacker<'f, 'a> {
+    /// The Neimark-Sacker system with generic bordering vectors, and the start
+    /// `(x, Ω, p, κ)` in its scaled unknowns.
+    pub(super) fn new(
+        family: &'f mut Family<'a>,
+        x: &[f64],
+        omega: f64,
+        p: f64,
+        kappa: f64,
+        options: &LocusOptions,
+    ) -> (Self, Vec<f64>) {
+        let n = family.len();
+        let sx = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let sx = if sx > 0.0 { sx } else { 1.0 };
+        let rho = family.residual_scale();
+        let velocity = family.velocity_dependent();
+        let start: Vec<C> = (0..n)
+            .map(|i| {
+                C::new(
+                    1.0 + i as f64 / n as f64,
+                    if i % 2 == 0 { 0.5 } else { -0.5 },
+                )
+            })
+            .collect();
+        let norm = start.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let unit: Vec<C> = start.iter().map(|z| z / norm).collect();
+        let ns = NeimarkSacker {
+            family,
+            len: n,
+            sx,
+            so: options.omega.1 - options.omega.0,
+            sp: options.parameter.1 - options.parameter.0,
+            rho,
+            velocity,
+            b: unit.clone(),
+            c: unit,
+            border: LuWorkspace::new(2 * (n + 1)),
+            rhs: vec![0.0; 2 * (n + 1)],
+            sol: vec![0.0; 2 * (n + 1)],
+            v: vec![C::new(0.0, 0.0); n + 1],
+            w: vec![C::new(0.0, 0.0); n + 1],
+            row: vec![C::new(0.0, 0.0); n],
+            x: vec![0.0; n],
+            xp: vec![0.0; n],
+            end0: Matrices::new(n),
+            end1: Matrices::new(n),
+            plus: Matrices::new(n),
+            minus: Matrices::new(n),
+        };
+        let mut y: Vec<f64> = x.iter().map(|v| v / sx).collect();
+        y.push(omega / ns.so);
+        y.push(p / ns.sp);
+        y.push(kappa / ns.so);
+        (ns, y)
     }
 }
 
@@ -328,47 +385,7 @@ pub fn neimark_sacker_locus(
         )));
     }
     let n = family.len();
-    let sx = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let sx = if sx > 0.0 { sx } else { 1.0 };
-    let rho = family.residual_scale();
-    let velocity = family.velocity_dependent();
-    let start: Vec<C> = (0..n)
-        .map(|i| {
-            C::new(
-                1.0 + i as f64 / n as f64,
-                if i % 2 == 0 { 0.5 } else { -0.5 },
-            )
-        })
-        .collect();
-    let norm = start.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-    let unit: Vec<C> = start.iter().map(|z| z / norm).collect();
-    let ns = NeimarkSacker {
-        family,
-        len: n,
-        sx,
-        so: options.omega.1 - options.omega.0,
-        sp: options.parameter.1 - options.parameter.0,
-        rho,
-        velocity,
-        b: unit.clone(),
-        c: unit,
-        border: LuWorkspace::new(2 * (n + 1)),
-        rhs: vec![0.0; 2 * (n + 1)],
-        sol: vec![0.0; 2 * (n + 1)],
-        v: vec![C::new(0.0, 0.0); n + 1],
-        w: vec![C::new(0.0, 0.0); n + 1],
-        row: vec![C::new(0.0, 0.0); n],
-        x: vec![0.0; n],
-        xp: vec![0.0; n],
-        end0: Matrices::new(n),
-        end1: Matrices::new(n),
-        plus: Matrices::new(n),
-        minus: Matrices::new(n),
-    };
-    let mut y: Vec<f64> = x.iter().map(|v| v / sx).collect();
-    y.push(omega / ns.so);
-    y.push(p / ns.sp);
-    y.push(kappa / ns.so);
+    let (ns, y) = NeimarkSacker::new(family, x, omega, p, kappa, &options);
     let mut tracer = Tracer::new(ns, options);
     for _ in 0..3 {
         tracer.system.accept(&y)?;
