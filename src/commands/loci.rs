@@ -167,6 +167,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         "fold_locus": points(&l.fold_locus),
         "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, name: c.point.parameter, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
         "neimark_sacker_locus": points(&l.neimark_sacker_locus),
+        "skipped": l.skipped,
     });
     if parameter != Parameter::Delta {
         out["delta"] = json!(p.delta);

@@ -160,7 +160,7 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
     s.found.push(format!(
         "β searched from [0, {:.4}] (4 × the root of 36), the range doubled while the best value lay at its end{}; \
          H = 5; isolas included (40 probes, and every isola met followed in β); the LPPF's isolas by the probes \
-         alone, which miss the narrow isola just after its birth (δ = 0.002523 to about 0.0029)",
+         alone, which miss the narrow isola just after its birth (δ = 0.002523 to about 0.0026)",
         4.0 * exact,
         if at_bound { " (the optimum lay at the last bound at some δ)" } else { "" }
     ));

@@ -12,6 +12,7 @@ use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::{loci, CriticalKind, Loci, Parameter};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
+use nppf_ppf::tuning::forcing::optimal_beta_search;
 
 fn lppf(delta: f64) -> Normalised {
     let g: f64 = 0.05;
@@ -175,8 +176,8 @@ fn the_isola_is_born_at_the_located_delta_and_time_integration_confirms_it() {
     let (_, a) = solve_at_birth(db * (1.0 + 2e-3), wb, &birth.x).expect("a solution above");
     assert!((a - ab).abs() < 0.02 * ab, "{a} vs {ab}");
 
-    // At δ = 0.0027 the isola is too narrow for the probe search (60 frequencies) ...
-    let delta = 0.0027;
+    // Just after its birth the isola is too narrow for the probe search (60 frequencies) ...
+    let delta = 0.00255;
     let p = lppf(delta);
     let sys = normalised_system(&p, Control::Lppf).unwrap();
     let main = frequency_response(&sys, &options(), |_| {}).unwrap();
@@ -215,5 +216,43 @@ fn the_isola_is_born_at_the_located_delta_and_time_integration_confirms_it() {
         "time {} vs HB {}",
         st.max_abs[0],
         y1(&q.x)
+    );
+}
+
+#[test]
+fn past_the_merge_the_optimal_beta_is_where_the_isola_dies_in_beta() {
+    // Two independent routes: the extremum of β along the fold locus continued in (Ω, β),
+    // and the 1-D search over β of the largest response with its isolas followed.
+    let g: f64 = 0.05;
+    let series = 2.0 * g - 9.0 / 16.0 * g * g;
+    let p = Normalised {
+        beta: series,
+        ..lppf(0.007)
+    };
+    let grid: Vec<f64> = (0..12).map(|i| 0.01 + 0.18 * i as f64).collect();
+    let l = loci(&p, Control::Nppf, &options(), Parameter::Beta, &grid).unwrap();
+    let death = l
+        .critical
+        .iter()
+        .find(|c| c.kind == CriticalKind::IsolaDeath)
+        .expect("the isola dies as beta grows")
+        .point
+        .parameter;
+    let fast = FrfOptions {
+        skip_stability: true,
+        ..options()
+    };
+    let o = optimal_beta_search(&p, &fast, 4.0 * series, &[series]).unwrap();
+    assert!(!o.at_bound);
+    assert!(
+        (o.beta - death).abs() < 2e-3 * death,
+        "search {} vs locus {death}",
+        o.beta
+    );
+    assert!(
+        o.peak < 0.8 * o.at_rules[0],
+        "{} vs eq. 37 {}",
+        o.peak,
+        o.at_rules[0]
     );
 }
