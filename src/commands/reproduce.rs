@@ -46,6 +46,10 @@ const JOBS: &[Job] = &[
         "Peak against delta (beyond the paper)",
         figures::beyond::run_peaks,
     ),
+    (
+        "Isola regimes in (delta, beta) (beyond the paper)",
+        figures::beyond::run_regimes,
+    ),
 ];
 
 /// Runs `nppf reproduce`.

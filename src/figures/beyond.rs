@@ -1,13 +1,14 @@
 //! Figures beyond the paper (issue 7): the folds of the LPPF and NPPF in the (Ω, δ) plane,
-//! with the isola's birth and merge, and the largest response against δ for each rule for
-//! β, including β optimised for each δ.
+//! with the isola's birth and merge; the largest response against δ for each rule for β,
+//! including β optimised for each δ; and the β at which the isola splits off and dies, for
+//! each δ.
 
 use anyhow::Result;
 use nppf_engine::frf::FrfOptions;
-use nppf_plot::{Figure, Line, CYCLE};
+use nppf_plot::{Dash, Figure, Line, Marker, Markers, Scale, CYCLE};
 
 use crate::commands::loci::add_loci;
-use nppf_ppf::loci::{equal_peak_bandwidth, loci, Parameter};
+use nppf_ppf::loci::{equal_peak_bandwidth, loci, CriticalKind, Parameter};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
@@ -164,5 +165,95 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
         4.0 * exact,
         if at_bound { " (the optimum lay at the last bound at some δ)" } else { "" }
     ));
+    Ok(s)
+}
+
+/// The NPPF's isola in the (δ, β) plane: for each δ, the loci continued in (Ω, β) give
+/// the β above which the isola detaches from the main branch (split) and the β above
+/// which it no longer exists (death), beside eq. (37).
+pub fn run_regimes(out: &Output) -> Result<Section> {
+    let mut s = Section::new(
+        "Beyond the paper: where the NPPF's isola is, in (δ, β)",
+        "(not in the paper) for each δ, the fold loci continued in (Ω, β) at fixed δ locate the β at which the \
+         isola splits off the main branch (above it, a response from rest stays on the low main branch) and the \
+         β at which the isola dies (above it, no large periodic response exists at all).",
+    );
+    let opts = options(RANGE);
+    let series = beta_opt_series(0.05);
+    let deltas = [
+        0.0026, 0.0028, 0.003, 0.0035, 0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.01,
+    ];
+    let grid: Vec<f64> = (0..16).map(|i| 2.2 * i as f64 / 15.0).collect();
+    let found = super::fig08::in_pairs(&deltas, |&delta| {
+        let l = loci(
+            &paper_params(delta, 1.0),
+            Control::Nppf,
+            &opts,
+            Parameter::Beta,
+            &grid,
+        )?;
+        let first = |kind: CriticalKind| {
+            l.critical
+                .iter()
+                .find(|c| c.kind == kind)
+                .map(|c| c.point.parameter)
+        };
+        Ok((first(CriticalKind::Split), first(CriticalKind::IsolaDeath)))
+    })?;
+    let mut fig = Figure::new()
+        .x_label("δ")
+        .y_label("β")
+        .y_scale(Scale::Log10);
+    let mut rows = Vec::new();
+    for (i, (pick, label)) in [
+        (0usize, "isola splits off the main branch above"),
+        (1, "isola dies above"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let (d, b): (Vec<f64>, Vec<f64>) = deltas
+            .iter()
+            .zip(&found)
+            .filter_map(|(&d, f)| if pick == 0 { f.0 } else { f.1 }.map(|b| (d, b)))
+            .unzip();
+        fig.add(Line::new(&d, &b).colour(CYCLE[i]).label(label));
+        fig.add(
+            Markers::new(&d, &b, Marker::Circle)
+                .colour(CYCLE[i])
+                .size(5.0),
+        );
+    }
+    fig.add(
+        Line::new(&[deltas[0], 0.01], &[series, series])
+            .colour(CYCLE[2])
+            .dash(Dash::Dashed)
+            .label("eq. (37)"),
+    );
+    for (&delta, (split, death)) in deltas.iter().zip(&found) {
+        let show = |v: &Option<f64>| v.map_or("none".into(), |b| format!("{b:.5}"));
+        rows.push(format!(
+            "{delta},{},{}",
+            split.map_or(String::new(), |b| b.to_string()),
+            death.map_or(String::new(), |b| b.to_string())
+        ));
+        s.found.push(format!(
+            "δ = {delta}: the isola splits off above β = {}, dies above β = {} (eq. 37: {series:.4})",
+            show(split),
+            show(death)
+        ));
+    }
+    s.found.push(
+        "β grid 0 to 2.2 (16 values) seeding the loci; \"none\": no such point in that range (below δ = 0.003118 \
+         the LPPF's isola is already detached at β = 0; below 0.002523 there is none)"
+            .into(),
+    );
+    out.figure(&mut s, "beyond_beta_regimes", &fig)?;
+    out.csv(
+        &mut s,
+        "beyond_beta_regimes",
+        "delta,beta_split,beta_death",
+        &rows,
+    )?;
     Ok(s)
 }
