@@ -12,9 +12,26 @@ fn reproduce_writes_every_panel_and_the_report() {
         String::from_utf8_lossy(&out.stderr)
     );
     let panels = [
-        "fig02", "fig03", "fig04a", "fig04b", "fig05a", "fig05b", "fig05c", "fig08", "fig09",
-        "fig10a", "fig10b", "fig11a", "fig11b", "fig12", "fig13a", "fig13b", "fig13c",
-        "beyond_fold_loci", "beyond_peak_vs_delta", "beyond_beta_regimes",
+        "fig02",
+        "fig03",
+        "fig04a",
+        "fig04b",
+        "fig05a",
+        "fig05b",
+        "fig05c",
+        "fig08",
+        "fig09",
+        "fig10a",
+        "fig10b",
+        "fig11a",
+        "fig11b",
+        "fig12",
+        "fig13a",
+        "fig13b",
+        "fig13c",
+        "beyond_fold_loci",
+        "beyond_peak_vs_delta",
+        "beyond_beta_regimes",
     ];
     for panel in panels {
         for ext in ["svg", "png", "csv"] {
@@ -50,18 +67,25 @@ fn reproduce_writes_every_panel_and_the_report() {
             .lines()
             .find(|l| l.starts_with(&format!("- δ = {delta}: the isola splits off")))
             .unwrap_or_else(|| panic!("no regime line for {delta}"));
-        line.split("dies above β = ").nth(1).unwrap()[..7].parse().unwrap()
+        line.split("dies above β = ").nth(1).unwrap()[..7]
+            .parse()
+            .unwrap()
     };
     let optimal = |delta: &str| -> f64 {
         let line = report
             .lines()
             .find(|l| l.starts_with(&format!("- δ = {delta}: LPPF")))
             .unwrap_or_else(|| panic!("no peak line for {delta}"));
-        line.split("optimal β = ").nth(1).unwrap()[..6].parse().unwrap()
+        line.split("optimal β = ").nth(1).unwrap()[..6]
+            .parse()
+            .unwrap()
     };
     for (regime, peak) in [("0.005", "0.005"), ("0.008", "0.008")] {
         let (d, o) = (death(regime), optimal(peak));
-        assert!((d - o).abs() < 2e-3 * d, "delta {regime}: death {d} vs optimum {o}");
+        assert!(
+            (d - o).abs() < 2e-3 * d,
+            "delta {regime}: death {d} vs optimum {o}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -51,9 +51,9 @@
 
 use std::f64::consts::PI;
 
-use crate::continuation::{trace_from, Branch, BranchPoint, Corrector, Termination};
-use crate::frf::{analyse, FrequencyResponse, FrfOptions};
+use crate::frf::{FrequencyResponse, FrfOptions};
 use crate::hb::{cos_slot, sin_slot, HarmonicBalance};
+use crate::isola::isolas_from;
 use crate::linalg::LuWorkspace;
 use crate::system::MechanicalSystem;
 use crate::EngineError;
@@ -61,18 +61,12 @@ use crate::EngineError;
 /// Scaled distance (`‖x − y‖∞ / s`) below which two solutions are the same.
 const SAME: f64 = 1e-6;
 
-/// Scaled distance below which a solution lies on a branch (its crossing, corrected).
-const ON_BRANCH: f64 = 1e-5;
-
 /// An iterate farther than this many times the largest start amplitude has diverged.
 const BLOW_UP: f64 = 1e3;
 
 /// (amplitude factor, phase shift) applied to every root, known or found, for the last
 /// starts.
 const ROOT_PERTURBATIONS: [(f64, f64); 4] = [(0.8, 0.0), (1.25, 0.0), (1.0, 0.3), (1.0, -0.3)];
-
-/// Newton iterations allowed to correct an interpolated branch point at a probe.
-const CORRECT_ITERATIONS: usize = 30;
 
 /// Options of the deflated Newton search at one frequency (typed, with defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -449,105 +443,22 @@ impl Default for IsolaSearchOptions {
 
 /// The isolas of `system` over the range of `options`: closed branches of periodic
 /// solutions that the main branch `main` (computed with the same `options`) does not
-/// reach, each with its stability and bifurcations (module docs: what is found and what
-/// can be missed). Detached branches that leave the range are not isolas within it and
-/// are not returned.
+/// reach, each with its stability and bifurcations, with the solutions at each probe
+/// found by deflated Newton ([`crate::isola::isolas_from`]; module docs: what is found
+/// and what can be missed).
 pub fn isolas(
     system: &MechanicalSystem,
     options: &FrfOptions,
     main: &FrequencyResponse,
     search: &IsolaSearchOptions,
 ) -> Result<Vec<FrequencyResponse>, EngineError> {
-    if search.probes == 0 {
-        return Err(EngineError::InvalidInput(
-            "probes: at least one probe frequency".into(),
-        ));
-    }
-    let mut hb = HarmonicBalance::new(system, options.hb)?;
-    if main.harmonics != options.hb.harmonics || main.points().iter().any(|p| p.x.len() != hb.len())
-    {
-        return Err(EngineError::InvalidInput(
-            "main branch: not computed with these options for this system".into(),
-        ));
-    }
+    let hb = HarmonicBalance::new(system, options.hb)?;
     let mut newton = DeflatedNewton::new(&hb, search.deflation)?;
-    let (a, b) = (
-        options.continuation.omega_start,
-        options.continuation.omega_end,
-    );
-    let mut known: Vec<Vec<BranchPoint>> = vec![main.points().to_vec()];
-    let mut closed: Vec<Branch> = Vec::new();
-    {
-        let mut corrector = Corrector::new(&mut hb, options.continuation)?;
-        for k in 1..=search.probes {
-            let omega = a + (b - a) * k as f64 / (search.probes + 1) as f64;
-            let mut at_probe: Vec<Vec<f64>> = Vec::new();
-            for branch in &known {
-                crossings(&mut corrector, branch, omega, &mut at_probe);
-            }
-            let new = newton.search(corrector.hb(), omega, &at_probe)?;
-            let traced_before = known.len();
-            for x in new {
-                // A solution on a branch traced from an earlier solution of this probe is
-                // not traced again.
-                let mut here = Vec::new();
-                for branch in &known[traced_before..] {
-                    crossings(&mut corrector, branch, omega, &mut here);
-                }
-                if here
-                    .iter()
-                    .any(|y| corrector.distance(y, omega, &x, omega) < ON_BRANCH)
-                {
-                    continue;
-                }
-                let mut seed = vec![0.0; x.len() + 1];
-                seed[x.len()] = 1.0;
-                let Ok(t) = corrector.tangent(&x, omega, &seed) else {
-                    continue;
-                };
-                let branch = trace_from(&mut corrector, x, omega, t, &mut |_| {})?;
-                known.push(branch.points.clone());
-                if branch.termination == Termination::Closed {
-                    closed.push(branch);
-                }
-            }
-        }
-    }
-    closed
-        .into_iter()
-        .map(|branch| analyse(&mut hb, options, branch))
-        .collect()
-}
-
-/// Appends to `out` the solutions of `branch` at `omega`: each segment crossing `omega`,
-/// interpolated and corrected there by Newton (segments whose correction fails, or lands
-/// on a solution already in `out`, add nothing).
-fn crossings(
-    corrector: &mut Corrector<'_, '_>,
-    branch: &[BranchPoint],
-    omega: f64,
-    out: &mut Vec<Vec<f64>>,
-) {
-    for w in branch.windows(2) {
-        let (lo, hi) = (w[0].omega.min(w[1].omega), w[0].omega.max(w[1].omega));
-        if !(lo <= omega && omega <= hi) || hi == lo {
-            continue;
-        }
-        let f = (omega - w[0].omega) / (w[1].omega - w[0].omega);
-        let mut y: Vec<f64> = w[0]
-            .x
-            .iter()
-            .zip(&w[1].x)
-            .map(|(a, b)| a + f * (b - a))
-            .collect();
-        if corrector
-            .solve_fixed_omega(&mut y, omega, CORRECT_ITERATIONS)
-            .is_ok()
-            && !out
-                .iter()
-                .any(|z| corrector.distance(z, omega, &y, omega) < SAME)
-        {
-            out.push(y);
-        }
-    }
+    isolas_from(
+        system,
+        options,
+        main,
+        search.probes,
+        |corrector, omega, known| newton.search(corrector.hb(), omega, known),
+    )
 }

@@ -14,6 +14,7 @@
 //! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and the nonlinear scale) |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
+//! | [`isola`] | closed branches detached from the main branch, from candidate solutions at probe frequencies |
 //! | [`deflation`] | every solution at one frequency by deflated Newton; isolas of general systems |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
@@ -24,6 +25,7 @@ pub mod deflation;
 pub mod error;
 pub mod frf;
 pub mod hb;
+pub mod isola;
 pub mod linalg;
 pub mod locus;
 pub mod poly;

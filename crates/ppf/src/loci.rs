@@ -24,10 +24,11 @@ use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
+use nppf_engine::isola::on_branch;
 use nppf_engine::locus::{self, Family, LocusOptions, LocusPoint};
 use nppf_engine::EngineError;
 
-use crate::isola::{isolas, on_branch};
+use crate::isola::isolas;
 use crate::model::Normalised;
 use crate::system::{normalised_system, Control};
 
