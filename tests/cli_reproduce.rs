@@ -11,29 +11,16 @@ fn reproduce_writes_every_panel_and_the_report() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let panels = [
-        "fig02",
-        "fig03",
-        "fig04a",
-        "fig04b",
-        "fig05a",
-        "fig05b",
-        "fig05c",
-        "fig08",
-        "fig09",
-        "fig10a",
-        "fig10b",
-        "fig11a",
-        "fig11b",
-        "fig12",
-        "fig13a",
-        "fig13b",
-        "fig13c",
+    let paper = [
+        "fig02", "fig03", "fig04a", "fig04b", "fig05a", "fig05b", "fig05c", "fig08", "fig09",
+        "fig10a", "fig10b", "fig11a", "fig11b", "fig12", "fig13a", "fig13b", "fig13c",
+    ];
+    let beyond = [
         "beyond_fold_loci",
         "beyond_peak_vs_delta",
         "beyond_beta_regimes",
     ];
-    for panel in panels {
+    for panel in paper.iter().chain(&beyond) {
         for ext in ["svg", "png", "csv"] {
             let file = dir.join(format!("{panel}.{ext}"));
             let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
