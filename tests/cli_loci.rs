@@ -127,3 +127,53 @@ fn in_beta_the_isola_splits_off_where_frf_all_sees_it_detach() {
     assert_eq!(branches(split - 0.01), 1, "merged below the split");
     assert_eq!(branches(split + 0.01), 2, "detached above it");
 }
+
+/// examples/two_dof_duffing.toml with both cubic coefficients multiplied by `s`.
+fn scaled_example(s: f64, dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string("examples/two_dof_duffing.toml").unwrap();
+    let scaled = text
+        .replace("k = 0.5", &format!("k = {}", 0.5 * s))
+        .replace("k = 0.2", &format!("k = {}", 0.2 * s));
+    assert_ne!(scaled, text);
+    let path = dir.join(format!("scaled-{s}.toml"));
+    std::fs::write(&path, scaled).unwrap();
+    path.to_str().unwrap().to_owned()
+}
+
+#[test]
+fn a_system_file_has_its_loci_in_the_nonlinear_scale() {
+    let v = common::json(&[
+        "loci",
+        "--system",
+        "examples/two_dof_duffing.toml",
+        "--json",
+    ]);
+    assert_eq!(v["parameter"], "scale");
+    assert!(v["fold_locus"].as_array().unwrap().len() > 100);
+    let cusp = v["critical_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["kind"] == "cusp")
+        .expect("the second mode's cusp");
+    let (s_c, w_c) = (
+        cusp["scale"].as_f64().unwrap(),
+        cusp["omega"].as_f64().unwrap(),
+    );
+    // The frequency responses of the file with its cubic springs scaled: a pair of folds
+    // near the cusp's frequency just above it, none just below.
+    let dir = std::env::temp_dir().join(format!("nppf-loci-system-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let folds_near = |s: f64| {
+        let file = scaled_example(s, &dir);
+        common::json(&["frf", "--system", &file, "--json"])["bifurcations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|b| b["kind"] == "fold" && (b["omega"].as_f64().unwrap() - w_c).abs() < 0.05)
+            .count()
+    };
+    assert_eq!(folds_near(s_c * 1.02), 2, "above the cusp");
+    assert_eq!(folds_near(s_c * 0.98), 0, "below the cusp");
+    std::fs::remove_dir_all(&dir).ok();
+}

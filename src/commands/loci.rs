@@ -5,9 +5,12 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
+use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
+use nppf_engine::hb::max_abs;
 use nppf_engine::hb::HbOptions;
+use nppf_engine::locus::{continue_seeds, Family, LocusOptions, ParameterExtremum, Seed};
 use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
 use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci, Parameter};
 use nppf_ppf::model::Normalised;
@@ -63,7 +66,15 @@ pub struct LociArgs {
     /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
     #[arg(long, value_enum, default_value = "series")]
     pub beta_rule: super::system_args::BetaRule,
-    /// Draw the fold locus in the (Ω, δ) plane to this file (.svg or .png).
+    /// A general system file (TOML, as `nppf frf --system`): the loci in (Ω, s), s the
+    /// factor of every nonlinear force, through the folds and Neimark-Sacker points of its
+    /// response at s = 1 (the PPF flags are then not used).
+    #[arg(long, value_name = "FILE.toml")]
+    pub system: Option<PathBuf>,
+    /// With `--system`: range MIN:MAX of the nonlinear scale s (must contain 1).
+    #[arg(long, default_value = "0.1:2")]
+    pub scale: String,
+    /// Draw the loci to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
     /// Print one JSON object.
@@ -73,6 +84,9 @@ pub struct LociArgs {
 
 /// Runs `nppf loci`.
 pub fn run(args: &LociArgs) -> Result<()> {
+    if let Some(path) = &args.system {
+        return run_system(args, path);
+    }
     if !(args.g > 0.0 && args.g < 1.0) {
         bail!("--g: must be in (0, 1), got {}", args.g);
     }
@@ -267,4 +281,131 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
             );
         }
     }
+}
+
+/// `nppf loci --system FILE`: the loci of a general system in (Ω, nonlinear scale).
+fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
+    let loaded = crate::system_file::load(path)?;
+    let sys = &loaded.system;
+    let [s0, s1] = parse_range("--scale", &args.scale)?;
+    if !(s0 >= 0.0 && s0 < 1.0 && s1 > 1.0) {
+        bail!("--scale: need 0 <= MIN < 1 < MAX, got {s0}:{s1}");
+    }
+    let omega = match loaded.analysis.omega {
+        Some(w) => w,
+        None => parse_range("--omega", &args.omega)?,
+    };
+    let (w0, w1) = (omega[0].min(omega[1]), omega[0].max(omega[1]));
+    let h = loaded.analysis.harmonics.unwrap_or(5);
+    let dof = loaded.analysis.output_dof.unwrap_or(0);
+    let options = FrfOptions {
+        hb: HbOptions {
+            harmonics: h,
+            time_samples: None,
+        },
+        continuation: ContinuationOptions {
+            omega_start: omega[0],
+            omega_end: omega[1],
+            ..Default::default()
+        },
+        skip_stability: false,
+    };
+    let response = nppf_engine::frf::frequency_response(sys, &options, |_| {})?;
+    let seeds: Vec<Seed> = response
+        .bifurcations
+        .iter()
+        .map(|b| Seed {
+            bifurcation: b.clone(),
+            parameter: 1.0,
+        })
+        .collect();
+    let mut family = Family::nonlinear_scale(sys, options.hb)?;
+    let locus_options = LocusOptions {
+        omega: (w0, w1),
+        parameter: (s0, s1),
+        ..Default::default()
+    };
+    let loci = continue_seeds(&mut family, &seeds, locus_options);
+    let amplitude = |x: &[f64]| max_abs(x, sys.dofs(), h, dof);
+    let of_kind = |kind: BifurcationKind| -> Vec<FoldPoint> {
+        loci.curves
+            .iter()
+            .enumerate()
+            .filter(|(_, (k, _))| *k == kind)
+            .flat_map(|(i, (_, l))| {
+                l.points.iter().map(move |q| FoldPoint {
+                    omega: q.omega,
+                    parameter: q.parameter,
+                    amplitude: amplitude(&q.x),
+                    curve: i + 1,
+                })
+            })
+            .collect()
+    };
+    let (folds, ns) = (
+        of_kind(BifurcationKind::Fold),
+        of_kind(BifurcationKind::NeimarkSacker),
+    );
+    let extrema: Vec<_> = loci
+        .curves
+        .iter()
+        .filter(|(k, _)| *k == BifurcationKind::Fold)
+        .flat_map(|(_, l)| &l.extrema)
+        .collect();
+    if let Some(plot) = &args.plot {
+        let mut fig = Figure::new().x_label("Ω").y_label("s");
+        add_curves(&mut fig, &folds, CYCLE[0], Dash::Solid, "fold loci".into());
+        add_curves(
+            &mut fig,
+            &ns,
+            CYCLE[0],
+            Dash::Dashed,
+            "Neimark-Sacker loci".into(),
+        );
+        crate::plots::save(&fig, plot)?;
+    }
+    let points = |v: &[FoldPoint]| -> Vec<serde_json::Value> {
+        v.iter()
+            .map(|f| json!({"omega": f.omega, "scale": f.parameter, "amplitude": f.amplitude, "curve": f.curve}))
+            .collect()
+    };
+    let kind = |e: &ParameterExtremum| if e.cusp { "cusp" } else { "critical" };
+    let out = json!({
+        "system": path.display().to_string(),
+        "parameter": "scale",
+        "output_dof": dof,
+        "fold_locus": points(&folds),
+        "neimark_sacker_locus": points(&ns),
+        "critical_points": extrema.iter().map(|e| json!({
+            "kind": kind(e),
+            "maximum": e.maximum,
+            "located": e.located,
+            "omega": e.point.omega,
+            "scale": e.point.parameter,
+            "amplitude": amplitude(&e.point.x),
+        })).collect::<Vec<_>>(),
+        "skipped": loci.skipped,
+    });
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "{}: {} fold loci ({} points), {} Neimark-Sacker loci, in Omega {w0}:{w1} and scale {s0}:{s1}",
+            path.display(),
+            curves(&folds),
+            folds.len(),
+            curves(&ns)
+        );
+        for e in extrema {
+            println!(
+                "  {:<9} scale = {:.6} ({}), Omega = {:.5}, max |q{dof}| = {:.4}",
+                kind(e),
+                e.point.parameter,
+                if e.maximum { "largest" } else { "smallest" },
+                e.point.omega,
+                amplitude(&e.point.x)
+            );
+        }
+    }
+    Ok(())
 }

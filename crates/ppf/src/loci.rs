@@ -7,7 +7,7 @@
 //! [`nppf_engine::locus::fold_locus`] continues each fold with the minimally augmented fold
 //! condition. The loci are seeded by the located folds and Neimark-Sacker points of the main
 //! branch and of its isolas ([`crate::isola::isolas`]) on a grid of the parameter; a point
-//! already on a continued locus seeds nothing.
+//! already on a continued locus seeds nothing ([`nppf_engine::locus::continue_seeds`]).
 //!
 //! The isola's birth and merge are extrema of the parameter along a fold locus (located to
 //! the corrector's tolerance, not to a grid): an extremum that is not a cusp is a critical
@@ -25,7 +25,7 @@ use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::isola::on_branch;
-use nppf_engine::locus::{self, Family, LocusOptions, LocusPoint};
+use nppf_engine::locus::{continue_seeds, Family, LocusOptions, LocusPoint, Seed};
 use nppf_engine::EngineError;
 
 use crate::isola::isolas;
@@ -146,34 +146,6 @@ fn responses(
     Ok(Responses { main, isolas })
 }
 
-/// Whether `point` lies on a continued curve: a segment of it that brackets its parameter
-/// passes within `2e-3` of Ω (relative to the range) and `1e-2` of the amplitude (linear
-/// interpolation between points up to a step apart).
-fn on_curves(curves: &[FoldPoint], point: &FoldPoint, width: f64) -> bool {
-    // Offsets in the parameter, with a point landed on the range's end (to rounding)
-    // counting as at it.
-    let offset = |v: f64| {
-        let d = v - point.parameter;
-        if d.abs() <= 1e-9 * point.parameter.abs() {
-            0.0
-        } else {
-            d
-        }
-    };
-    curves.windows(2).any(|w| {
-        let (a, b) = (&w[0], &w[1]);
-        let (da, db) = (offset(a.parameter), offset(b.parameter));
-        if a.curve != b.curve || da * db > 0.0 {
-            return false;
-        }
-        let f = if da == db { 0.0 } else { da / (da - db) };
-        let omega = a.omega + f * (b.omega - a.omega);
-        let amplitude = a.amplitude + f * (b.amplitude - a.amplitude);
-        (omega - point.omega).abs() < 2e-3 * width
-            && (amplitude - point.amplitude).abs() < 1e-2 * point.amplitude
-    })
-}
-
 /// The loci of `p` in Ω and `parameter` (its value in `p` is ignored) for the parameter
 /// in `[grid[0], grid.last()]`, seeded on `grid` (increasing).
 pub fn loci(
@@ -214,81 +186,52 @@ pub fn loci(
     );
     let mut family = Family::between(&at_0, &at_1, options.hb)?;
     let y1 = |x: &[f64]| max_abs(x, at_1.dofs(), h, 0);
-    let mut fold_locus: Vec<FoldPoint> = Vec::new();
-    let mut neimark_sacker_locus = Vec::new();
-    let mut extrema: Vec<(FoldPoint, Vec<f64>, bool, bool)> = Vec::new();
+    let mut seeds = Vec::new();
     let mut isolas_at_first = 0;
-    let mut curves = 0;
-    let mut skipped = 0;
     for (i, &value) in grid.iter().enumerate() {
         let r = responses(&parameter.set(p, value), control, options)?;
         if i == 0 {
             isolas_at_first = r.isolas.len();
         }
-        for b in std::iter::once(&r.main)
-            .chain(&r.isolas)
-            .flat_map(|resp| &resp.bifurcations)
-        {
-            let point = FoldPoint {
-                omega: b.omega,
-                parameter: value,
-                amplitude: y1(&b.x),
-                curve: 0,
-            };
-            let known = match b.kind {
-                BifurcationKind::Fold => &mut fold_locus,
-                BifurcationKind::NeimarkSacker => &mut neimark_sacker_locus,
-                BifurcationKind::PeriodDoubling => continue,
-            };
-            if !b.located || on_curves(known, &point, w1 - w0) {
-                continue;
-            }
-            let locus_options = LocusOptions {
-                omega: (w0, w1),
-                parameter: (lo, hi),
-                ..Default::default()
-            };
-            let l = match b.kind {
-                BifurcationKind::Fold => {
-                    locus::fold_locus(&mut family, &b.x, b.omega, value, locus_options)
-                }
-                _ => match locus::critical_frequency(b) {
-                    Some(kappa) => locus::neimark_sacker_locus(
-                        &mut family,
-                        &b.x,
-                        b.omega,
-                        value,
-                        kappa,
-                        locus_options,
-                    ),
-                    None => {
-                        skipped += 1;
-                        continue;
-                    }
-                },
-            };
-            let Ok(l) = l else {
-                skipped += 1;
-                continue;
-            };
-            curves += 1;
-            let to_point = |q: &LocusPoint| FoldPoint {
-                omega: q.omega,
-                parameter: q.parameter,
-                amplitude: y1(&q.x),
-                curve: curves,
-            };
-            known.extend(l.points.iter().map(to_point));
-            if b.kind == BifurcationKind::Fold {
-                skipped += l.extrema.iter().filter(|e| !e.located).count();
-                extrema.extend(
-                    l.extrema
-                        .iter()
-                        .filter(|e| e.located)
-                        .map(|e| (to_point(&e.point), e.point.x.clone(), e.cusp, e.maximum)),
-                );
-            }
+        seeds.extend(
+            std::iter::once(&r.main)
+                .chain(&r.isolas)
+                .flat_map(|resp| &resp.bifurcations)
+                .map(|b| Seed {
+                    bifurcation: b.clone(),
+                    parameter: value,
+                }),
+        );
+    }
+    let locus_options = LocusOptions {
+        omega: (w0, w1),
+        parameter: (lo, hi),
+        ..Default::default()
+    };
+    let continued = continue_seeds(&mut family, &seeds, locus_options);
+    let mut skipped = continued.skipped;
+    let mut fold_locus: Vec<FoldPoint> = Vec::new();
+    let mut neimark_sacker_locus = Vec::new();
+    let mut extrema: Vec<(FoldPoint, Vec<f64>, bool, bool)> = Vec::new();
+    for (i, (kind, l)) in continued.curves.iter().enumerate() {
+        let to_point = |q: &LocusPoint| FoldPoint {
+            omega: q.omega,
+            parameter: q.parameter,
+            amplitude: y1(&q.x),
+            curve: i + 1,
+        };
+        if *kind == BifurcationKind::NeimarkSacker {
+            neimark_sacker_locus.extend(l.points.iter().map(to_point));
+            continue;
         }
+        fold_locus.extend(l.points.iter().map(to_point));
+        skipped += l.extrema.iter().filter(|e| !e.located).count();
+        extrema.extend(
+            l.extrema
+                .iter()
+                .filter(|e| e.located)
+                .map(|e| (to_point(&e.point), e.point.x.clone(), e.cusp, e.maximum)),
+        );
     }
     // In order of the parameter; an isola alive at a critical point on the main branch
     // merges there.

@@ -23,10 +23,12 @@
 mod family;
 mod fold;
 mod neimark_sacker;
+mod seeds;
 
 pub use family::Family;
 pub use fold::fold_locus;
 pub use neimark_sacker::{critical_frequency, neimark_sacker_locus};
+pub use seeds::{continue_seeds, Loci, Seed};
 
 use crate::linalg::LuWorkspace;
 use crate::EngineError;
