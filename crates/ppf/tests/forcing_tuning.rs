@@ -1,9 +1,9 @@
 //! Forcing-dependent NPPF tuning. At δ = 0.005 (g = 0.05) the isola dominates every β up
 //! to 6.39 times eq. (37), beyond the old search bound of 4 times: the search must go past
 //! it, stop just where the isola vanishes (the objective is lower on neither side), and
-//! never do worse than the rules. At δ = 0.003 the probe search alone misses an isola
-//! that exists at eq. (37) (stable in part; confirmed by time integration when this was
-//! written): continued in β from where the probes find it, it counts.
+//! never do worse than the rules. Just below that β the probe search alone misses the
+//! isola (its one-term seeds have none there): continued in β from where the probes find
+//! it, it counts.
 
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
@@ -76,18 +76,45 @@ fn the_search_goes_past_the_old_bound_to_where_the_isola_vanishes() {
     assert!(left > 1.5 * o.peak, "{left} left of {o:?}");
 }
 
+/// Between 6.0 and 6.39 times eq. (37) at δ = 0.005 (H = 3) the isola still exists in the
+/// H-harmonic balance (`max |y1|` 23.4 to 24.0) but the one-term seeds of the probe search
+/// have none (13.8 to 14.3, the main branch): only its continuation in β, from eq. (37)
+/// where the probes find it, counts it.
 #[test]
 fn an_isola_the_probes_miss_is_continued_in_beta() {
-    let (p, options) = (params(0.003), options());
+    let (p, options) = (params(0.005), options());
     let series = beta_opt_series(G);
     let mut objective = TrackedObjective::new(&p, &options);
-    let lppf = objective.eval(0.0).unwrap();
-    assert!(lppf > 20.0, "the LPPF's isola at delta = 0.003: {lppf}");
-    let tracked = objective.eval(series).unwrap();
-    let probes = worst_response(&Normalised { beta: series, ..p }, &options).unwrap();
-    assert!(tracked > 20.0 && tracked >= probes, "{tracked} vs {probes}");
-    // Evaluating again, with more known, never gives less.
-    assert!(objective.eval(series).unwrap() >= tracked);
+    let at_rule = objective.eval(series).unwrap();
+    assert!(at_rule > 20.0, "the isola at eq. (37): {at_rule}");
+    for r in [6.05, 6.2, 6.35] {
+        let beta = r * series;
+        let tracked = objective.eval(beta).unwrap();
+        let probes = worst_response(&Normalised { beta, ..p }, &options).unwrap();
+        assert!(
+            probes < 15.0 && tracked > 23.0,
+            "{r} x eq. 37: tracked {tracked} vs probes {probes}"
+        );
+        // Evaluating again, with more known, never gives less (but for rounding: the isola
+        // is traced again from another point).
+        let again = objective.eval(beta).unwrap();
+        assert!(
+            again >= tracked * (1.0 - 1e-9),
+            "{r}: again {again} vs {tracked}"
+        );
+    }
+}
+
+/// At δ = 0.003 the probe search finds by itself the isola that eq. (37) leaves (since
+/// the continuation closes small isolas).
+#[test]
+fn the_probes_find_the_isola_eq_37_leaves_at_delta_0_003() {
+    let p = Normalised {
+        beta: beta_opt_series(G),
+        ..params(0.003)
+    };
+    let probes = worst_response(&p, &options()).unwrap();
+    assert!((probes - 23.59).abs() < 0.01, "{probes}");
 }
 
 /// The objective over 0 to 40 times eq. (37) at three δ, printed (H = 5): the isola's

@@ -17,14 +17,14 @@
 //!
 //! - [`isolas`] seeds its search with the one-term balance, whose isola vanishes at a
 //!   smaller β than the H-harmonic one (at δ = 0.005, g = 0.05: near 6.1 against 6.39
-//!   times eq. 37), and it keeps only branches that the continuation reports closed, which
-//!   a small isola may not be. At δ = 0.003 it misses, even with 400 probes, the isola
-//!   that eq. (37) leaves (`max |y1|` = 23.6, stable in part, confirmed by time
-//!   integration). [`TrackedObjective`] therefore also continues in β every isola known
-//!   at the β already evaluated (natural continuation: each step corrected at a fixed Ω
-//!   near the isola's middle, then traced around), so an isola counts until it vanishes in
-//!   the H-harmonic balance itself. An isola the probes find at no β evaluated is still
-//!   missed.
+//!   times eq. 37), and it keeps only branches that the continuation reports closed. So
+//!   between those two β the probes miss an isola that the H-harmonic balance still has
+//!   (at δ = 0.005, H = 3, β from 6.0 to 6.39 times eq. 37: 13.8 to 14.3 from the probes
+//!   alone, 23.4 to 24.0 with the isola). [`TrackedObjective`] therefore also continues
+//!   in β every isola known at the β already evaluated (natural continuation: each step
+//!   corrected at a fixed Ω near the isola's middle, then traced around), so an isola
+//!   counts until it vanishes in the H-harmonic balance itself. An isola the probes find
+//!   at no β evaluated is still missed.
 //! - The drop may lie far beyond eq. (37) (6.4, 11.6 and 19.6 times it at δ = 0.005,
 //!   0.007, 0.01, with g = 0.05). [`optimal_beta_search`] scans [`SCAN`] values on
 //!   `[0, beta_max]` plus the rules of eq. (37) and (36); while the best value is the last
@@ -33,9 +33,7 @@
 //!   still lies at the end of the range, [`BetaOptimum::at_bound`] says so: the result is a
 //!   bound, not a minimum.
 
-use nppf_engine::continuation::{
-    trace_from, Branch, BranchPoint, ContinuationOptions, Corrector, Termination,
-};
+use nppf_engine::continuation::{trace_from, Branch, BranchPoint, Corrector, Termination};
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::system::MechanicalSystem;
@@ -55,10 +53,6 @@ pub const MAX_DOUBLINGS: u32 = 5;
 
 /// Probe frequencies of the isola search.
 const PROBES: usize = 40;
-
-/// Points of a traced isola before the trace is checked for having come round (doubled,
-/// up to the continuation's `max_points`, while it has not).
-const TRACE_POINTS: usize = 200;
 
 /// Golden-section steps in the final bracket.
 const GOLDEN_STEPS: usize = 24;
@@ -279,7 +273,8 @@ fn continue_isola(
 
 /// The closed branch of `p` through the solution corrected from `seed` at its Ω, if the
 /// correction converges near the seed (within a quarter of its largest coefficient) and the
-/// branch comes back to its first point without leaving the range.
+/// branch, traced with the options' continuation settings, comes back to its first point
+/// without leaving the range ([`trace_from`] closes small isolas too).
 fn isola_at(
     p: &Normalised,
     options: &FrfOptions,
@@ -287,66 +282,29 @@ fn isola_at(
 ) -> Result<Option<Branch>, EngineError> {
     let sys = normalised_system(p, Control::Nppf)?;
     let mut hb = HarmonicBalance::new(&sys, options.hb)?;
-    let mut max_points = TRACE_POINTS.min(options.continuation.max_points);
-    loop {
-        let continuation = ContinuationOptions {
-            max_points,
-            ..options.continuation
-        };
-        let mut corrector = Corrector::new(&mut hb, continuation)?;
-        let mut x = seed.x.clone();
-        if corrector
-            .solve_fixed_omega(&mut x, seed.omega, continuation.max_iterations)
-            .is_err()
-            || corrector.distance(&seed.x, seed.omega, &x, seed.omega) > 0.25
-        {
-            return Ok(None);
-        }
-        let mut direction = vec![0.0; x.len() + 1];
-        direction[x.len()] = 1.0;
-        let Ok(t) = corrector.tangent(&x, seed.omega, &direction) else {
-            return Ok(None);
-        };
-        let mut branch = trace_from(&mut corrector, x, seed.omega, t, &mut |_| {})?;
-        match branch.termination {
-            Termination::Closed => return Ok(Some(branch)),
-            Termination::MaxPoints { .. } => {
-                if let Some(n) = came_round(&mut corrector, &branch) {
-                    branch.points.truncate(n);
-                    branch.termination = Termination::Closed;
-                    return Ok(Some(branch));
-                }
-                if max_points >= options.continuation.max_points {
-                    return Ok(None);
-                }
-                max_points = (2 * max_points).min(options.continuation.max_points);
-            }
-            _ => return Ok(None),
-        }
+    let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    let mut x = seed.x.clone();
+    if corrector
+        .solve_fixed_omega(&mut x, seed.omega, options.continuation.max_iterations)
+        .is_err()
+        || corrector.distance(&seed.x, seed.omega, &x, seed.omega) > 0.25
+    {
+        return Ok(None);
     }
-}
-
-/// The number of points of one round of a branch that came back to its first point
-/// without the continuation noticing (it checks closure only once the branch has been
-/// half its scale away, which a small isola never is): up to the first point within one
-/// and a half steps of the start after the branch has been more than three steps from it.
-fn came_round(corrector: &mut Corrector<'_, '_>, branch: &Branch) -> Option<usize> {
-    let first = &branch.points[0];
-    let mut away = false;
-    for (i, q) in branch.points.iter().enumerate().skip(1) {
-        let back = corrector.distance(&first.x, first.omega, &q.x, q.omega);
-        if away && back < 1.5 * q.step {
-            return Some(i + 1);
-        }
-        away |= back > 3.0 * q.step;
-    }
-    None
+    let mut direction = vec![0.0; x.len() + 1];
+    direction[x.len()] = 1.0;
+    let Ok(t) = corrector.tangent(&x, seed.omega, &direction) else {
+        return Ok(None);
+    };
+    let branch = trace_from(&mut corrector, x, seed.omega, t, &mut |_| {})?;
+    Ok((branch.termination == Termination::Closed).then_some(branch))
 }
 
 /// [`worst_response`] as a function of β, with every isola met at the β already evaluated
 /// continued to the next one (from the nearest evaluated β at or below it and the nearest
 /// above), so that an isola the probe search misses still counts as long as it exists. Its
-/// value at a β depends on the β evaluated before (evaluating a β again never gives less);
+/// value at a β depends on the β evaluated before (evaluating a β again never gives less, but
+/// for rounding);
 /// it is never below [`worst_response`].
 pub struct TrackedObjective<'a> {
     p: Normalised,
@@ -498,16 +456,6 @@ pub fn optimal_beta_search(
     })
 }
 
-/// [`optimal_beta_search`] as `(β, max |y1|)`.
-pub fn optimal_beta(
-    p: &Normalised,
-    options: &FrfOptions,
-    beta_max: f64,
-    rules: &[f64],
-) -> Result<(f64, f64), EngineError> {
-    optimal_beta_search(p, options, beta_max, rules).map(|o| (o.beta, o.peak))
-}
-
 /// The one β minimising the largest `max |y1|` over `deltas`: what a controller with fixed
 /// coefficients achieves over that range of forcing (search as [`optimal_beta_search`],
 /// one [`TrackedObjective`] per δ).
@@ -531,17 +479,6 @@ pub fn robust_beta_search(
             .iter_mut()
             .try_fold(start, |m, o| Ok(m.max(o.worst(beta)?)))
     })
-}
-
-/// [`robust_beta_search`] as `(β, worst max |y1|)`.
-pub fn robust_beta(
-    p: &Normalised,
-    deltas: &[f64],
-    options: &FrfOptions,
-    beta_max: f64,
-    rules: &[f64],
-) -> Result<(f64, f64), EngineError> {
-    robust_beta_search(p, deltas, options, beta_max, rules).map(|o| (o.beta, o.peak))
 }
 
 #[cfg(test)]
