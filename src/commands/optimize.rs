@@ -24,13 +24,13 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "nppf")]
     pub controller: String,
     /// Normalised gain g (eq. 4); μ and α from eq. (11) and (14).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub g: f64,
     /// Normalised nonlinearity δ.
-    #[arg(long, default_value_t = 0.005)]
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
     pub delta: f64,
     /// Modal damping ratio of the primary.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub zeta: f64,
     /// Frequency range MIN:MAX; wide enough for the resonances of the merged branch.
     #[arg(long, default_value = "0.6:2.4")]
@@ -66,13 +66,32 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
             args.delta
         );
     }
-    if !(args.zeta.is_finite() && args.zeta >= 0.0) {
-        bail!("--zeta: must be finite and non-negative, got {}", args.zeta);
+    if !(args.zeta >= 0.0 && args.zeta < 1.0) {
+        bail!(
+            "--zeta: must be in [0, 1) (the primary is a lightly damped structure: modal \
+             damping ratio below 1), got {}",
+            args.zeta
+        );
     }
     if !(1..=16).contains(&args.harmonics) {
         bail!("--harmonics: 1 to 16 here (each β costs a full response with its isolas)");
     }
     let omega = parse_range("--omega", &args.omega)?;
+    // Checked before the search, which takes seconds.
+    let deltas: Option<Vec<f64>> = match &args.delta_range {
+        Some(range) => {
+            let [a, b] = parse_range("--delta-range", range)?;
+            if args.deltas < 2 {
+                bail!("--deltas: at least 2, got {}", args.deltas);
+            }
+            Some(
+                (0..args.deltas)
+                    .map(|i| a + (b - a) * i as f64 / (args.deltas - 1) as f64)
+                    .collect(),
+            )
+        }
+        None => None,
+    };
     let options = FrfOptions {
         hb: HbOptions {
             harmonics: args.harmonics,
@@ -113,14 +132,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         "at_bound": best.at_bound,
         "omega_peak": best.omega, "at_range_end": best.at_range_end,
     });
-    if let Some(range) = &args.delta_range {
-        let [a, b] = parse_range("--delta-range", range)?;
-        if args.deltas < 2 {
-            bail!("--deltas: at least 2");
-        }
-        let deltas: Vec<f64> = (0..args.deltas)
-            .map(|i| a + (b - a) * i as f64 / (args.deltas - 1) as f64)
-            .collect();
+    if let Some(deltas) = deltas {
         let r = robust_beta_search(&p, &deltas, &options, beta_max, &rules)?;
         out["robust"] = json!({
             "deltas": deltas, "beta": r.beta, "worst_peak": r.peak,
