@@ -103,10 +103,13 @@ fn in_beta_the_isola_splits_off_where_frf_all_sees_it_detach() {
         .find(|c| c["kind"] == "split")
         .and_then(|c| c["beta"].as_f64())
         .expect("a split in beta");
+    // Above eq. (37)'s β: at δ = 0.008 that β has the isola merged.
+    let eq37 = 2.0 * 0.05 - 9.0 / 16.0 * 0.05f64.powi(2);
     assert!(
-        split > v["beta"].as_f64().unwrap() && split < 0.2,
-        "{split}"
+        v.get("beta").is_none(),
+        "the parameter's own value is not a fixed one"
     );
+    assert!(split > eq37 && split < 0.2, "{split}");
     // The polynomial isola search of `frf --all` on either side of it.
     let branches = |beta: f64| {
         common::json(&[

@@ -41,24 +41,25 @@ pub struct LociArgs {
     #[arg(long, value_enum, default_value = "lppf")]
     pub controller: LociController,
     /// Normalised gain g; μ, α and β from eq. (11), (14) and (37).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     pub g: f64,
     /// Modal damping ratio of the primary.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub zeta: f64,
-    /// Frequency range MIN:MAX of each response.
-    #[arg(long, default_value = "0.6:2.4")]
-    pub omega: String,
+    /// Frequency range MIN:MAX of each response (default 0.6:2.4; with `--system`, the
+    /// file's `[analysis] omega`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub omega: Option<String>,
     /// The second parameter of the loci, beside Ω (β: NPPF only; g: μ and α of the
     /// `--g` design held).
     #[arg(long, value_enum, default_value = "delta")]
     pub parameter: LociParameter,
     /// δ when the parameter is β or g.
-    #[arg(long, default_value_t = 0.008)]
+    #[arg(long, default_value_t = 0.008, allow_hyphen_values = true)]
     pub delta: f64,
     /// Range MIN:MAX of the parameter whose grid values seed the loci (default
     /// 0.0005:0.01 for δ, 0.01:0.4 for β, 0.01:0.2 for g).
-    #[arg(long, value_name = "MIN:MAX")]
+    #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub grid: Option<String>,
     /// Number of evenly spaced grid values.
     #[arg(long, default_value_t = 20)]
@@ -72,7 +73,7 @@ pub struct LociArgs {
     #[arg(long, value_name = "FILE.toml")]
     pub system: Option<PathBuf>,
     /// With `--system`: range MIN:MAX of the nonlinear scale s (must contain 1).
-    #[arg(long, default_value = "0.1:2")]
+    #[arg(long, default_value = "0.1:2", allow_hyphen_values = true)]
     pub scale: String,
     /// Draw the loci to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
@@ -90,8 +91,11 @@ pub fn run(args: &LociArgs) -> Result<()> {
     if !(args.g > 0.0 && args.g < 1.0) {
         bail!("--g: must be in (0, 1), got {}", args.g);
     }
-    if !(args.zeta.is_finite() && args.zeta >= 0.0) {
-        bail!("--zeta: must be finite and non-negative, got {}", args.zeta);
+    if !(0.0..1.0).contains(&args.zeta) {
+        bail!(
+            "--zeta: the primary's damping ratio must be in [0, 1), got {}",
+            args.zeta
+        );
     }
     if !(2..=400).contains(&args.grid_points) {
         bail!("--grid-points: need 2 to 400, got {}", args.grid_points);
@@ -115,7 +119,10 @@ pub fn run(args: &LociArgs) -> Result<()> {
     if !(lo > 0.0 && lo < hi) {
         bail!("--grid: need 0 < MIN < MAX, got {lo}:{hi}");
     }
-    let omega = parse_range("--omega", &args.omega)?;
+    let omega = parse_range("--omega", args.omega.as_deref().unwrap_or("0.6:2.4"))?;
+    if parameter == Parameter::G && hi >= 1.0 {
+        bail!("--grid: g must stay below 1 (above, the closed loop is statically unstable, eq. 20), got {hi}");
+    }
     let control = match args.controller {
         LociController::Lppf => Control::Lppf,
         LociController::Nppf => Control::Nppf,
@@ -154,6 +161,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
         }
         _ => None,
     };
+    // Still equal at the grid's last value: only a lower bound.
+    let bandwidth_at_end = bandwidth.is_some_and(|b| b >= hi * (1.0 - 1e-12));
     let name = parameter.name();
     if let Some(path) = &args.plot {
         let symbol = match parameter {
@@ -173,32 +182,51 @@ pub fn run(args: &LociArgs) -> Result<()> {
     let mut out = json!({
         "controller": format!("{:?}", args.controller).to_lowercase(),
         "parameter": name,
-        "g": g,
-        "beta": p.beta,
         format!("isola_birth_{name}"): l.isola_birth,
         format!("isola_merge_{name}"): l.isola_merge,
         "equal_peak_bandwidth": bandwidth,
+        "equal_peak_bandwidth_at_grid_end": bandwidth_at_end,
+        "isola_at_grid_start": l.isola_at_start,
         "fold_locus": points(&l.fold_locus),
         "critical_points": l.critical.iter().map(|c| json!({"kind": c.kind.name(), "omega": c.point.omega, name: c.point.parameter, "amplitude": c.point.amplitude})).collect::<Vec<_>>(),
         "neimark_sacker_locus": points(&l.neimark_sacker_locus),
         "skipped": l.skipped,
     });
+    // The fixed values of the other parameters.
     if parameter != Parameter::Delta {
         out["delta"] = json!(p.delta);
+    }
+    if parameter != Parameter::G {
+        out["g"] = json!(g);
+    }
+    if parameter != Parameter::Beta && control == Control::Nppf {
+        out["beta"] = json!(p.beta);
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.6}"));
         let bandwidth = match parameter {
-            Parameter::Delta => format!("; peaks within 2 % up to delta = {}", show(bandwidth)),
+            Parameter::Delta => format!(
+                "; peaks within 2 % up to delta = {}{}",
+                show(bandwidth),
+                if bandwidth_at_end {
+                    " (the grid's end: at least)"
+                } else {
+                    ""
+                }
+            ),
             _ => String::new(),
         };
+        let birth = if l.isola_at_start {
+            format!("an isola exists at the grid's start {name} = {lo}")
+        } else {
+            format!("isola born at {name} = {}", show(l.isola_birth))
+        };
         println!(
-            "{:?}, g = {g}: isola born at {name} = {}, merges with the main branch at {name} = {}{}; \
+            "{:?}, g = {g}: {birth}, merges with the main branch at {name} = {}{}; \
              {} fold loci ({} points), {} Neimark-Sacker loci",
             args.controller,
-            show(l.isola_birth),
             show(l.isola_merge),
             bandwidth,
             curves(&l.fold_locus),
@@ -285,15 +313,19 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
 
 /// `nppf loci --system FILE`: the loci of a general system in (Ω, nonlinear scale).
 fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
+    if args.parameter != LociParameter::Delta || args.grid.is_some() {
+        bail!("--parameter, --grid: not used with --system (its parameter is the nonlinear scale, --scale)");
+    }
     let loaded = crate::system_file::load(path)?;
     let sys = &loaded.system;
     let [s0, s1] = parse_range("--scale", &args.scale)?;
-    if !(s0 >= 0.0 && s0 < 1.0 && s1 > 1.0) {
-        bail!("--scale: need 0 <= MIN < 1 < MAX, got {s0}:{s1}");
+    if !(s0 < 1.0 && s1 > 1.0) {
+        bail!("--scale: need 0 < MIN < 1 < MAX, got {s0}:{s1}");
     }
-    let omega = match loaded.analysis.omega {
-        Some(w) => w,
-        None => parse_range("--omega", &args.omega)?,
+    let omega = match (&args.omega, loaded.analysis.omega) {
+        (Some(text), _) => parse_range("--omega", text)?,
+        (None, Some(w)) => w,
+        (None, None) => parse_range("--omega", "0.6:2.4")?,
     };
     let (w0, w1) = (omega[0].min(omega[1]), omega[0].max(omega[1]));
     let h = loaded.analysis.harmonics.unwrap_or(5);

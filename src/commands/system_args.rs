@@ -150,8 +150,11 @@ impl PpfArgs {
             bail!("--delta: must be non-negative, got {}", num(delta));
         }
         let zeta = finite("zeta", self.zeta.unwrap_or(DEFAULT_ZETA))?;
-        if zeta < 0.0 {
-            bail!("--zeta: must be non-negative, got {}", num(zeta));
+        if !(0.0..1.0).contains(&zeta) {
+            bail!(
+                "--zeta: the primary's damping ratio must be in [0, 1) (a lightly damped structure), got {}",
+                num(zeta)
+            );
         }
         let controller = self.controller();
         if controller == ControllerArg::None {

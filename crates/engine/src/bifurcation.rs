@@ -242,7 +242,7 @@ fn locate(
         let (x, omega, _) = corrector.step(&a.x, a.omega, &a.tangent, s)?;
         let (g, f) = evaluate(corrector, &x, omega, &a.tangent, test)?;
         let done = g.abs() < 1e-10 || (s_hi - s_lo).abs() < 1e-9 * ds;
-        if best.as_ref().is_none_or(|b| g.abs() < b.2.abs()) {
+        if best.as_ref().map_or(true, |b| g.abs() < b.2.abs()) {
             best = Some((x, omega, g, f));
         }
         if done {

@@ -42,9 +42,10 @@
 //! **Isolas** ([`isolas`]): at each of `probes` frequencies evenly spaced inside the range,
 //! the solutions of the main branch and of the branches already found are located there
 //! (each branch segment that crosses the probe, interpolated and corrected) and deflated;
-//! every further solution is continued with [`trace_from`], and a branch that closes on
-//! itself ([`Termination::Closed`]) inside the range is an isola, analysed with
-//! [`analyse`] (Hill stability and bifurcations) like the main branch. An isola lying
+//! every further solution is continued with [`crate::continuation::trace_from`], and a branch
+//! that closes on itself ([`crate::continuation::Termination::Closed`]) inside the range is an
+//! isola, analysed with [`crate::frf::analyse`] (Hill stability and bifurcations) like the
+//! main branch ([`crate::isola::isolas_from`]). An isola lying
 //! entirely between two probe frequencies, reaching outside the frequency range, or whose
 //! solutions no start reaches, is missed: the probe spacing and the amplitude range are
 //! the resolution of the search.
@@ -193,10 +194,6 @@ impl DeflatedNewton {
             x: vec![0.0; len],
             start: vec![0.0; len],
         })
-    }
-
-    pub fn options(&self) -> &DeflationOptions {
-        &self.options
     }
 
     /// Every solution at `omega` reachable from the starts (module docs) other than the

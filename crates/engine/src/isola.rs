@@ -82,10 +82,13 @@ pub fn isolas_from(
                     continue;
                 };
                 let branch = trace_from(&mut corrector, x, omega, t, &mut |_| {})?;
-                known.push(branch.points.clone());
+                let mut points = branch.points.clone();
                 if branch.termination == Termination::Closed {
+                    // The closing segment, back to the first point, is part of the curve.
+                    points.push(points[0].clone());
                     closed.push(branch);
                 }
+                known.push(points);
             }
         }
     }

@@ -11,7 +11,7 @@
 //! | [`stability`] | Hill's method: Floquet exponents and multipliers |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
-//! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and the nonlinear scale) |
+//! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and a parameter the system is affine in) |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
 //! | [`isola`] | closed branches detached from the main branch, from candidate solutions at probe frequencies |

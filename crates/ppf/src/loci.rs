@@ -113,11 +113,13 @@ pub struct Critical {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loci {
     pub parameter: Parameter,
-    /// The smallest value at which an isola exists (the first of the grid if one exists
-    /// there already).
+    /// The smallest value at which an isola exists: its birth or its split from the main
+    /// branch (the first of the grid if one exists there already, see `isola_at_start`).
     pub isola_birth: Option<f64>,
-    /// The first merge with the main branch above the birth.
+    /// The first merge with the main branch above the birth, unless the isola dies first.
     pub isola_merge: Option<f64>,
+    /// An isola exists at the grid's first value (found by the probe search there).
+    pub isola_at_start: bool,
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
@@ -270,25 +272,27 @@ pub fn loci(
         }
         critical.push(Critical { kind, point, x });
     }
-    let first = |kind: CriticalKind, above: f64| {
-        critical
-            .iter()
-            .find(|c| c.kind == kind && c.point.parameter > above)
-            .map(|c| c.point.parameter)
-    };
     let isola_birth = if isolas_at_first > 0 {
         Some(lo)
     } else {
-        first(CriticalKind::IsolaBirth, f64::NEG_INFINITY)
+        critical
+            .iter()
+            .find(|c| matches!(c.kind, CriticalKind::IsolaBirth | CriticalKind::Split))
+            .map(|c| c.point.parameter)
     };
-    let isola_merge = first(
-        CriticalKind::Merge,
-        isola_birth.unwrap_or(f64::NEG_INFINITY),
-    );
+    let isola_merge = isola_birth.and_then(|birth| {
+        critical
+            .iter()
+            .filter(|c| c.point.parameter > birth)
+            .find(|c| matches!(c.kind, CriticalKind::Merge | CriticalKind::IsolaDeath))
+            .filter(|c| c.kind == CriticalKind::Merge)
+            .map(|c| c.point.parameter)
+    });
     Ok(Loci {
         parameter,
         isola_birth,
         isola_merge,
+        isola_at_start: isolas_at_first > 0,
         fold_locus,
         critical,
         neimark_sacker_locus,

@@ -156,3 +156,22 @@ fn the_nppf_delays_the_isola_merge() {
         .iter()
         .any(|f| f.parameter <= 0.003 && f.amplitude > 20.0));
 }
+
+#[test]
+fn a_downward_range_finds_the_isola_once() {
+    // A probe in the gap between a closed branch's last and first points must see the
+    // branch (its closing segment) and not trace it again.
+    let p = lppf(0.003);
+    let sys = normalised_system(&p, Control::Lppf).unwrap();
+    let down = FrfOptions {
+        continuation: ContinuationOptions {
+            omega_start: 2.4,
+            omega_end: 0.6,
+            ..Default::default()
+        },
+        ..options()
+    };
+    let main = frequency_response(&sys, &down, |_| {}).unwrap();
+    let found = isolas(&p, Control::Lppf, &down, &main, 60).unwrap();
+    assert_eq!(found.len(), 1);
+}

@@ -100,7 +100,7 @@ pub struct LocusPoint {
     pub omega: f64,
     /// The family's parameter `p`.
     pub parameter: f64,
-    /// Harmonic coefficients (layout of [`HarmonicBalance`]).
+    /// Harmonic coefficients (layout of [`crate::hb::HarmonicBalance`]).
     pub x: Vec<f64>,
     /// `dΩ/dσ` and `dp/dσ` along the locus (scaled units, `σ` the arclength in the
     /// direction of the points).
@@ -304,9 +304,9 @@ impl<A: Augmented> Tracer<A> {
     /// boundary, corrected onto the curve with that coordinate fixed.
     fn on_boundary(&mut self, a: &State, b: &[f64]) -> Option<State> {
         let k = self.system.parameter_index();
-        let (sw, ss) = self.system.scales();
+        let (so, sp) = self.system.scales();
         let ((w0, w1), (s0, s1)) = (self.options.omega, self.options.parameter);
-        let bounds = [(k - 1, w0 / sw, w1 / sw), (k, s0 / ss, s1 / ss)];
+        let bounds = [(k - 1, w0 / so, w1 / so), (k, s0 / sp, s1 / sp)];
         let (index, bound, f) = bounds
             .iter()
             .filter_map(|&(i, lo, hi)| {
@@ -438,7 +438,7 @@ impl<A: Augmented> Tracer<A> {
                 break;
             };
             let g = t[k];
-            if best.as_ref().is_none_or(|b| g.abs() < b.1[k].abs()) {
+            if best.as_ref().map_or(true, |b| g.abs() < b.1[k].abs()) {
                 best = Some((y, t));
             }
             if g.abs() < 1e-12 || hi - lo < 1e-12 * ds {
