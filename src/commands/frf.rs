@@ -399,6 +399,15 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.output_dof,
     )?;
     let options = problem.frf_options(args.max_step)?;
+    if args.all {
+        super::warn_isola_resolution(
+            [
+                options.continuation.omega_start,
+                options.continuation.omega_end,
+            ],
+            ISOLA_PROBES,
+        );
+    }
     let isolas = match (args.all, &args.system) {
         (false, _) => None,
         (true, Some(_)) => Some(IsolaSearch::General),

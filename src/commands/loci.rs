@@ -120,6 +120,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         bail!("--grid: need 0 < MIN < MAX, got {lo}:{hi}");
     }
     let omega = parse_range("--omega", args.omega.as_deref().unwrap_or("0.6:2.4"))?;
+    super::warn_isola_resolution(omega, 60);
     if parameter == Parameter::G && hi >= 1.0 {
         bail!("--grid: g must stay below 1 (above, the closed loop is statically unstable, eq. 20), got {hi}");
     }

@@ -16,6 +16,22 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 
+/// Widest spacing of the isola search's probe frequencies (in Ω) below which isolas as
+/// narrow as the paper's are resolved.
+const PROBE_SPACING: f64 = 0.05;
+
+/// Warns on stderr when `probes` frequencies over `omega` are too sparse to resolve an
+/// isola as narrow as the paper's (spacing above [`PROBE_SPACING`]).
+pub fn warn_isola_resolution(omega: [f64; 2], probes: usize) {
+    let spacing = (omega[1] - omega[0]).abs() / (probes + 1) as f64;
+    if spacing > PROBE_SPACING {
+        eprintln!(
+            "warning: the isola search probes every {spacing:.3} in Omega over this range; an isola \
+             narrower than that is missed (narrow the --omega range)"
+        );
+    }
+}
+
 /// Reports a command-line parsing error: help and version go to stdout in full; a real
 /// error is reduced to its first line (it names the argument) with exit code 2.
 pub fn usage_error(e: clap::Error) -> ExitCode {

@@ -77,6 +77,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         bail!("--harmonics: 1 to 16 here (each β costs a full response with its isolas)");
     }
     let omega = parse_range("--omega", &args.omega)?;
+    super::warn_isola_resolution(omega, 40);
     // Checked before the search, which takes seconds.
     let deltas: Option<Vec<f64>> = match &args.delta_range {
         Some(range) => {
