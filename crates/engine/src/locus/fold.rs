@@ -273,20 +273,7 @@ pub fn fold_locus(
     options: LocusOptions,
 ) -> Result<Locus, EngineError> {
     check_start(family, x, omega, p, &options)?;
-    let n = family.len();
     let (fold, y) = Fold::new(family, x, omega, p, &options);
     let mut tracer = Tracer::new(fold, options);
-    for _ in 0..3 {
-        tracer.system.accept(&y)?;
-    }
-    // Onto the fold at this p: the arclength row fixes p.
-    let mut fix_p = vec![0.0; n + 2];
-    fix_p[n + 1] = 1.0;
-    let (y0, _) = tracer.correct(&y, &fix_p, 0.0).map_err(|_| {
-        EngineError::Diverged(format!(
-            "no fold near the start at Omega = {omega:e} (is it a located fold?)"
-        ))
-    })?;
-    tracer.system.accept(&y0)?;
-    tracer.run(y0, &fix_p)
+    tracer.from_guess(&y, "fold")
 }

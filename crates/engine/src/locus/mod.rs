@@ -470,6 +470,26 @@ impl<A: Augmented> Tracer<A> {
         }
     }
 
+    /// The whole locus from the guess `y` at the start's parameter: the bordering vectors
+    /// refined by inverse iteration (each bordered solve is one step of it), `y` corrected
+    /// onto the curve with `p` fixed, then both directions. `what` names the bifurcation in
+    /// the error.
+    fn from_guess(&mut self, y: &[f64], what: &str) -> Result<Locus, EngineError> {
+        for _ in 0..3 {
+            self.system.accept(y)?;
+        }
+        let mut fix_p = vec![0.0; self.m];
+        fix_p[self.system.parameter_index()] = 1.0;
+        let (y0, _) = self.correct(y, &fix_p, 0.0).map_err(|_| {
+            EngineError::Diverged(format!(
+                "no {what} near the start at Omega = {:e} (is it a located {what}?)",
+                self.system.unscale(y).0
+            ))
+        })?;
+        self.system.accept(&y0)?;
+        self.run(y0, &fix_p)
+    }
+
     /// The whole locus through `y0` (on the curve): both directions from it, the first
     /// along `hint`.
     fn run(&mut self, y0: Vec<f64>, hint: &[f64]) -> Result<Locus, EngineError> {

@@ -384,19 +384,7 @@ pub fn neimark_sacker_locus(
             "kappa: a Neimark-Sacker point needs 0 < kappa, got {kappa:e}"
         )));
     }
-    let n = family.len();
     let (ns, y) = NeimarkSacker::new(family, x, omega, p, kappa, &options);
     let mut tracer = Tracer::new(ns, options);
-    for _ in 0..3 {
-        tracer.system.accept(&y)?;
-    }
-    let mut fix_p = vec![0.0; n + 3];
-    fix_p[n + 1] = 1.0;
-    let (y0, _) = tracer.correct(&y, &fix_p, 0.0).map_err(|_| {
-        EngineError::Diverged(format!(
-            "no Neimark-Sacker point near the start at Omega = {omega:e}"
-        ))
-    })?;
-    tracer.system.accept(&y0)?;
-    tracer.run(y0, &fix_p)
+    tracer.from_guess(&y, "Neimark-Sacker point")
 }
