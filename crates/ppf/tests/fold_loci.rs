@@ -4,9 +4,9 @@
 //! time integration on an isola that the probe search misses.
 
 use nppf_engine::bifurcation::BifurcationKind;
-use nppf_engine::continuation::{trace_from, ContinuationOptions, Corrector, Termination};
+use nppf_engine::continuation::{trace_from, Corrector, Termination};
 use nppf_engine::frf::{analyse, frequency_response, FrfOptions};
-use nppf_engine::hb::{max_abs, sin_slot, time_value, HarmonicBalance, HbOptions};
+use nppf_engine::hb::{max_abs, sin_slot, time_value, HarmonicBalance};
 use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
 use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::{loci, CriticalKind, Loci, Parameter};
@@ -14,30 +14,9 @@ use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 use nppf_ppf::tuning::forcing::optimal_beta_search;
 
-fn lppf(delta: f64) -> Normalised {
-    let g: f64 = 0.05;
-    Normalised {
-        omega_1: 1.0,
-        mu: 1.0,
-        g,
-        delta,
-        beta: 0.0,
-        alpha: (3.0 * g / (4.0 * (2.0 - g))).sqrt(),
-        zeta: 0.01,
-    }
-}
+mod support;
 
-fn options() -> FrfOptions {
-    FrfOptions {
-        hb: HbOptions::default(),
-        continuation: ContinuationOptions {
-            omega_start: 0.6,
-            omega_end: 2.4,
-            ..Default::default()
-        },
-        skip_stability: false,
-    }
-}
+use support::{lppf, options};
 
 fn lppf_loci() -> Loci {
     let deltas: Vec<f64> = (1..=20).map(|i| 0.0005 * i as f64).collect();

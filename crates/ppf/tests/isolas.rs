@@ -3,37 +3,16 @@
 
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::frf::{frequency_response, FrfOptions};
-use nppf_engine::hb::{max_abs, sin_slot, time_value, HbOptions};
+use nppf_engine::hb::{max_abs, sin_slot, time_value};
 use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
 use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::Parameter;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 
-fn lppf(delta: f64) -> Normalised {
-    let g: f64 = 0.05;
-    Normalised {
-        omega_1: 1.0,
-        mu: 1.0,
-        g,
-        delta,
-        beta: 0.0,
-        alpha: (3.0 * g / (4.0 * (2.0 - g))).sqrt(),
-        zeta: 0.01,
-    }
-}
+mod support;
 
-fn options() -> FrfOptions {
-    FrfOptions {
-        hb: HbOptions::default(),
-        continuation: ContinuationOptions {
-            omega_start: 0.6,
-            omega_end: 2.4,
-            ..Default::default()
-        },
-        skip_stability: false,
-    }
-}
+use support::{lppf, options};
 
 #[test]
 fn the_lppf_at_delta_0_003_has_an_isola_that_time_integration_confirms() {
