@@ -6,8 +6,7 @@
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::{trace_from, Corrector, Termination};
 use nppf_engine::frf::{analyse, frequency_response, FrfOptions};
-use nppf_engine::hb::{max_abs, sin_slot, time_value, HarmonicBalance};
-use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
+use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::{loci, CriticalKind, Loci, Parameter};
 use nppf_ppf::model::Normalised;
@@ -16,7 +15,7 @@ use nppf_ppf::tuning::forcing::optimal_beta_search;
 
 mod support;
 
-use support::{lppf, options};
+use support::{assert_time_integration_stays, lppf, options};
 
 fn lppf_loci() -> Loci {
     let deltas: Vec<f64> = (1..=20).map(|i| 0.0005 * i as f64).collect();
@@ -174,28 +173,7 @@ fn the_isola_is_born_at_the_located_delta_and_time_integration_confirms_it() {
     assert_eq!(branch.termination, Termination::Closed);
     let iso = analyse(&mut hb, &options(), branch).unwrap();
     // Direct time integration started on a stable point of it stays there.
-    let (i, q) = iso
-        .points()
-        .iter()
-        .enumerate()
-        .find(|(i, _)| iso.stable(*i) == Some(true))
-        .expect("a stable isola point");
-    let state: Vec<f64> = (0..2)
-        .map(|d| time_value(&q.x, 2, 5, d, 0.0))
-        .chain((0..2).map(|d| {
-            (1..=5)
-                .map(|k| k as f64 * q.omega * q.x[sin_slot(k) * 2 + d])
-                .sum()
-        }))
-        .collect();
-    let st = steady_state(&sys, q.omega, &state, &SteadyStateOptions::default()).unwrap();
-    assert_eq!(st.classification, Classification::Periodic, "point {i}");
-    assert!(
-        (st.max_abs[0] - y1(&q.x)).abs() < 1e-3 * y1(&q.x),
-        "time {} vs HB {}",
-        st.max_abs[0],
-        y1(&q.x)
-    );
+    assert_time_integration_stays(&sys, &iso);
 }
 
 #[test]

@@ -3,8 +3,8 @@
 
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::frf::{frequency_response, FrfOptions};
-use nppf_engine::hb::{max_abs, sin_slot, time_value};
-use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
+use nppf_engine::hb::max_abs;
+use nppf_engine::time::{steady_state, SteadyStateOptions};
 use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::Parameter;
 use nppf_ppf::model::Normalised;
@@ -12,7 +12,7 @@ use nppf_ppf::system::{normalised_system, Control};
 
 mod support;
 
-use support::{lppf, options};
+use support::{assert_time_integration_stays, lppf, options};
 
 #[test]
 fn the_lppf_at_delta_0_003_has_an_isola_that_time_integration_confirms() {
@@ -55,32 +55,11 @@ fn the_lppf_at_delta_0_003_has_an_isola_that_time_integration_confirms() {
         .count();
     assert!(folds >= 2 && folds % 2 == 0);
     // Direct time integration started on a stable isola point stays there.
-    let (i, q) = iso
-        .points()
-        .iter()
-        .enumerate()
-        .find(|(i, _)| iso.stable(*i) == Some(true))
-        .expect("a stable isola point");
-    let state: Vec<f64> = (0..2)
-        .map(|d| time_value(&q.x, 2, 5, d, 0.0))
-        .chain((0..2).map(|d| {
-            (1..=5)
-                .map(|k| k as f64 * q.omega * q.x[sin_slot(k) * 2 + d])
-                .sum()
-        }))
-        .collect();
-    let st = steady_state(&sys, q.omega, &state, &SteadyStateOptions::default()).unwrap();
-    assert_eq!(st.classification, Classification::Periodic, "point {i}");
-    assert!(
-        (st.max_abs[0] - y1(&q.x)).abs() < 1e-3 * y1(&q.x),
-        "time {} vs HB {}",
-        st.max_abs[0],
-        y1(&q.x)
-    );
+    let (omega, on_isola) = assert_time_integration_stays(&sys, iso);
     // From rest at the same frequency the response is the small one of the main branch:
     // only a start on the isola finds it.
-    let rest = steady_state(&sys, q.omega, &[0.0; 4], &SteadyStateOptions::default()).unwrap();
-    assert!(rest.max_abs[0] < 0.7 * st.max_abs[0]);
+    let rest = steady_state(&sys, omega, &[0.0; 4], &SteadyStateOptions::default()).unwrap();
+    assert!(rest.max_abs[0] < 0.7 * on_isola);
 }
 
 #[test]

@@ -1,11 +1,14 @@
 //! The paper's LPPF case (section 2.4: g = 0.05, μ = 1, α from eq. 14, 1 % damping) and
-//! the frequency range of its isola, shared by the isola and loci tests.
+//! the frequency range of its isola, and the time-integration check of an isola, shared by
+//! the isola and loci tests.
 
 #![allow(dead_code)]
 
 use nppf_engine::continuation::ContinuationOptions;
-use nppf_engine::frf::FrfOptions;
-use nppf_engine::hb::HbOptions;
+use nppf_engine::frf::{FrequencyResponse, FrfOptions};
+use nppf_engine::hb::{max_abs, sin_slot, time_value, HbOptions};
+use nppf_engine::system::MechanicalSystem;
+use nppf_engine::time::{steady_state, Classification, SteadyStateOptions};
 use nppf_ppf::model::Normalised;
 
 /// The LPPF at `delta`, α from eq. (14) written out.
@@ -33,4 +36,36 @@ pub fn options() -> FrfOptions {
         },
         skip_stability: false,
     }
+}
+
+/// Direct time integration started on a stable point of the isola `iso` (2 DOFs, H = 5):
+/// asserts that it stays periodic at the harmonic balance's `max |y1|` (to 1e-3);
+/// returns that point's `(Ω, max |y1|)` from the integration.
+pub fn assert_time_integration_stays(
+    sys: &MechanicalSystem,
+    iso: &FrequencyResponse,
+) -> (f64, f64) {
+    let (i, q) = iso
+        .points()
+        .iter()
+        .enumerate()
+        .find(|(i, _)| iso.stable(*i) == Some(true))
+        .expect("a stable isola point");
+    let state: Vec<f64> = (0..2)
+        .map(|d| time_value(&q.x, 2, 5, d, 0.0))
+        .chain((0..2).map(|d| {
+            (1..=5)
+                .map(|k| k as f64 * q.omega * q.x[sin_slot(k) * 2 + d])
+                .sum()
+        }))
+        .collect();
+    let st = steady_state(sys, q.omega, &state, &SteadyStateOptions::default()).unwrap();
+    assert_eq!(st.classification, Classification::Periodic, "point {i}");
+    let hb = max_abs(&q.x, 2, 5, 0);
+    assert!(
+        (st.max_abs[0] - hb).abs() < 1e-3 * hb,
+        "time {} vs HB {hb}",
+        st.max_abs[0]
+    );
+    (q.omega, st.max_abs[0])
 }
