@@ -8,8 +8,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::DMatrix;
-use nppf_engine::system::{MechanicalSystem, NonlinearElement};
+use nppf_engine::system::MechanicalSystem;
 use nppf_engine::time::{
     linear_sweep, omega_steps, steady_state, stepped_sweep, LinearSweepOptions, SteadyStateOptions,
 };
@@ -20,15 +19,7 @@ use support::nppf;
 
 /// q'' + 0.1 q' + q + 0.5 q³ = 0.3 cos(Ω t).
 fn duffing() -> MechanicalSystem {
-    let one = |v| DMatrix::from_element(1, 1, v);
-    MechanicalSystem::new(
-        one(1.0),
-        one(0.1),
-        one(1.0),
-        vec![0.3],
-        vec![NonlinearElement::cubic(0, None, 0.5)],
-    )
-    .unwrap()
+    support::duffing(0.05, 0.5, 0.3)
 }
 
 fn bench(c: &mut Criterion) {

@@ -15,16 +15,7 @@ use nppf_engine::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 use nppf_engine::EngineError;
 
-fn duffing(zeta: f64, delta: f64, force: f64) -> MechanicalSystem {
-    MechanicalSystem::new(
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 2.0 * zeta),
-        DMatrix::from_element(1, 1, 1.0),
-        vec![force],
-        vec![NonlinearElement::cubic(0, None, delta)],
-    )
-    .unwrap()
-}
+use support::duffing;
 
 /// The amplitudes `a > 0` on the one-term frequency-response curve
 /// `[(1 − Ω² + ¾ δ a²)² + (2ζΩ)²] a² = F²`, by a sign scan in `z = a²` on a fine grid and

@@ -1,26 +1,20 @@
 //! The harmonic-balance engine on the Duffing oscillator `q'' + 2ζ q' + q + γ q³ = F cos Ωt`
 //! against the closed form of its one-term balance.
 
-use nalgebra::DMatrix;
+mod support;
+
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
-use nppf_engine::system::{MechanicalSystem, NonlinearElement};
+use nppf_engine::system::MechanicalSystem;
 
 const ZETA: f64 = 0.05;
 const GAMMA: f64 = 0.5;
 const FORCE: f64 = 0.3;
 
 fn duffing() -> MechanicalSystem {
-    MechanicalSystem::new(
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 2.0 * ZETA),
-        DMatrix::from_element(1, 1, 1.0),
-        vec![FORCE],
-        vec![NonlinearElement::cubic(0, None, GAMMA)],
-    )
-    .unwrap()
+    support::duffing(ZETA, GAMMA, FORCE)
 }
 
 fn options(harmonics: usize) -> FrfOptions {

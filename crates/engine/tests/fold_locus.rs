@@ -3,27 +3,22 @@
 //! fold condition, and the smallest `s` on the locus is the cusp, where the bistable range
 //! is born.
 
+mod support;
+
 use nalgebra::DMatrix;
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::HbOptions;
 use nppf_engine::locus::{fold_locus, Family, LocusEnd, LocusOptions};
-use nppf_engine::system::{MechanicalSystem, NonlinearElement};
+use nppf_engine::system::MechanicalSystem;
 
 const ZETA: f64 = 0.05;
 const GAMMA: f64 = 0.5;
 const FORCE: f64 = 0.3;
 
 fn duffing() -> MechanicalSystem {
-    MechanicalSystem::new(
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 2.0 * ZETA),
-        DMatrix::from_element(1, 1, 1.0),
-        vec![FORCE],
-        vec![NonlinearElement::cubic(0, None, GAMMA)],
-    )
-    .unwrap()
+    support::duffing(ZETA, GAMMA, FORCE)
 }
 
 fn frf_options(harmonics: usize) -> FrfOptions {
@@ -154,14 +149,7 @@ fn bad_starts_and_ranges_are_refused() {
 
 /// The Duffing oscillator with damping ratio `zeta` and cubic coefficient `gamma`.
 fn duffing_with(zeta: f64, gamma: f64) -> MechanicalSystem {
-    MechanicalSystem::new(
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 2.0 * zeta),
-        DMatrix::from_element(1, 1, 1.0),
-        vec![FORCE],
-        vec![NonlinearElement::cubic(0, None, gamma)],
-    )
-    .unwrap()
+    support::duffing(zeta, gamma, FORCE)
 }
 
 #[test]

@@ -15,14 +15,7 @@ mod support;
 use support::nppf;
 
 fn duffing() -> MechanicalSystem {
-    MechanicalSystem::new(
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 0.1),
-        DMatrix::from_element(1, 1, 1.0),
-        vec![0.3],
-        vec![NonlinearElement::cubic(0, None, 0.5)],
-    )
-    .unwrap()
+    support::duffing(0.05, 0.5, 0.3)
 }
 
 /// State `[q(0), q'(0)]` of a harmonic-balance solution.

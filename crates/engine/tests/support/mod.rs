@@ -6,6 +6,18 @@
 use nalgebra::DMatrix;
 use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 
+/// The Duffing oscillator `q'' + 2ζ q' + q + γ q³ = F cos Ωt`.
+pub fn duffing(zeta: f64, gamma: f64, force: f64) -> MechanicalSystem {
+    MechanicalSystem::new(
+        DMatrix::from_element(1, 1, 1.0),
+        DMatrix::from_element(1, 1, 2.0 * zeta),
+        DMatrix::from_element(1, 1, 1.0),
+        vec![force],
+        vec![NonlinearElement::cubic(0, None, gamma)],
+    )
+    .unwrap()
+}
+
 /// The paper's NPPF-controlled Duffing oscillator, eq. (5)-(6) written out here
 /// independently of the PPF crate (which the engine must not depend on): g = 0.05, μ = 1,
 /// α from eq. (14), β from eq. (37), ζ = 1 %.
