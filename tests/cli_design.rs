@@ -62,6 +62,68 @@ fn design_of_the_test_bed() {
     let nppf = f(&v["nppf"]["largest_equal_peak_force_n"]);
     assert!(nppf > lppf, "NPPF {nppf} vs LPPF {lppf}");
     assert!(f(&v["lppf"]["stability_margin"]) > 0.0);
+
+    // The reductions are 20 log10 of amplitude ratios: at 0.1 mN against the linear
+    // closed forms (no control peaks at 1 / (2 zeta sqrt(1 - zeta^2)) / k_t).
+    let none_linear = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt()) / k_t;
+    let db = f(&levels[0]["lppf"]["peak_reduction_db"]);
+    let expected = 20.0 * (none_linear / linear_max).log10();
+    assert!((db - expected).abs() < 1e-3, "{db} dB vs {expected} dB");
+
+    // The worst case agrees with `frf --all` at every level: the largest of the main
+    // branch (any point) and of the stable points of every other branch.
+    for lv in levels {
+        for c in ["lppf", "nppf"] {
+            let e = &lv[c];
+            let worst = f(&e["worst_receptance_m_per_n"]);
+            assert!(worst >= f(&e["max_receptance_m_per_n"]));
+            assert!(f(&e["worst_reduction_db"]) <= f(&e["peak_reduction_db"]) + 1e-12);
+            let beta = if c == "nppf" { f(&e["beta"]) } else { 0.0 };
+            let args = [
+                "frf".to_string(),
+                "--all".into(),
+                "--json".into(),
+                "--controller".into(),
+                c.into(),
+                format!("--g={}", f(&v["lppf"]["g"])),
+                format!("--delta={}", f(&lv["delta"])),
+                format!("--alpha={}", f(&v["lppf"]["alpha"])),
+                "--mu=1".into(),
+                "--zeta=0.01".into(),
+                "--omega=0.5:2.5".into(),
+            ];
+            let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let beta_arg = format!("--beta={beta}");
+            if c == "nppf" {
+                args.push(&beta_arg);
+            }
+            let r = common::json(&args);
+            let mut frf_worst = 0.0f64;
+            for b in r["branches"].as_array().unwrap() {
+                let main = f(&b["id"]) == 0.0;
+                for p in b["points"].as_array().unwrap() {
+                    if main || p["stable"].as_bool().unwrap_or(false) {
+                        frf_worst = frf_worst.max(f(&p["amplitude"]) / k_t);
+                    }
+                }
+            }
+            assert!(
+                (worst - frf_worst).abs() < 2e-2 * worst && worst >= frf_worst * (1.0 - 1e-9),
+                "{c} at {} N: design {worst} vs frf --all {frf_worst}",
+                f(&lv["force_n"])
+            );
+        }
+    }
+    // At 16.5 mN the LPPF's response from rest is 0.029 m/N, but a stable isola reaches
+    // about 0.09 m/N (issue 11): worst case, isolas and no equal peaks say so.
+    let l16 = &levels[4]["lppf"];
+    assert!(f(&l16["worst_receptance_m_per_n"]) > 2.5 * f(&l16["max_receptance_m_per_n"]));
+    let iso = &l16["isolas"].as_array().unwrap()[0];
+    assert!(iso["stable"].as_bool().unwrap());
+    let range = iso["frequency_range_hz"].as_array().unwrap();
+    let wf = f(&l16["worst_frequency_hz"]);
+    assert!(f(&range[0]) <= wf && wf <= f(&range[1]));
+    assert!(!l16["equal_peaks"].as_bool().unwrap());
     for file in [
         "frf_lppf.svg",
         "frf_nppf.png",

@@ -1,23 +1,22 @@
-//! `nppf design`, the main job: for the built-in test bed (Table 1) or a design file, the
-//! tuned LPPF and NPPF (eq. 11, 14, 37 and the exact minimax), their predicted frequency
-//! responses at every excitation level by harmonic balance (section 2.4) beside the
-//! uncontrolled Duffing oscillator, the peak reduction each controller gives, the largest
-//! level at which each keeps its two peaks within 5 % of each other, and plots.
+//! `nppf design`, the main job: the tuned LPPF and NPPF for the built-in test bed (Table 1)
+//! or a design file, and what each achieves at every excitation level, from rest and in
+//! the worst case over coexisting responses (`nppf_ppf::performance`); a table or JSON,
+//! plots and a CSV.
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
-use clap::Args;
-use nppf_engine::continuation::ContinuationOptions;
-use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions, Peak};
-use nppf_engine::hb::{max_abs, HbOptions};
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use nppf_engine::continuation::Termination;
+use nppf_engine::hb::max_abs;
 use nppf_plot::{Figure, Line, CYCLE};
 use nppf_ppf::config;
-use nppf_ppf::model::{Normalised, Setup};
-use nppf_ppf::system::{normalised_system, Control};
-use nppf_ppf::tuning::design::Design;
-use serde_json::{json, Value};
+use nppf_ppf::model::Setup;
+use nppf_ppf::performance::{
+    predict, BetaRule, Performance, Prediction, PredictionOptions, ResponseSummary, Summary,
+};
 
+use crate::commands::num;
 use crate::progress::Progress;
 
 /// Arguments of `nppf design`.
@@ -37,89 +36,33 @@ pub struct DesignArgs {
         allow_hyphen_values = true
     )]
     pub omega: String,
+    /// The NPPF's beta: eq. (37), the root of eq. (36), the worst-case optimum at each
+    /// level (a level-dependent controller) or one beta best over all levels.
+    #[arg(long, value_enum, default_value_t = Beta::Series)]
+    pub beta: Beta,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
 }
 
-/// Two peaks count as equal within this relative difference.
-const EQUAL_PEAKS: f64 = 0.05;
-
-/// One predicted response: the controller, the level and the numbers drawn from it.
-struct Prediction {
-    control: Control,
-    force: f64,
-    delta: f64,
-    response: FrequencyResponse,
-    peaks: Vec<Peak>,
-    /// Largest `|y1|` over the range (a peak, or a range end when the resonance lies
-    /// beyond it) and its Ω.
-    max: (f64, f64),
+/// `--beta`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Beta {
+    Series,
+    Exact,
+    Optimal,
+    Robust,
 }
 
-impl Prediction {
-    fn equal_peaks(&self) -> bool {
-        equal_peaks(
-            &self.peaks.iter().map(|p| p.amplitude).collect::<Vec<_>>(),
-            self.max.1,
-        )
+impl From<Beta> for BetaRule {
+    fn from(b: Beta) -> Self {
+        match b {
+            Beta::Series => BetaRule::Series,
+            Beta::Exact => BetaRule::Exact,
+            Beta::Optimal => BetaRule::Optimal,
+            Beta::Robust => BetaRule::Robust,
+        }
     }
-}
-
-/// The design's criterion: the two highest interior peaks within [`EQUAL_PEAKS`] of each
-/// other, and no larger response anywhere in the range (`max`, range ends included).
-pub fn equal_peaks(peaks: &[f64], max: f64) -> bool {
-    let mut v = peaks.to_vec();
-    v.sort_by(|a, b| b.total_cmp(a));
-    v.len() >= 2 && (v[0] - v[1]) / v[1] <= EQUAL_PEAKS && max <= v[0] * (1.0 + 1e-9)
-}
-
-/// Harmonics of every prediction (the paper's 5).
-const HARMONICS: usize = 5;
-
-/// `max |y1|` of a coefficient vector of the PPF system.
-fn y1(x: &[f64]) -> f64 {
-    max_abs(x, x.len() / (2 * HARMONICS + 1), HARMONICS, 0)
-}
-
-fn name(c: Control) -> &'static str {
-    match c {
-        Control::None => "none",
-        Control::Lppf => "lppf",
-        Control::Nppf => "nppf",
-    }
-}
-
-fn predict(p: &Normalised, control: Control, range: [f64; 2], force: f64) -> Result<Prediction> {
-    let sys = normalised_system(p, control)?;
-    let options = FrfOptions {
-        hb: HbOptions {
-            harmonics: HARMONICS,
-            time_samples: None,
-        },
-        continuation: ContinuationOptions {
-            omega_start: range[0],
-            omega_end: range[1],
-            ..Default::default()
-        },
-        skip_stability: false,
-    };
-    let response = frequency_response(&sys, &options, |_| {})?;
-    let peaks = peaks(&sys, &options, &response, y1)?;
-    let max = response
-        .points()
-        .iter()
-        .map(|pt| (pt.omega, y1(&pt.x)))
-        .chain(peaks.iter().map(|pk| (pk.omega, pk.amplitude)))
-        .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-    Ok(Prediction {
-        control,
-        force,
-        delta: p.delta,
-        response,
-        peaks,
-        max,
-    })
 }
 
 /// Runs `nppf design`.
@@ -128,105 +71,24 @@ pub fn run(args: &DesignArgs) -> Result<()> {
         Some(path) => config::load(path)?,
         None => Setup::table1(),
     };
-    if setup.excitation.levels.is_empty() {
-        bail!("excitation.levels: the design file needs at least one excitation level");
-    }
-    let range = super::system_args::parse_range("--omega", &args.omega)?;
-    if range[0] > range[1] {
-        bail!(
-            "--omega: give the range as MIN:MAX with MIN < MAX, got {}",
-            args.omega
-        );
-    }
-    let design = Design::from_setup(&setup)?;
-    let n = &design.normalised;
-    let dim = design.dimensional.as_ref().expect("a setup has a plant");
-    let levels = design.excitation_levels.clone().unwrap_or_default();
-    let params = |delta: f64, control: Control| Normalised {
-        omega_1: dim.omega_1,
-        mu: n.mu_opt,
-        g: if control == Control::None { 0.0 } else { n.g },
-        delta,
-        beta: if control == Control::Nppf {
-            n.beta_opt_series
-        } else {
-            0.0
-        },
-        alpha: n.alpha_opt,
-        zeta: setup.plant.zeta,
+    let options = PredictionOptions {
+        omega: super::system_args::parse_range("--omega", &args.omega)?,
+        beta: args.beta.into(),
+        ..Default::default()
     };
     let mut progress = Progress::bar("design");
-    let controls = [Control::None, Control::Lppf, Control::Nppf];
-    let mut predictions = Vec::new();
-    for (i, level) in levels.iter().enumerate() {
-        for control in controls {
-            predictions.push(predict(
-                &params(level.delta, control),
-                control,
-                range,
-                level.force,
-            )?);
-        }
-        progress.set_fraction((i + 1) as f64 / levels.len() as f64);
-    }
+    let performance = predict(&setup, &options, |f| progress.set_fraction(f))?;
     progress.finish();
+    let summary = performance.summary();
 
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    let k_t = setup.plant.k_t();
-    let hz = dim.omega_1 / std::f64::consts::TAU;
-    for control in controls {
-        let mut fig = Figure::new().x_label("f (Hz)").y_label("max |x| / F (m/N)");
-        for (i, p) in predictions
-            .iter()
-            .filter(|p| p.control == control)
-            .enumerate()
-        {
-            let pts = p.response.points();
-            let f: Vec<f64> = pts.iter().map(|q| q.omega * hz).collect();
-            let y: Vec<f64> = pts.iter().map(|q| y1(&q.x) / k_t).collect();
-            let stable: Vec<bool> = (0..pts.len())
-                .map(|j| p.response.stable(j).unwrap_or(true))
-                .collect();
-            fig.add(
-                Line::new(&f, &y)
-                    .stability(&stable)
-                    .colour(CYCLE[i % CYCLE.len()])
-                    .label(format!("F = {} mN", p.force * 1e3)),
-            );
-        }
-        crate::plots::save(&fig, &args.out.join(format!("frf_{}.svg", name(control))))?;
-        crate::plots::save(&fig, &args.out.join(format!("frf_{}.png", name(control))))?;
-    }
-    super::write_file(&args.out.join("frf.csv"), |w| {
-        writeln!(
-            w,
-            "controller,force_n,frequency_hz,receptance_m_per_n,stable"
-        )?;
-        for p in &predictions {
-            for (j, q) in p.response.points().iter().enumerate() {
-                let stable = p.response.stable(j).map_or(1, |s| s as u8);
-                writeln!(
-                    w,
-                    "{},{},{:.6},{:.8e},{stable}",
-                    name(p.control),
-                    p.force,
-                    q.omega * hz,
-                    y1(&q.x) / k_t
-                )?;
-            }
-        }
-        Ok(())
-    })?;
-
-    let summary = summary(&design, &predictions, range, k_t, hz, setup.plant.zeta);
-    std::fs::write(
-        args.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )
-    .map_err(|e| anyhow::anyhow!("cannot write summary.json: {e}"))?;
+    plot(&performance, &args.out)?;
+    write_csv(&performance, &args.out.join("frf.csv"))?;
+    let json = serde_json::to_string_pretty(&summary)?;
+    super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{json}");
     } else {
         print!("{}", table(&summary));
         println!(
@@ -237,122 +99,203 @@ pub fn run(args: &DesignArgs) -> Result<()> {
     Ok(())
 }
 
-fn summary(
-    d: &Design,
-    predictions: &[Prediction],
-    range: [f64; 2],
-    k_t: f64,
-    hz: f64,
-    zeta: f64,
-) -> Value {
-    let n = &d.normalised;
-    let dim = d.dimensional.as_ref().expect("a setup has a plant");
-    let per_level: Vec<Value> = predictions
-        .chunks(3)
-        .map(|c| {
-            let none = c[0].max.1;
-            let entry = |p: &Prediction| {
-                json!({
-                    "max_receptance_m_per_n": p.max.1 / k_t,
-                    "max_frequency_hz": p.max.0 * hz,
-                    "peak_reduction_db": 20.0 * (none / p.max.1).log10(),
-                    "equal_peaks": p.equal_peaks(),
-                    "peaks": p.peaks.iter().map(|pk| json!({"frequency_hz": pk.omega * hz, "receptance_m_per_n": pk.amplitude / k_t})).collect::<Vec<_>>(),
-                    "bifurcations": p.response.bifurcations.iter().map(|b| json!({"kind": b.kind.name(), "frequency_hz": b.omega * hz})).collect::<Vec<_>>(),
-                })
-            };
-            json!({
-                "force_n": c[0].force,
-                "delta": c[0].delta,
-                "none": { "max_receptance_m_per_n": none / k_t, "max_frequency_hz": c[0].max.0 * hz,
-                          "at_range_end": (c[0].max.0 - range[1]).abs() < 1e-9 },
-                "lppf": entry(&c[1]),
-                "nppf": entry(&c[2]),
-            })
-        })
-        .collect();
-    let largest = |control: Control| {
-        predictions
-            .iter()
-            .filter(|p| p.control == control && p.equal_peaks())
-            .map(|p| p.force)
-            .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))))
-    };
-    json!({
-        "lppf": {
-            "g": n.g, "mu": n.mu_opt, "alpha": n.alpha_opt,
-            "omega_f_rad_s": dim.omega_f, "g1_max": n.g_max * k_t * dim.omega_1 * dim.omega_1,
-            "stability_margin": 1.0 - n.g / n.g_max,
-            "minimax": { "mu": n.minimax.mu, "alpha": n.minimax.alpha, "peak": n.minimax.peak },
-            "largest_equal_peak_force_n": largest(Control::Lppf),
-        },
-        "nppf": {
-            "g": n.g, "mu": n.mu_opt, "alpha": n.alpha_opt, "beta": n.beta_opt_series, "beta_exact": n.beta_opt_exact,
-            "kappa": dim.kappa_series, "kappa_exact": dim.kappa_exact,
-            "largest_equal_peak_force_n": largest(Control::Nppf),
-        },
-        "zeta": zeta,
-        "natural_frequency_hz": hz,
-        "omega_range": range,
-        "levels": per_level,
+/// The three predictions of a level with their names.
+fn named(l: &nppf_ppf::performance::LevelPrediction) -> [(&'static str, &Prediction); 3] {
+    [("none", &l.none), ("lppf", &l.lppf), ("nppf", &l.nppf)]
+}
+
+/// `max |y1|` of a coefficient vector of the PPF system.
+fn y1(x: &[f64], harmonics: usize) -> f64 {
+    max_abs(x, x.len() / (2 * harmonics + 1), harmonics, 0)
+}
+
+/// `frf_none`, `frf_lppf`, `frf_nppf` (SVG and PNG): every level's main branch, and its
+/// detached branches thinner in the same colour; unstable parts dashed.
+fn plot(perf: &Performance, out: &std::path::Path) -> Result<()> {
+    let (m_per_n, hz) = perf.scales();
+    let h = perf.options.harmonics;
+    for (c, title) in [(0, "No control"), (1, "LPPF"), (2, "NPPF")] {
+        let title = match (c, perf.options.beta) {
+            (2, rule) => format!("{title} (beta: {}); dashed: unstable", rule.name()),
+            _ => format!("{title}; dashed: unstable"),
+        };
+        let mut fig = Figure::new()
+            .title(title)
+            .x_label("f (Hz)")
+            .y_label("max |x| / F (m/N)");
+        let mut name = "";
+        for (i, level) in perf.levels.iter().enumerate() {
+            let (n, p) = named(level)[c];
+            name = n;
+            let colour = CYCLE[i % CYCLE.len()];
+            let label = format!("F = {} mN", num(level.force * 1e3));
+            let branches = std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
+            let mut labelled = [false; 2];
+            for (j, r) in branches.enumerate() {
+                let pts = r.points();
+                let f: Vec<f64> = pts.iter().map(|q| q.omega * hz).collect();
+                let y: Vec<f64> = pts.iter().map(|q| y1(&q.x, h) * m_per_n).collect();
+                let stable: Vec<bool> = (0..pts.len())
+                    .map(|k| r.stable(k).unwrap_or(true))
+                    .collect();
+                let line = Line::new(&f, &y)
+                    .stability(&stable)
+                    .colour(colour)
+                    .width(if j == 0 { 1.5 } else { 1.0 });
+                // One legend entry for the main branch, one per kind of detached branch.
+                let closed = r.branch.termination == Termination::Closed;
+                fig.add(if j == 0 {
+                    line.label(label.clone())
+                } else if !std::mem::replace(&mut labelled[closed as usize], true) {
+                    line.label(format!(
+                        "{label}, {}",
+                        if closed { "isola" } else { "detached" }
+                    ))
+                } else {
+                    line
+                });
+            }
+        }
+        crate::plots::save(&fig, &out.join(format!("frf_{name}.svg")))?;
+        crate::plots::save(&fig, &out.join(format!("frf_{name}.png")))?;
+    }
+    Ok(())
+}
+
+/// `frf.csv`: one row per point of every branch.
+fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
+    let (m_per_n, hz) = perf.scales();
+    let h = perf.options.harmonics;
+    super::write_file(path, |w| {
+        writeln!(
+            w,
+            "controller,force_n,branch,frequency_hz,receptance_m_per_n,stable"
+        )?;
+        for level in &perf.levels {
+            for (name, p) in named(level) {
+                let branches =
+                    std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
+                for (b, r) in branches.enumerate() {
+                    for (j, q) in r.points().iter().enumerate() {
+                        let stable = r.stable(j).map_or(1, |s| s as u8);
+                        writeln!(
+                            w,
+                            "{name},{},{b},{:.6},{:.8e},{stable}",
+                            level.force,
+                            q.omega * hz,
+                            y1(&q.x, h) * m_per_n
+                        )?;
+                    }
+                }
+            }
+        }
+        Ok(())
     })
 }
 
-fn table(s: &Value) -> String {
-    let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+/// The human-readable summary.
+fn table(s: &Summary) -> String {
     let mut t = String::new();
-    let (l, np) = (&s["lppf"], &s["nppf"]);
+    let (l, np) = (&s.lppf, &s.nppf);
     t.push_str(&format!(
-        "LPPF: g = {:.5}, mu = {}, alpha = {:.5}, omega_f = {:.4} rad/s; stability margin 1 - g/mu^2 = {:.3}\n",
-        f(&l["g"]), f(&l["mu"]), f(&l["alpha"]), f(&l["omega_f_rad_s"]), f(&l["stability_margin"])
+        "LPPF: g = {}, mu = {}, alpha = {}, omega_f = {} rad/s; stability margin 1 - g/mu^2 = {}\n",
+        num(l.g),
+        num(l.mu),
+        num(l.alpha),
+        num(l.omega_f_rad_s),
+        num(l.stability_margin)
     ));
+    let beta = match np.beta_rule {
+        BetaRule::Series => format!("beta = {} (eq. 37)", num(np.beta)),
+        BetaRule::Exact => format!("beta = {} (root of eq. 36)", num(np.beta_exact)),
+        BetaRule::Optimal => "beta optimised for the worst case at each level (column beta)".into(),
+        BetaRule::Robust => format!(
+            "beta = {}, the one best over all levels",
+            num(s.levels[0].nppf.beta.unwrap_or(f64::NAN))
+        ),
+    };
     t.push_str(&format!(
-        "NPPF: the same, with beta = {:.5} (eq. 37; root of eq. 36: {:.5}), kappa = {:.4e}\n\n",
-        f(&np["beta"]),
-        f(&np["beta_exact"]),
-        f(&np["kappa"])
+        "NPPF: the same, with {beta}; eq. (37) {}, root of eq. (36) {}\n\n",
+        num(np.beta),
+        num(np.beta_exact)
     ));
-    t.push_str("  F (mN)   delta     none max (m/N)   LPPF max (m/N)  reduction  equal   NPPF max (m/N)  reduction  equal\n");
-    for lv in s["levels"].as_array().into_iter().flatten() {
-        let yn = |v: &Value| {
-            if v.as_bool().unwrap_or(false) {
-                "yes"
-            } else {
-                "no"
-            }
-        };
-        t.push_str(&format!(
-            "  {:<8} {:<9.5} {:<16} {:<15.5} {:<5.1} dB  {:<7} {:<15.5} {:<5.1} dB  {}\n",
-            f(&lv["force_n"]) * 1e3,
-            f(&lv["delta"]),
+    t.push_str(
+        "receptance max |x|/F (m/N): from rest (main branch) and worst (any stable response, isolas included)\n",
+    );
+    t.push_str(&format!(
+        "  {:<7} {:<8} {:<10} | {:<8} {:<8} {:<8} {:<8} {:<5} | {:<8} {:<8} {:<8} {:<8} {:<8} {:<5}\n",
+        "F (mN)", "delta", "none", "LPPF", "dB", "worst", "dB", "equal", "beta", "NPPF", "dB", "worst", "dB", "equal"
+    ));
+    let cols = |r: &ResponseSummary| {
+        format!(
+            "{:<8} {:<8} {:<8} {:<8} {:<5}",
+            format!("{:.5}", r.max_receptance_m_per_n),
+            format!("{:.1}", r.peak_reduction_db.unwrap_or(f64::NAN)),
             format!(
                 "{:.5}{}",
-                f(&lv["none"]["max_receptance_m_per_n"]),
-                if lv["none"]["at_range_end"].as_bool().unwrap_or(false) {
-                    "+"
+                r.worst_receptance_m_per_n,
+                if r.worst_receptance_m_per_n > r.max_receptance_m_per_n * (1.0 + 1e-9) {
+                    "!"
                 } else {
                     ""
                 }
             ),
-            f(&lv["lppf"]["max_receptance_m_per_n"]),
-            f(&lv["lppf"]["peak_reduction_db"]),
-            yn(&lv["lppf"]["equal_peaks"]),
-            f(&lv["nppf"]["max_receptance_m_per_n"]),
-            f(&lv["nppf"]["peak_reduction_db"]),
-            yn(&lv["nppf"]["equal_peaks"]),
+            format!("{:.1}", r.worst_reduction_db.unwrap_or(f64::NAN)),
+            if r.equal_peaks { "yes" } else { "no" }
+        )
+    };
+    for lv in &s.levels {
+        t.push_str(&format!(
+            "  {:<7} {:<8} {:<10} | {} | {:<8} {}\n",
+            num(lv.force_n * 1e3),
+            format!("{:.5}", lv.delta),
+            format!(
+                "{:.5}{}",
+                lv.none.max_receptance_m_per_n,
+                if lv.none.at_range_end { "+" } else { "" }
+            ),
+            cols(&lv.lppf),
+            format!("{:.4}", lv.nppf.beta.unwrap_or(f64::NAN)),
+            cols(&lv.nppf),
         ));
     }
-    let largest = |v: &Value| {
-        v.as_f64()
-            .map_or("none".into(), |x| format!("{} mN", x * 1e3))
-    };
+    let largest = |v: Option<f64>| v.map_or("none".into(), |x| format!("{} mN", num(x * 1e3)));
     t.push_str(&format!(
-        "\nlargest level with equal peaks (within 5 %): LPPF {}, NPPF {}\n",
-        largest(&l["largest_equal_peak_force_n"]),
-        largest(&np["largest_equal_peak_force_n"])
+        "\nlargest level with equal peaks (within 5 %, no larger stable response elsewhere): LPPF {}, NPPF {}\n",
+        largest(l.largest_equal_peak_force_n),
+        largest(np.largest_equal_peak_force_n)
     ));
-    if t.contains("+ ") {
-        t.push_str("(+: the uncontrolled resonance lies beyond the range; its reduction is a lower bound)\n");
+    let mut notes = Vec::new();
+    for lv in &s.levels {
+        for (name, r) in [("LPPF", &lv.lppf), ("NPPF", &lv.nppf)] {
+            for iso in r.isolas.iter() {
+                if let (Some(m), Some(f)) = (
+                    iso.max_stable_receptance_m_per_n,
+                    iso.max_stable_frequency_hz,
+                ) {
+                    notes.push(format!(
+                        "  {name} at {} mN: a stable {} over {:.2}-{:.2} Hz reaching {:.5} m/N at {:.2} Hz\n",
+                        num(lv.force_n * 1e3),
+                        if iso.closed { "isola" } else { "detached branch" },
+                        iso.frequency_range_hz[0],
+                        iso.frequency_range_hz[1],
+                        m,
+                        f
+                    ));
+                }
+            }
+        }
+    }
+    if !notes.is_empty() {
+        t.push_str("!: a stable response coexists above the one from rest; a disturbance can put the structure there:\n");
+        for n in notes {
+            t.push_str(&n);
+        }
+    }
+    if s.levels.iter().any(|l| l.none.at_range_end) {
+        t.push_str(
+            "+: the uncontrolled resonance lies beyond the range; its reduction is a lower bound\n",
+        );
     }
     t
 }

@@ -181,7 +181,7 @@ pub fn detuning_delta(control: Control) -> Result<Option<f64>> {
         let r = solve(&paper_params(delta, beta), control, RANGE)?;
         let peaks: Vec<f64> = r.peaks.iter().map(|p| p.amplitude).collect();
         // The design's criterion: a resonance beyond the range counts as unequal too.
-        if !crate::commands::design::equal_peaks(&peaks, r.max().1) {
+        if !nppf_ppf::performance::equal_peaks(&peaks, r.max().1) {
             return Ok(Some(delta));
         }
     }

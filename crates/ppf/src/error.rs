@@ -22,6 +22,9 @@ pub enum PpfError {
     /// A numerical solve that did not converge.
     #[error("{step}: {reason}")]
     NoConvergence { step: String, reason: String },
+    /// The engine refused an input or failed to solve.
+    #[error(transparent)]
+    Engine(#[from] nppf_engine::EngineError),
 }
 
 impl PpfError {
