@@ -1,8 +1,10 @@
 //! `nppf optimize`: the NPPF's cubic coefficient β that minimises the largest response
-//! over the frequency range at a given δ (full harmonic balance, isolas included and
-//! continued in β), beside the fixed rules eq. (37) and (36); with `--delta-range`, the one
-//! β best over a range of δ. The β range starts at 4 times the rules and is doubled while
-//! the best value lies at its end (`at_bound` if it still does after the last doubling);
+//! over the frequency range at a given δ (full harmonic balance), beside the fixed rules
+//! eq. (37) and (36); with `--delta-range`, the one β best over a range of δ.
+//! `--objective worst` (the default) minimises the largest response over the main branch
+//! and its isolas (continued in β), `from-rest` the main branch's alone; both figures are
+//! printed for each β. The β range starts at 4 times the rules and is doubled while the
+//! best value lies at its end (`at_bound` if it still does after the last doubling);
 //! `at_range_end` when the largest response lies at an end of `--omega`.
 
 use anyhow::{bail, Result};
@@ -11,29 +13,40 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta_search, robust_beta_search, MAX_DOUBLINGS};
+use nppf_ppf::tuning::forcing::{
+    optimal_beta_search, robust_beta_search, BetaOptimum, Largest, Objective, MAX_DOUBLINGS,
+};
 use nppf_ppf::tuning::{lppf, nppf};
-use serde_json::json;
+use serde_json::{json, Value};
 
 use super::system_args::parse_range;
+use crate::progress::Progress;
 
 /// Arguments of `nppf optimize`.
 #[derive(Args, Debug)]
 pub struct OptimizeArgs {
-    /// Controller: only `nppf` has a β to optimise.
-    #[arg(long, default_value = "nppf")]
+    /// Kept for compatibility: only `nppf` has a β to optimise.
+    #[arg(long, default_value = "nppf", hide = true)]
     pub controller: String,
+    /// What β minimises: `worst`, the largest response over the main branch and every
+    /// isola (what a disturbance can bring), or `from-rest`, the main branch's largest
+    /// peak alone (the response reached from rest sweeping up from the low end of --omega:
+    /// what eq. 36-37 tune). Both figures are printed either way.
+    #[arg(long, default_value = "worst", value_parser = ["worst", "from-rest"])]
+    pub objective: String,
     /// Normalised gain g (eq. 4); μ and α from eq. (11) and (14).
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub g: f64,
-    /// Normalised nonlinearity δ.
-    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
+    /// Normalised nonlinearity δ (the paper's 0.003, as `frf`).
+    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
     pub delta: f64,
     /// Modal damping ratio of the primary.
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub zeta: f64,
-    /// Frequency range MIN:MAX; wide enough for the resonances of the merged branch.
-    #[arg(long, default_value = "0.6:2.4")]
+    /// Frequency range MIN:MAX. Wider than `frf`'s 0.6:1.5: at larger δ (or β) the isola's
+    /// and the merged branch's resonances lie beyond Ω = 1.5, and a narrower range would
+    /// hide the worst case.
+    #[arg(long, default_value = "0.6:2.4", allow_hyphen_values = true)]
     pub omega: String,
     /// Harmonics of the balance.
     #[arg(long, default_value_t = 5)]
@@ -41,9 +54,10 @@ pub struct OptimizeArgs {
     /// Also the one β best over δ in A:B (`--deltas` values).
     #[arg(long, value_name = "A:B")]
     pub delta_range: Option<String>,
-    /// Number of δ values in `--delta-range`.
-    #[arg(long, default_value_t = 5)]
-    pub deltas: usize,
+    /// Number of δ values in `--delta-range`, at least 2 (default 5); only with
+    /// `--delta-range`.
+    #[arg(long)]
+    pub deltas: Option<usize>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +71,10 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
             args.controller
         );
     }
+    let objective: Objective = args
+        .objective
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
     if !(args.g > 0.0 && args.g < 1.0) {
         bail!("--g: must be in (0, 1), got {}", args.g);
     }
@@ -79,19 +97,21 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     let omega = parse_range("--omega", &args.omega)?;
     super::warn_isola_resolution(omega, 40);
     // Checked before the search, which takes seconds.
-    let deltas: Option<Vec<f64>> = match &args.delta_range {
-        Some(range) => {
+    let deltas: Option<Vec<f64>> = match (&args.delta_range, args.deltas) {
+        (None, Some(_)) => bail!("--deltas: only with --delta-range A:B (the δ values it spans)"),
+        (None, None) => None,
+        (Some(range), n) => {
             let [a, b] = parse_range("--delta-range", range)?;
-            if args.deltas < 2 {
-                bail!("--deltas: at least 2, got {}", args.deltas);
+            let n = n.unwrap_or(5);
+            if n < 2 {
+                bail!("--deltas: at least 2, got {n}");
             }
             Some(
-                (0..args.deltas)
-                    .map(|i| a + (b - a) * i as f64 / (args.deltas - 1) as f64)
+                (0..n)
+                    .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
                     .collect(),
             )
         }
-        None => None,
     };
     let options = FrfOptions {
         hb: HbOptions {
@@ -120,62 +140,127 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     // 2^MAX_DOUBLINGS times (`at_bound` when the best value is still there).
     let beta_max = 4.0 * series.max(exact);
     let rules = [series, exact];
-    let best = optimal_beta_search(&p, &options, beta_max, &rules)?;
-    let (beta, peak) = (best.beta, best.peak);
+    let mut progress = Progress::bar("optimize");
+    let best = optimal_beta_search(&p, &options, beta_max, &rules, objective, |s| {
+        progress.set_fraction(s.fraction())
+    })?;
+    progress.finish();
+    let robust = match &deltas {
+        Some(deltas) => {
+            let mut progress = Progress::bar("optimize over --delta-range");
+            let r = robust_beta_search(&p, deltas, &options, beta_max, &rules, objective, |s| {
+                progress.set_fraction(s.fraction())
+            })?;
+            progress.finish();
+            Some(r)
+        }
+        None => None,
+    };
     // At the rules with every isola the search met (the probe search alone may miss one).
-    let (peak_series, peak_exact) = (best.at_rules[0], best.at_rules[1]);
+    let [at_series, at_exact] = [best.rules_largest[0], best.rules_largest[1]];
     let mut out = json!({
+        "objective": objective.name(),
         "delta": args.delta, "g": g,
-        "beta": beta, "peak": peak,
-        "beta_series": series, "peak_series": peak_series,
-        "beta_exact": exact, "peak_exact": peak_exact,
+        "beta": best.beta, "peak": best.peak,
+        "omega_peak": best.omega, "at_range_end": best.at_range_end,
         "beta_searched": [0.0, best.beta_max],
         "at_bound": best.at_bound,
-        "omega_peak": best.omega, "at_range_end": best.at_range_end,
+        "beta_series": series, "peak_series": best.at_rules[0],
+        "beta_exact": exact, "peak_exact": best.at_rules[1],
     });
-    if let Some(deltas) = deltas {
-        let r = robust_beta_search(&p, &deltas, &options, beta_max, &rules)?;
-        out["robust"] = json!({
-            "deltas": deltas, "beta": r.beta, "worst_peak": r.peak,
+    figures(&mut out, "", &best.largest, true);
+    figures(&mut out, "series_", &at_series, false);
+    figures(&mut out, "exact_", &at_exact, false);
+    if let (Some(deltas), Some(r)) = (&deltas, &robust) {
+        let mut robust = json!({
+            "deltas": deltas, "beta": r.beta, "peak": r.peak,
             "beta_searched": [0.0, r.beta_max], "at_bound": r.at_bound,
             "omega_peak": r.omega, "at_range_end": r.at_range_end,
         });
+        figures(&mut robust, "", &r.largest, true);
+        out["robust"] = robust;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!(
-            "delta = {}: optimal beta = {beta:.5} gives max |y1| = {peak:.4}",
-            args.delta
+        print_table(
+            args,
+            objective,
+            &best,
+            &rules,
+            robust.as_ref(),
+            deltas.as_deref(),
         );
-        if best.at_bound {
-            println!(
-                "  (at the end of the range searched, [0, {:.4}] after {MAX_DOUBLINGS} doublings: \
-                 a bound, not a minimum)",
-                best.beta_max
-            );
-        }
-        if best.at_range_end {
-            println!(
-                "  (the largest response is at the end of --omega, Omega = {}: the resonance lies \
-                 beyond it; widen the range)",
-                best.omega
-            );
-        }
-        println!("  eq. (37) beta = {series:.5}: {peak_series:.4};  root of (36) beta = {exact:.5}: {peak_exact:.4}");
-        if let Some(r) = out.get("robust") {
-            println!(
-                "  one beta for delta in {}: {:.5} (worst max |y1| {:.4})",
-                args.delta_range.as_deref().unwrap_or(""),
-                r["beta"],
-                r["worst_peak"]
-            );
-            if r["at_bound"].as_bool() == Some(true) {
-                println!(
-                    "  (that beta is at the end of the range searched: a bound, not a minimum)"
-                );
-            }
-        }
     }
     Ok(())
+}
+
+/// `peak_{prefix}worst` and `peak_{prefix}from_rest` (and their `omega_` when `omega`).
+fn figures(out: &mut Value, prefix: &str, l: &Largest, omega: bool) {
+    out[format!("peak_{prefix}worst")] = json!(l.worst.peak);
+    out[format!("peak_{prefix}from_rest")] = json!(l.from_rest.peak);
+    if omega {
+        out[format!("omega_{prefix}worst")] = json!(l.worst.omega);
+        out[format!("omega_{prefix}from_rest")] = json!(l.from_rest.omega);
+    }
+}
+
+/// The human-readable answer: the β found and the rules, each with both figures.
+fn print_table(
+    args: &OptimizeArgs,
+    objective: Objective,
+    best: &BetaOptimum,
+    rules: &[f64; 2],
+    robust: Option<&BetaOptimum>,
+    deltas: Option<&[f64]>,
+) {
+    let what = match objective {
+        Objective::Worst => "the worst case (main branch and isolas)",
+        Objective::FromRest => "the main branch's peak (from rest)",
+    };
+    println!("delta = {}: beta minimising {what}", args.delta);
+    println!(
+        "  {:<14} {:>9}  {:>14}  {:>14}",
+        "", "beta", "worst |y1|", "from rest |y1|"
+    );
+    let row = |name: &str, beta: f64, l: &Largest| {
+        println!(
+            "  {name:<14} {beta:>9.5}  {:>14.4}  {:>14.4}",
+            l.worst.peak, l.from_rest.peak
+        )
+    };
+    row("optimum", best.beta, &best.largest);
+    row("eq. (37)", rules[0], &best.rules_largest[0]);
+    row("root of (36)", rules[1], &best.rules_largest[1]);
+    if best.at_bound {
+        println!(
+            "  (the optimum is at the end of the range searched, [0, {:.4}] after \
+             {MAX_DOUBLINGS} doublings: a bound, not a minimum)",
+            best.beta_max
+        );
+    }
+    if best.at_range_end {
+        println!(
+            "  (its largest response is at the end of --omega, Omega = {:.4}: the resonance \
+             lies beyond it; widen the range)",
+            best.omega
+        );
+    }
+    if let (Some(r), Some(d)) = (robust, deltas) {
+        row("one beta (*)", r.beta, &r.largest);
+        println!(
+            "  (*) best over {} values of delta in {}, each figure the largest over them",
+            d.len(),
+            args.delta_range.as_deref().unwrap_or("")
+        );
+        if r.at_bound {
+            println!("  (that beta is at the end of the range searched: a bound, not a minimum)");
+        }
+        if r.at_range_end {
+            println!(
+                "  (its largest response is at the end of --omega, Omega = {:.4}: widen the range)",
+                r.omega
+            );
+        }
+    }
 }

@@ -10,7 +10,7 @@ use nppf_plot::{Dash, Figure, Line, Marker, Markers, Scale, CYCLE};
 use crate::commands::loci::add_loci;
 use nppf_ppf::loci::{equal_peak_bandwidth, loci, CriticalKind, Parameter};
 use nppf_ppf::system::Control;
-use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, Objective};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 use super::{options, paper_params, Output, Section};
@@ -116,6 +116,8 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
             &opts,
             4.0 * exact,
             &[series, exact],
+            Objective::Worst,
+            |_| {},
         )?;
         let (s37, s36, b, best) = (found.at_rules[0], found.at_rules[1], found.beta, found.peak);
         at_bound |= found.at_bound;

@@ -7,7 +7,7 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, Objective};
 use nppf_ppf::tuning::lppf::{alpha_opt, MU_OPT};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 use std::hint::black_box;
@@ -49,8 +49,15 @@ fn search(c: &mut Criterion) {
     let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
     c.bench_function("optimal_beta_delta_0.004", |b| {
         b.iter(|| {
-            optimal_beta_search(black_box(&params(0.0)), &options(), 4.0 * rules[1], &rules)
-                .unwrap()
+            optimal_beta_search(
+                black_box(&params(0.0)),
+                &options(),
+                4.0 * rules[1],
+                &rules,
+                Objective::Worst,
+                |_| {},
+            )
+            .unwrap()
         })
     });
 }

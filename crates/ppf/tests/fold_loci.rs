@@ -11,7 +11,7 @@ use nppf_ppf::isola::isolas;
 use nppf_ppf::loci::{loci, CriticalKind, Loci, Parameter};
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
-use nppf_ppf::tuning::forcing::optimal_beta_search;
+use nppf_ppf::tuning::forcing::{optimal_beta_search, Objective};
 
 mod support;
 
@@ -199,7 +199,8 @@ fn past_the_merge_the_optimal_beta_is_where_the_isola_dies_in_beta() {
         skip_stability: true,
         ..options()
     };
-    let o = optimal_beta_search(&p, &fast, 4.0 * series, &[series]).unwrap();
+    let o =
+        optimal_beta_search(&p, &fast, 4.0 * series, &[series], Objective::Worst, |_| {}).unwrap();
     assert!(!o.at_bound);
     assert!(
         (o.beta - death).abs() < 2e-3 * death,

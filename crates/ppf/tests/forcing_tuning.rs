@@ -9,7 +9,7 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, TrackedObjective};
+use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, Objective, TrackedObjective};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 const G: f64 = 0.05;
@@ -46,7 +46,7 @@ fn the_search_goes_past_the_old_bound_to_where_the_isola_vanishes() {
     let (p, options) = (params(0.005), options());
     let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
     let old_bound = 4.0 * rules[0];
-    let o = optimal_beta_search(&p, &options, old_bound, &rules).unwrap();
+    let o = optimal_beta_search(&p, &options, old_bound, &rules, Objective::Worst, |_| {}).unwrap();
     assert!(!o.at_bound && !o.at_range_end, "{o:?}");
     assert!(o.beta > 1.5 * old_bound && o.beta < o.beta_max, "{o:?}");
     // Never above the rules, and the rules' values are no lower than the probe search's.

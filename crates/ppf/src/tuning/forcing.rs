@@ -4,9 +4,19 @@
 //! included; and the one β that is best over a range of δ (a controller with fixed
 //! coefficients).
 //!
-//! The objective is the maximum over the main branch, its isolas and the solutions at the
-//! two ends of the range of `max_t |y1(t)|` (refined peaks; a range end where a resonance
-//! lies beyond it, which [`BetaOptimum::at_range_end`] reports). It is not smooth
+//! Two objectives ([`Objective`]), both computed at every β evaluated so that a result
+//! carries both figures ([`Largest`]):
+//!
+//! - [`Objective::Worst`] (the default): the maximum over the main branch, its isolas and
+//!   the solutions at the two ends of the range of `max_t |y1(t)|` (refined peaks; a range
+//!   end where a resonance lies beyond it, which [`BetaOptimum::at_range_end`] reports):
+//!   the largest response a disturbance can bring.
+//! - [`Objective::FromRest`]: the maximum over the main branch alone, the response reached
+//!   from rest by continuation from the low end of the range, isolas ignored: what eq. (36)
+//!   and (37) tune (equal peaks of that branch). Below the isola's split the main branch
+//!   carries the isola's resonance too, so this one also jumps with β.
+//!
+//! The worst objective is not smooth
 //! (the maximum switches between the two resonances) and, where δ is large enough for an
 //! isola, not even continuous: the isola's resonance dominates until, as β grows, the isola
 //! shrinks and vanishes, and the objective drops to the main branch's peak, which then
@@ -57,13 +67,98 @@ const PROBES: usize = 40;
 /// Golden-section steps in the final bracket.
 const GOLDEN_STEPS: usize = 24;
 
+/// What a search over β minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Objective {
+    /// The largest response over the main branch, its isolas and the ends of the range.
+    #[default]
+    Worst,
+    /// The largest response of the main branch alone (from rest, continued from the low end
+    /// of the range; no isolas).
+    FromRest,
+}
+
+impl Objective {
+    /// Its name on the command line: `worst` or `from-rest`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Worst => "worst",
+            Objective::FromRest => "from-rest",
+        }
+    }
+}
+
+impl std::str::FromStr for Objective {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "worst" => Ok(Objective::Worst),
+            "from-rest" => Ok(Objective::FromRest),
+            _ => Err(format!("expected worst or from-rest, got {s:?}")),
+        }
+    }
+}
+
+/// The two figures of one β: the largest response over everything found, and over the
+/// main branch alone (never above the first).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Largest {
+    /// Over the main branch, its isolas and the ends of the range ([`Objective::Worst`]).
+    pub worst: Worst,
+    /// Over the main branch alone ([`Objective::FromRest`]).
+    pub from_rest: Worst,
+}
+
+impl Largest {
+    /// The figure `objective` minimises.
+    pub fn get(&self, objective: Objective) -> Worst {
+        match objective {
+            Objective::Worst => self.worst,
+            Objective::FromRest => self.from_rest,
+        }
+    }
+
+    /// Each figure the larger of the two (over several δ).
+    fn max(self, other: Largest) -> Largest {
+        Largest {
+            worst: self.worst.max(other.worst),
+            from_rest: self.from_rest.max(other.from_rest),
+        }
+    }
+}
+
+/// Progress of a search over β, reported after each evaluation of the objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Evaluations done.
+    pub evaluations: usize,
+    /// Evaluations the search plans so far (grows by `SCAN - 1` at each doubling of the
+    /// range).
+    pub planned: usize,
+    /// The β just evaluated.
+    pub beta: f64,
+}
+
+impl Step {
+    /// `evaluations / planned`, in `[0, 1]`.
+    pub fn fraction(&self) -> f64 {
+        (self.evaluations as f64 / self.planned.max(1) as f64).min(1.0)
+    }
+}
+
 /// The result of a search over β.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BetaOptimum {
+    /// What was minimised.
+    pub objective: Objective,
     /// The β found.
     pub beta: f64,
     /// The objective there (`max |y1|`, or its largest value over a range of δ).
     pub peak: f64,
+    /// Both figures at `beta` (each the largest over the range of δ for
+    /// [`robust_beta_search`]); `peak` is one of them.
+    pub largest: Largest,
     /// The frequency of that largest response.
     pub omega: f64,
     /// That frequency is an end of the frequency range: the resonance lies beyond it, and
@@ -78,6 +173,8 @@ pub struct BetaOptimum {
     /// The objective at each of the rules given to the search (e.g. eq. 37 and 36),
     /// evaluated at the end with every isola the search met: never below `peak`.
     pub at_rules: Vec<f64>,
+    /// Both figures at each rule (as `at_rules`).
+    pub rules_largest: Vec<Largest>,
     /// Evaluations of the objective.
     pub evaluations: usize,
 }
@@ -106,7 +203,7 @@ impl Worst {
 /// ends of the range (the one-term solutions refined, so that a branch that leaves the
 /// range without closing, which [`isolas`] does not keep, counts there).
 pub fn worst_response(p: &Normalised, options: &FrfOptions) -> Result<f64, EngineError> {
-    Ok(evaluate(p, options, &[])?.0.peak)
+    Ok(evaluate(p, options, &[])?.0.worst.peak)
 }
 
 /// A point of an isola, from which it is continued to another β.
@@ -116,17 +213,49 @@ struct Seed {
     x: Vec<f64>,
 }
 
-/// [`worst_response`] with the isolas continued from `seeds` (each with its β) as well;
-/// with a seed on every isola.
+/// The largest `max |y1|` over the points and the refined peaks of `r`, if it has points.
+fn largest_on(
+    sys: &MechanicalSystem,
+    options: &FrfOptions,
+    r: &FrequencyResponse,
+    mut worst: Worst,
+) -> Result<Worst, EngineError> {
+    let h = options.hb.harmonics;
+    let y1 = |x: &[f64]| max_abs(x, 2, h, 0);
+    for q in r.points() {
+        worst = worst.max(Worst {
+            peak: y1(&q.x),
+            omega: q.omega,
+        });
+    }
+    for pk in peaks(sys, options, r, y1)? {
+        worst = worst.max(Worst {
+            peak: pk.amplitude,
+            omega: pk.omega,
+        });
+    }
+    Ok(worst)
+}
+
+/// Both figures of `p` ([`Largest`]), with the isolas continued from `seeds` (each with
+/// its β) as well as those [`isolas`] finds; with a seed on every isola.
 fn evaluate(
     p: &Normalised,
     options: &FrfOptions,
     seeds: &[(f64, Seed)],
-) -> Result<(Worst, Vec<Seed>), EngineError> {
+) -> Result<(Largest, Vec<Seed>), EngineError> {
     let sys = normalised_system(p, Control::Nppf)?;
     let h = options.hb.harmonics;
-    let y1 = |x: &[f64]| max_abs(x, 2, h, 0);
     let main = frequency_response(&sys, options, |_| {})?;
+    let from_rest = largest_on(
+        &sys,
+        options,
+        &main,
+        Worst {
+            peak: 0.0,
+            omega: options.continuation.omega_start,
+        },
+    )?;
     let mut branches = isolas(p, Control::Nppf, options, &main, PROBES)?;
     for (beta, seed) in seeds {
         if let Some(branch) = continue_isola(p, options, *beta, seed)? {
@@ -145,23 +274,11 @@ fn evaluate(
             found.push(seed);
         }
     }
-    branches.push(main);
-    let mut worst = range_ends(p, options, &sys)?;
+    let mut worst = from_rest.max(range_ends(p, options, &sys)?);
     for r in &branches {
-        for q in r.points() {
-            worst = worst.max(Worst {
-                peak: y1(&q.x),
-                omega: q.omega,
-            });
-        }
-        for pk in peaks(&sys, options, r, y1)? {
-            worst = worst.max(Worst {
-                peak: pk.amplitude,
-                omega: pk.omega,
-            });
-        }
+        worst = largest_on(&sys, options, r, worst)?;
     }
-    Ok((worst, found))
+    Ok((Largest { worst, from_rest }, found))
 }
 
 /// The largest `max |y1|` of the solutions at the two ends of the range: every one-term
@@ -329,6 +446,12 @@ impl<'a> TrackedObjective<'a> {
 
     /// [`Self::eval`] with the frequency of the largest response.
     pub fn worst(&mut self, beta: f64) -> Result<Worst, EngineError> {
+        Ok(self.largest(beta)?.worst)
+    }
+
+    /// Both figures with cubic coefficient `beta`: [`Self::worst`] and the main branch's
+    /// largest response (which does not depend on the β evaluated before).
+    pub fn largest(&mut self, beta: f64) -> Result<Largest, EngineError> {
         let below = self
             .known
             .iter()
@@ -344,44 +467,58 @@ impl<'a> TrackedObjective<'a> {
             .chain(above)
             .flat_map(|(b, s)| s.iter().map(move |s| (*b, s.clone())))
             .collect();
-        let (worst, found) = evaluate(&Normalised { beta, ..self.p }, self.options, &seeds)?;
+        let (largest, found) = evaluate(&Normalised { beta, ..self.p }, self.options, &seeds)?;
         self.known.push((beta, found));
-        Ok(worst)
+        Ok(largest)
     }
 }
 
 /// The β in `[0, beta_max]` (the range doubled while the best scan value is its end)
-/// minimising `objective(β)`, with `rules` added to the scan; then `objective` again at the
-/// β found and at the rules, with all that was learnt, and the least of these kept.
+/// minimising `evaluate(β).get(objective)`, with `rules` added to the scan; then `evaluate`
+/// again at the β found and at the rules, with all that was learnt, and the least of these
+/// kept. `progress` after each evaluation.
 fn minimise(
     beta_max: f64,
     rules: &[f64],
     range: (f64, f64),
-    mut objective: impl FnMut(f64) -> Result<Worst, EngineError>,
+    objective: Objective,
+    mut evaluate: impl FnMut(f64) -> Result<Largest, EngineError>,
+    mut progress: impl FnMut(Step),
 ) -> Result<BetaOptimum, EngineError> {
+    // The scan and the rules, the two first golden points, the golden steps, the β found
+    // and the rules again; each doubling adds `SCAN - 1`.
+    let mut planned = SCAN + rules.len() + 2 + GOLDEN_STEPS + 1 + rules.len();
     let mut evaluations = 0;
-    let mut f = |b: f64| {
+    let mut f = |b: f64, planned: usize| {
+        let v = evaluate(b)?;
         evaluations += 1;
-        objective(b)
+        progress(Step {
+            evaluations,
+            planned,
+            beta: b,
+        });
+        Ok::<_, EngineError>(v)
     };
+    let value = |l: &Largest| l.get(objective).peak;
     let grid = |from: f64, to: f64, first: usize| {
         (first..SCAN).map(move |i| from + (to - from) * i as f64 / (SCAN - 1) as f64)
     };
-    let mut scan: Vec<(f64, Worst)> = Vec::new();
+    let mut scan: Vec<(f64, Largest)> = Vec::new();
     for b in grid(0.0, beta_max, 0).chain(rules.iter().copied()) {
-        scan.push((b, f(b)?));
+        scan.push((b, f(b, planned)?));
     }
-    let best = |scan: &mut Vec<(f64, Worst)>| {
+    let best = |scan: &mut Vec<(f64, Largest)>| {
         scan.sort_by(|a, b| a.0.total_cmp(&b.0));
         (0..scan.len())
-            .min_by(|&i, &j| scan[i].1.peak.total_cmp(&scan[j].1.peak))
+            .min_by(|&i, &j| value(&scan[i].1).total_cmp(&value(&scan[j].1)))
             .expect("a scan")
     };
     let (mut upper, mut doublings) = (beta_max, 0);
     let mut i = best(&mut scan);
     while i == scan.len() - 1 && doublings < MAX_DOUBLINGS {
+        planned += SCAN - 1;
         for b in grid(upper, 2.0 * upper, 1) {
-            scan.push((b, f(b)?));
+            scan.push((b, f(b, planned)?));
         }
         upper *= 2.0;
         doublings += 1;
@@ -395,41 +532,47 @@ fn minimise(
     let mut found = scan[i];
     const GOLD: f64 = 0.618_033_988_749_894_8;
     let (mut a, mut b) = (hi - GOLD * (hi - lo), lo + GOLD * (hi - lo));
-    let (mut fa, mut fb) = (f(a)?, f(b)?);
+    let (mut fa, mut fb) = (f(a, planned)?, f(b, planned)?);
     for _ in 0..GOLDEN_STEPS {
-        if fa.peak < fb.peak {
+        if value(&fa) < value(&fb) {
             hi = b;
             (b, fb) = (a, fa);
             a = hi - GOLD * (hi - lo);
-            fa = f(a)?;
+            fa = f(a, planned)?;
         } else {
             lo = a;
             (a, fa) = (b, fb);
             b = lo + GOLD * (hi - lo);
-            fb = f(b)?;
+            fb = f(b, planned)?;
         }
         for (x, v) in [(a, fa), (b, fb)] {
-            if v.peak < found.1.peak {
+            if value(&v) < value(&found.1) {
                 found = (x, v);
             }
         }
     }
-    found.1 = f(found.0)?;
-    let at_rules = rules.iter().map(|&r| f(r)).collect::<Result<Vec<_>, _>>()?;
-    for (&r, &v) in rules.iter().zip(&at_rules) {
-        if v.peak < found.1.peak {
+    found.1 = f(found.0, planned)?;
+    let rules_largest = rules
+        .iter()
+        .map(|&r| f(r, planned))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (&r, &v) in rules.iter().zip(&rules_largest) {
+        if value(&v) < value(&found.1) {
             found = (r, v);
         }
     }
-    let omega = found.1.omega;
+    let best = found.1.get(objective);
     Ok(BetaOptimum {
+        objective,
         beta: found.0,
-        peak: found.1.peak,
-        omega,
-        at_range_end: omega == range.0 || omega == range.1,
+        peak: best.peak,
+        largest: found.1,
+        omega: best.omega,
+        at_range_end: best.omega == range.0 || best.omega == range.1,
         beta_max: upper,
         at_bound,
-        at_rules: at_rules.iter().map(|w| w.peak).collect(),
+        at_rules: rules_largest.iter().map(value).collect(),
+        rules_largest,
         evaluations,
     })
 }
@@ -441,59 +584,98 @@ fn range(options: &FrfOptions) -> (f64, f64) {
     )
 }
 
-/// The β minimising `max |y1|` at the δ of `p` (other parameters as in `p`), searched
+/// The β minimising `objective` at the δ of `p` (other parameters as in `p`), searched
 /// from `[0, beta_max]` (doubled while the best value is at its end) with `rules` (e.g. eq.
-/// 37 and 36) among the candidates; isolas continued in β ([`TrackedObjective`]).
+/// 37 and 36) among the candidates; isolas continued in β ([`TrackedObjective`]) and both
+/// figures kept ([`BetaOptimum::largest`]). `progress` is called after each evaluation.
 pub fn optimal_beta_search(
     p: &Normalised,
     options: &FrfOptions,
     beta_max: f64,
     rules: &[f64],
+    objective: Objective,
+    progress: impl FnMut(Step),
 ) -> Result<BetaOptimum, EngineError> {
-    let mut objective = TrackedObjective::new(p, options);
-    minimise(beta_max, rules, range(options), |beta| {
-        objective.worst(beta)
-    })
+    let mut tracked = TrackedObjective::new(p, options);
+    minimise(
+        beta_max,
+        rules,
+        range(options),
+        objective,
+        |beta| tracked.largest(beta),
+        progress,
+    )
 }
 
-/// The one β minimising the largest `max |y1|` over `deltas`: what a controller with fixed
-/// coefficients achieves over that range of forcing (search as [`optimal_beta_search`],
-/// one [`TrackedObjective`] per δ).
+/// The one β minimising the largest value of `objective` over `deltas`: what a controller
+/// with fixed coefficients achieves over that range of forcing (search as
+/// [`optimal_beta_search`], one [`TrackedObjective`] per δ; each figure of
+/// [`BetaOptimum::largest`] is its largest over `deltas`).
 pub fn robust_beta_search(
     p: &Normalised,
     deltas: &[f64],
     options: &FrfOptions,
     beta_max: f64,
     rules: &[f64],
+    objective: Objective,
+    progress: impl FnMut(Step),
 ) -> Result<BetaOptimum, EngineError> {
-    let mut objectives: Vec<TrackedObjective> = deltas
+    let mut tracked: Vec<TrackedObjective> = deltas
         .iter()
         .map(|&delta| TrackedObjective::new(&Normalised { delta, ..*p }, options))
         .collect();
-    let start = Worst {
+    let none = Worst {
         peak: 0.0,
         omega: options.continuation.omega_start,
     };
-    minimise(beta_max, rules, range(options), |beta| {
-        objectives
-            .iter_mut()
-            .try_fold(start, |m, o| Ok(m.max(o.worst(beta)?)))
-    })
+    let start = Largest {
+        worst: none,
+        from_rest: none,
+    };
+    minimise(
+        beta_max,
+        rules,
+        range(options),
+        objective,
+        |beta| {
+            tracked
+                .iter_mut()
+                .try_fold(start, |m, o| Ok(m.max(o.largest(beta)?)))
+        },
+        progress,
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn at(peak: f64) -> Worst {
-        Worst { peak, omega: 1.0 }
+    fn at(peak: f64) -> Largest {
+        both(peak, 1.0)
+    }
+
+    fn both(peak: f64, omega: f64) -> Largest {
+        Largest {
+            worst: Worst { peak, omega },
+            from_rest: Worst { peak, omega },
+        }
+    }
+
+    fn minimise_worst(
+        beta_max: f64,
+        rules: &[f64],
+        range: (f64, f64),
+        evaluate: impl FnMut(f64) -> Result<Largest, EngineError>,
+    ) -> Result<BetaOptimum, EngineError> {
+        minimise(beta_max, rules, range, Objective::Worst, evaluate, |_| {})
     }
 
     /// A minimum beyond the first range: the range is doubled until the minimum is inside
     /// it, and the golden-section search places it.
     #[test]
     fn the_range_grows_to_an_interior_minimum() {
-        let o = minimise(1.0, &[0.5], (0.5, 2.0), |b| Ok(at((b - 5.3).powi(2) + 1.0))).unwrap();
+        let o =
+            minimise_worst(1.0, &[0.5], (0.5, 2.0), |b| Ok(at((b - 5.3).powi(2) + 1.0))).unwrap();
         assert!(!o.at_bound, "{o:?}");
         assert_eq!(o.beta_max, 8.0);
         assert!(
@@ -514,24 +696,64 @@ mod tests {
                 5.0 + b - 2.7
             }
         };
-        let o = minimise(1.0, &[], (0.5, 2.0), |b| Ok(at(f(b)))).unwrap();
+        let o = minimise_worst(1.0, &[], (0.5, 2.0), |b| Ok(at(f(b)))).unwrap();
         assert!(!o.at_bound && o.beta >= 2.7 && o.beta - 2.7 < 1e-4, "{o:?}");
     }
 
     /// An objective still falling at the cap: reported as a bound, not a minimum.
     #[test]
     fn a_falling_objective_is_reported_at_the_bound() {
-        let o = minimise(1.0, &[0.3], (0.5, 2.0), |b| Ok(at(1.0 / (1.0 + b)))).unwrap();
+        let o = minimise_worst(1.0, &[0.3], (0.5, 2.0), |b| Ok(at(1.0 / (1.0 + b)))).unwrap();
         assert!(o.at_bound, "{o:?}");
         assert_eq!(o.beta_max, 2f64.powi(MAX_DOUBLINGS as i32));
         assert!(o.beta > 0.99 * o.beta_max && !o.at_range_end, "{o:?}");
-        let end = minimise(1.0, &[], (0.5, 2.0), |b| {
-            Ok(Worst {
-                peak: 1.0 + (b - 0.4).abs(),
-                omega: 2.0,
-            })
+        let end = minimise_worst(1.0, &[], (0.5, 2.0), |b| {
+            Ok(both(1.0 + (b - 0.4).abs(), 2.0))
         })
         .unwrap();
         assert!(end.at_range_end && !end.at_bound, "{end:?}");
+    }
+
+    /// The objective chooses the figure minimised; the other is reported beside it, and the
+    /// progress reaches the evaluations planned.
+    #[test]
+    fn the_objective_chooses_the_figure() {
+        let f = |b: f64| {
+            let from_rest = (b - 1.3).abs() + 1.0;
+            Largest {
+                worst: Worst {
+                    peak: from_rest.max(3.0 - b),
+                    omega: 1.0,
+                },
+                from_rest: Worst {
+                    peak: from_rest,
+                    omega: 1.0,
+                },
+            }
+        };
+        let mut steps = Vec::new();
+        let rest = minimise(
+            4.0,
+            &[0.5],
+            (0.5, 2.0),
+            Objective::FromRest,
+            |b| Ok(f(b)),
+            |s| steps.push(s),
+        )
+        .unwrap();
+        assert!((rest.beta - 1.3).abs() < 1e-4 && (rest.peak - 1.0).abs() < 1e-4);
+        assert_eq!(rest.largest, f(rest.beta));
+        assert_eq!(rest.rules_largest, vec![f(0.5)]);
+        assert_eq!(rest.at_rules, vec![f(0.5).from_rest.peak]);
+        let last = steps.last().unwrap();
+        assert_eq!((last.evaluations, last.fraction()), (rest.evaluations, 1.0));
+        assert!(steps
+            .windows(2)
+            .all(|w| w[1].evaluations == w[0].evaluations + 1));
+        // The worst figure is least where 3 - β meets |β - 1.3| + 1: β = 1.65, 1.35.
+        let worst = minimise_worst(4.0, &[0.5], (0.5, 2.0), |b| Ok(f(b))).unwrap();
+        assert!((worst.beta - 1.65).abs() < 1e-4 && (worst.peak - 1.35).abs() < 1e-4);
+        assert!(worst.largest.worst.peak <= rest.largest.worst.peak);
+        assert!(rest.largest.from_rest.peak <= worst.largest.from_rest.peak);
     }
 }
