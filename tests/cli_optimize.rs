@@ -1,7 +1,8 @@
 //! `nppf optimize`: the forcing-dependent beta is never worse than the fixed rules, it is
 //! where the isola dies in beta (checked against `nppf loci`, an independent method), the
 //! output says whether it is a minimum or the end of the range searched, and bad arguments
-//! are refused with the program's own message before the search.
+//! are refused with the program's own message before the search. `--objective from-rest`
+//! gives another β at δ = 0.003, and both figures are printed for every β.
 
 mod common;
 
@@ -32,8 +33,54 @@ fn optimised_beta_is_no_worse_than_the_rules() {
         f("peak_series") > 20.0 && f("peak") < 0.5 * f("peak_series"),
         "{v}"
     );
+    // Both figures, the objective's being `peak`; the main branch's never above the worst.
+    assert_eq!(v["objective"], "worst");
+    assert_eq!(f("peak"), f("peak_worst"));
+    assert_eq!(f("peak_series"), f("peak_series_worst"));
+    assert_eq!(f("peak_exact"), f("peak_exact_worst"));
+    for k in ["", "series_", "exact_"] {
+        let (w, r) = (
+            f(&format!("peak_{k}worst")),
+            f(&format!("peak_{k}from_rest")),
+        );
+        assert!(r <= w && r > 5.0, "{k}: {r} vs {w}");
+    }
     let out = common::nppf(&["optimize", "--controller", "lppf"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--controller"));
+}
+
+/// At δ = 0.003 (H = 3) the main branch alone is best at a smaller β than the worst case:
+/// there eq. (37)'s isola (above 20) is still there, while the main branch's peak is below
+/// the worst-case optimum's. Each is no worse than the other at its own figure.
+#[test]
+fn the_from_rest_objective_gives_another_beta_at_delta_0_003() {
+    let run = |objective: &str| {
+        common::json(&[
+            "optimize",
+            "--objective",
+            objective,
+            "--harmonics",
+            "3",
+            "--json",
+        ])
+    };
+    let (worst, rest) = (run("worst"), run("from-rest"));
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+    assert_eq!(f(&rest, "delta"), 0.003, "the default delta is frf's");
+    assert_eq!(rest["objective"], "from-rest");
+    assert_eq!(f(&rest, "peak"), f(&rest, "peak_from_rest"));
+    assert_eq!(f(&rest, "peak_series"), f(&rest, "peak_series_from_rest"));
+    assert!(f(&rest, "beta") < 0.9 * f(&worst, "beta"), "{rest} {worst}");
+    assert!(f(&rest, "peak_worst") > 20.0 && f(&worst, "peak_worst") < 8.0);
+    assert!(f(&worst, "peak_worst") <= f(&rest, "peak_worst"));
+    assert!(f(&rest, "peak_from_rest") <= f(&worst, "peak_from_rest"));
+    // The rules' figures do not depend on the objective.
+    for k in ["peak_series_from_rest", "peak_exact_worst"] {
+        assert!(
+            (f(&rest, k) - f(&worst, k)).abs() < 1e-6 * f(&worst, k),
+            "{k}"
+        );
+    }
 }
 
 /// At δ = 0.005 (H = 5) the optimal β is where the isola vanishes as β grows: the same β
@@ -102,6 +149,8 @@ fn bad_arguments_are_refused_before_the_search() {
             &["--delta-range", "0.001:0.005", "--deltas", "1"][..],
             "--deltas",
         ),
+        (&["--deltas", "3"][..], "--deltas: only with --delta-range"),
+        (&["--objective", "best"][..], "--objective"),
     ] {
         let t = std::time::Instant::now();
         let out = common::nppf(&[&["optimize"][..], args].concat());

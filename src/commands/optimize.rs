@@ -29,9 +29,9 @@ pub struct OptimizeArgs {
     #[arg(long, default_value = "nppf", hide = true)]
     pub controller: String,
     /// What β minimises: `worst`, the largest response over the main branch and every
-    /// isola (what a disturbance can bring), or `from-rest`, the main branch's largest
-    /// peak alone (the response reached from rest sweeping up from the low end of --omega:
-    /// what eq. 36-37 tune). Both figures are printed either way.
+    /// isola (what a disturbance can bring), or `from-rest`, the largest peak of the main
+    /// branch alone (continued from the low end of --omega, where a response from rest
+    /// starts; isolas ignored: what eq. 36-37 tune). Both figures are printed either way.
     #[arg(long, default_value = "worst", value_parser = ["worst", "from-rest"])]
     pub objective: String,
     /// Normalised gain g (eq. 4); μ and α from eq. (11) and (14).
@@ -46,7 +46,12 @@ pub struct OptimizeArgs {
     /// Frequency range MIN:MAX. Wider than `frf`'s 0.6:1.5: at larger δ (or β) the isola's
     /// and the merged branch's resonances lie beyond Ω = 1.5, and a narrower range would
     /// hide the worst case.
-    #[arg(long, default_value = "0.6:2.4", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "0.6:2.4",
+        value_name = "MIN:MAX",
+        allow_hyphen_values = true
+    )]
     pub omega: String,
     /// Harmonics of the balance.
     #[arg(long, default_value_t = 5)]

@@ -4,12 +4,19 @@
 //! never do worse than the rules. Just below that β the probe search alone misses the
 //! isola (its one-term seeds have none there): continued in β from where the probes find
 //! it, it counts.
+//!
+//! The from-rest objective (the main branch alone) is checked against a brute-force scan
+//! of the main branch's largest peak over β, and against what it tunes: equal peaks. At
+//! δ = 0.003 the two objectives give two β, each better than the other at its own figure.
 
 use nppf_engine::continuation::ContinuationOptions;
-use nppf_engine::frf::FrfOptions;
-use nppf_engine::hb::HbOptions;
+use nppf_engine::frf::{frequency_response, peaks, FrfOptions, Peak};
+use nppf_engine::hb::{max_abs, HbOptions};
 use nppf_ppf::model::Normalised;
-use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, Objective, TrackedObjective};
+use nppf_ppf::system::{normalised_system, Control};
+use nppf_ppf::tuning::forcing::{
+    optimal_beta_search, robust_beta_search, worst_response, Objective, TrackedObjective,
+};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 const G: f64 = 0.05;
@@ -148,5 +155,161 @@ fn objective_over_a_wide_range_of_beta() {
         let after = values.iter().position(|v| v.0 == drop[1].0).unwrap();
         assert!(values[after..].windows(2).all(|w| w[1].1 >= w[0].1));
         assert!(drop[0].1 - drop[1].1 > 3.0);
+    }
+}
+
+/// The refined peaks of the main branch (continued from the low end of the range) of the
+/// NPPF with parameters `p`, largest first: computed here from the engine directly.
+fn main_branch_peaks(p: &Normalised, options: &FrfOptions) -> Vec<Peak> {
+    let sys = normalised_system(p, Control::Nppf).unwrap();
+    let h = options.hb.harmonics;
+    let r = frequency_response(&sys, options, |_| {}).unwrap();
+    let mut found = peaks(&sys, options, &r, |x| max_abs(x, 2, h, 0)).unwrap();
+    found.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
+    found
+}
+
+/// The from-rest optimum at δ = 0.003 (H = 3) against a brute-force scan of the main
+/// branch's largest peak over β in [0, 0.4] (step 0.0025): no scanned β does better, the
+/// β is within one step of the scan's best, and there the main branch's two resonances are
+/// equal (to 1e-4; what eq. 36 asks at first order in δ), unlike at eq. (37) (2.5 % apart).
+#[test]
+fn the_from_rest_optimum_is_the_main_branch_minimax() {
+    let (p, options) = (params(0.003), options());
+    let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
+    let o = optimal_beta_search(
+        &p,
+        &options,
+        4.0 * rules[1],
+        &rules,
+        Objective::FromRest,
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(o.objective, Objective::FromRest);
+    assert!(!o.at_bound && !o.at_range_end, "{o:?}");
+    assert_eq!(o.peak, o.largest.from_rest.peak);
+    let largest = |beta: f64| main_branch_peaks(&Normalised { beta, ..p }, &options)[0].amplitude;
+    let scan: Vec<(f64, f64)> = (0..=160)
+        .map(|i| {
+            let beta = 0.0025 * i as f64;
+            (beta, largest(beta))
+        })
+        .collect();
+    let best = scan
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .copied()
+        .unwrap();
+    assert!(o.peak <= best.1 * (1.0 + 1e-9), "{o:?} vs scan {best:?}");
+    assert!((o.beta - best.0).abs() <= 0.0025, "{o:?} vs scan {best:?}");
+    assert!((o.peak - largest(o.beta)).abs() < 1e-9 * o.peak, "{o:?}");
+    // Equal peaks at the optimum (the minimax of a rising and a falling resonance), not at
+    // eq. (37).
+    let two = |beta: f64| {
+        let pk = main_branch_peaks(&Normalised { beta, ..p }, &options);
+        assert!(pk.len() >= 2, "{beta}: {} peaks", pk.len());
+        (pk[0].amplitude - pk[1].amplitude) / pk[0].amplitude
+    };
+    assert!(
+        two(o.beta) < 1e-4,
+        "unequal peaks at the optimum: {}",
+        two(o.beta)
+    );
+    assert!(two(rules[0]) > 1e-2, "eq. (37): {}", two(rules[0]));
+}
+
+/// At δ = 0.003 the two objectives give two β: eq. (37) and the from-rest optimum leave
+/// the isola (max |y1| above 20), the worst-case optimum removes it at a larger β and pays
+/// for it on the main branch. Each optimum is no worse than the other at its own figure,
+/// and both figures are reported for both.
+#[test]
+fn the_two_objectives_differ_at_delta_0_003() {
+    let (p, options) = (params(0.003), options());
+    let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
+    let search = |objective| {
+        optimal_beta_search(&p, &options, 4.0 * rules[1], &rules, objective, |_| {}).unwrap()
+    };
+    let (worst, rest) = (search(Objective::Worst), search(Objective::FromRest));
+    assert!(
+        worst.largest.worst.peak <= rest.largest.worst.peak,
+        "{worst:?} {rest:?}"
+    );
+    assert!(
+        rest.largest.from_rest.peak <= worst.largest.from_rest.peak,
+        "{worst:?} {rest:?}"
+    );
+    assert!(worst.beta > 1.1 * rest.beta, "{worst:?} {rest:?}");
+    assert!(rest.largest.worst.peak > 20.0 && worst.largest.worst.peak < 8.0);
+    // The worst figure of the from-rest optimum is at least what the probes alone find.
+    let probes = worst_response(
+        &Normalised {
+            beta: rest.beta,
+            ..p
+        },
+        &options,
+    )
+    .unwrap();
+    assert!(
+        rest.largest.worst.peak >= probes * (1.0 - 1e-9),
+        "{probes} {rest:?}"
+    );
+    // Never above each other's figures at the rules, and the main branch below the worst.
+    for o in [&worst, &rest] {
+        for l in std::iter::once(&o.largest).chain(&o.rules_largest) {
+            assert!(l.from_rest.peak <= l.worst.peak, "{o:?}");
+        }
+        for (l, v) in o.rules_largest.iter().zip(&o.at_rules) {
+            assert!(o.peak <= *v && l.get(o.objective).peak == *v, "{o:?}");
+        }
+    }
+}
+
+/// The robust from-rest β over two δ: its figure is the larger of the two main branches'
+/// largest peaks there, computed here directly; and no worse than the β optimal at either.
+#[test]
+fn the_robust_from_rest_figure_is_the_largest_over_delta() {
+    let options = options();
+    let rules = [beta_opt_series(G), beta_opt_exact(G).unwrap()];
+    let deltas = [0.002, 0.003];
+    let mut steps = 0;
+    let r = robust_beta_search(
+        &params(0.0),
+        &deltas,
+        &options,
+        4.0 * rules[1],
+        &rules,
+        Objective::FromRest,
+        |s| {
+            steps += 1;
+            assert_eq!(s.evaluations, steps);
+        },
+    )
+    .unwrap();
+    assert_eq!(steps, r.evaluations);
+    let at = |delta: f64, beta: f64| {
+        main_branch_peaks(
+            &Normalised {
+                beta,
+                ..params(delta)
+            },
+            &options,
+        )[0]
+        .amplitude
+    };
+    let direct = deltas.iter().map(|&d| at(d, r.beta)).fold(0.0, f64::max);
+    assert!((r.peak - direct).abs() < 1e-9 * direct, "{r:?} vs {direct}");
+    for &d in &deltas {
+        let o = optimal_beta_search(
+            &params(d),
+            &options,
+            4.0 * rules[1],
+            &rules,
+            Objective::FromRest,
+            |_| {},
+        )
+        .unwrap();
+        let there = deltas.iter().map(|&e| at(e, o.beta)).fold(0.0, f64::max);
+        assert!(r.peak <= there * (1.0 + 1e-9), "{d}: {r:?} vs {there}");
     }
 }
