@@ -27,7 +27,7 @@ use crate::isola::isolas;
 use crate::model::{Normalised, Setup};
 use crate::system::{normalised_system, Control};
 use crate::tuning::design::Design;
-use crate::tuning::forcing::{optimal_beta_search, robust_beta_search};
+use crate::tuning::forcing::{optimal_beta_search, robust_beta_search, Objective};
 
 /// Two peaks count as equal within this relative difference.
 pub const EQUAL_PEAKS: f64 = 0.05;
@@ -331,22 +331,25 @@ pub fn predict(
     let frf = options.frf();
     let rules = [n.beta_opt_series, n.beta_opt_exact];
     let beta_max = 4.0 * rules[0].max(rules[1]);
-    // Work in units of one response's cost: three per level, and for the searched rules
-    // the search itself (about a hundred responses per level).
+    // Progress in units of one response: three per level, and about thirty for each
+    // level's share of a β search.
+    const SEARCH: f64 = 30.0;
     let search = matches!(options.beta, BetaRule::Optimal | BetaRule::Robust);
-    let total = levels.len() as f64 * if search { 4.0 } else { 3.0 };
+    let total = levels.len() as f64 * if search { 3.0 + SEARCH } else { 3.0 };
     let mut done = 0.0;
     let robust = if options.beta == BetaRule::Robust {
         let deltas: Vec<f64> = levels.iter().map(|l| l.delta).collect();
+        let share = SEARCH * levels.len() as f64;
         let r = robust_beta_search(
             &params(deltas[0], Control::Nppf, 0.0),
             &deltas,
             &frf,
             beta_max,
             &rules,
+            Objective::Worst,
+            |step| progress(step.fraction() * share / total),
         )?;
-        done += levels.len() as f64;
-        progress(done / total);
+        done += share;
         Some(r.beta)
     } else {
         None
@@ -363,10 +366,11 @@ pub fn predict(
                     &frf,
                     beta_max,
                     &rules,
+                    Objective::Worst,
+                    |step| progress((done + step.fraction() * SEARCH) / total),
                 )?
                 .beta;
-                done += 1.0;
-                progress(done / total);
+                done += SEARCH;
                 b
             }
         };
