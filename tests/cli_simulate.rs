@@ -50,6 +50,34 @@ fn figure_5c_is_quasi_periodic_and_its_neighbour_periodic() {
     assert_eq!(periodic["classification"], "periodic");
 }
 
+#[test]
+fn a_quasi_periodic_response_is_not_called_unsettled() {
+    // Figure 5(c)'s torus never settles to a fixed point of the section; it must not be
+    // reported as a transient to lengthen.
+    let out = nppf(&["simulate", "--delta", "0.008", "--omega", "1.16"]);
+    assert!(out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stdout.contains("quasi_periodic (on its attractor"),
+        "{stdout}"
+    );
+    assert!(!stderr.contains("warning"), "{stderr}");
+    // Recorded at once from rest, the section still drifts: that is warned.
+    let out = nppf(&[
+        "simulate",
+        "--delta",
+        "0.008",
+        "--omega",
+        "1.16",
+        "--max-transient",
+        "0",
+    ]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("still drifting"), "{stderr}");
+}
+
 /// Frequencies between which the response amplitude jumps by more than half its value.
 fn jumps(sweep: &Value) -> Vec<(f64, f64)> {
     let pts: Vec<(f64, f64)> = sweep

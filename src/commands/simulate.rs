@@ -18,7 +18,7 @@ use nppf_engine::time::{
 use serde_json::{json, Value};
 
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::write_file;
+use super::{num, write_file};
 use crate::plots::{lines, pretty, save};
 use crate::progress::Progress;
 
@@ -140,11 +140,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     progress.set_message(format!("Omega = {omega}"));
     let state = steady_state(&choice.system, omega, &rest, &options)?;
     progress.finish();
-    if !state.converged {
+    if !state.stationary {
         eprintln!(
-            "warning: the Poincaré section had not settled after {} periods; the classification may describe \
-             the transient (raise --max-transient)",
-            state.transient_periods
+            "warning: the Poincaré section was still drifting after {} periods (its halves differ by {}); \
+             the classification may describe the transient (raise --max-transient)",
+            state.transient_periods,
+            num(state.drift)
         );
     }
     if let Some(path) = &args.out {
@@ -175,11 +176,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         println!(
             "Omega = {omega}: {} ({}), max |{}| = {:.6}, first harmonic {:.6}",
             state.classification.label(),
-            if state.converged {
-                "settled"
-            } else {
-                "not settled"
-            },
+            settling(&state),
             choice.dof_names[dof],
             state.max_abs[dof],
             state.amplitude_h1[dof]
@@ -193,6 +190,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         println!("dominant frequencies: {}", freqs.join(", "));
     }
     Ok(())
+}
+
+/// How the run ended its transient, in words.
+fn settling(s: &SteadyState) -> &'static str {
+    match (s.converged, s.stationary) {
+        (true, _) => "settled",
+        // A torus (or a chaotic attractor) never settles to a fixed point of the section.
+        (false, true) => "on its attractor, no fixed point of the section",
+        (false, false) => "not settled",
+    }
 }
 
 /// The JSON summary of one steady state.
@@ -209,6 +216,8 @@ fn steady_json(s: &SteadyState, dof: usize) -> Value {
         "max_amplitudes": s.max_abs,
         "frequencies": s.dominant_frequencies.iter().map(|p| p.angular()).collect::<Vec<_>>(),
         "converged": s.converged,
+        "stationary": s.stationary,
+        "section_drift": s.drift,
         "transient_periods": s.transient_periods,
         "poincare_spread": s.evidence.spread,
     })

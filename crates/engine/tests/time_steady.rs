@@ -100,7 +100,11 @@ fn figure_5c_is_quasi_periodic_and_a_lower_frequency_is_periodic() {
     let qp = steady_state(&sys, 1.16, &[0.0; 4], &options).unwrap();
     describe(&qp);
     assert_eq!(qp.classification, Classification::QuasiPeriodic);
+    // A torus never settles to a fixed point of the section, however long the transient,
+    // but its section is on the attractor: both halves of the record span one box.
     assert!(!qp.converged);
+    println!("drift {:.2e}", qp.drift);
+    assert!(qp.stationary && qp.drift < 2e-2, "{}", qp.drift);
     // No period up to 8 T: every return distance is far above the tolerance.
     assert!(qp.evidence.return_distances.iter().all(|&d| d > 1e-2));
     // The spectrum: the forcing line, and a strong line that is no multiple of Ω/k for
@@ -131,6 +135,61 @@ fn figure_5c_is_quasi_periodic_and_a_lower_frequency_is_periodic() {
     assert!(periodic.converged);
     assert_eq!(periodic.dominant_frequencies.len(), 1);
     assert!((periodic.dominant_frequencies[0].angular() / 0.9 - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_section_still_converging_is_not_stationary() {
+    // q'' + 0.002 q' + q = cos(1.02 t) from rest, recorded at once: the free response
+    // decays as e^{-0.001 t}, over half the record (32 periods, t ≈ 197) by a factor 0.82,
+    // and its amplitude (≈ the forced one, 1 / |1 − 1.02²| ≈ 24.7) is comparable to the
+    // section's size, so the halves' boxes differ by about a tenth of it.
+    let sys = sdof(1.0, 0.002, 1.0, 1.0);
+    let quick = SteadyStateOptions {
+        max_transient_periods: 0,
+        ..Default::default()
+    };
+    let r = steady_state(&sys, 1.02, &[0.0, 0.0], &quick).unwrap();
+    println!("drift {:.3e}, {:?}", r.drift, r.classification);
+    assert!(!r.converged);
+    assert_eq!(r.classification, Classification::QuasiPeriodic);
+    assert!(!r.stationary && r.drift > 5e-2, "{}", r.drift);
+    // The same system after its transient: settled, stationary, periodic.
+    let r = steady_state(
+        &sys,
+        1.02,
+        &[0.0, 0.0],
+        &SteadyStateOptions {
+            max_transient_periods: 20_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(r.converged && r.stationary && r.drift < 1e-6, "{}", r.drift);
+}
+
+#[test]
+fn section_drift_of_synthetic_sections() {
+    use nppf_engine::time::section_drift;
+    // A rotation by the golden angle on the unit circle, 65 points: each half of 32 points
+    // fills the circle to within (π/32)²/2 ≈ 5e-3 of its extremes.
+    let circle: Vec<Vec<f64>> = (0..65)
+        .map(|n| {
+            let phase = n as f64 * TAU * (5f64.sqrt() - 1.0) / 2.0;
+            vec![phase.cos(), phase.sin()]
+        })
+        .collect();
+    let d = section_drift(&circle).unwrap();
+    assert!(d < 1e-2, "{d}");
+    // The same circle shrinking by 1 % per point: the halves differ by about 1 − 0.99^32.
+    let shrinking: Vec<Vec<f64>> = circle
+        .iter()
+        .enumerate()
+        .map(|(n, s)| s.iter().map(|v| v * 0.99f64.powi(n as i32)).collect())
+        .collect();
+    let d = section_drift(&shrinking).unwrap();
+    assert!(d > 0.2, "{d}");
+    assert!(section_drift(&circle[..1]).is_err());
+    assert_eq!(section_drift(&vec![vec![0.0; 2]; 4]).unwrap(), 0.0);
 }
 
 /// The coupling of an autoparametric system, from the potential `γ q0 q1² / 2`.

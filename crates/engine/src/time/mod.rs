@@ -15,7 +15,7 @@ pub use dop853::{Dop853, Dop853Options, Dop853Stats, OutputTimes};
 pub use mechanical::{ForcedOde, Forcing, Harmonic, HarmonicOde};
 pub use monodromy::{monodromy, Monodromy};
 pub use steady::{
-    classify_section, steady_state, Classification, PoincareEvidence, SteadyState,
+    classify_section, section_drift, steady_state, Classification, PoincareEvidence, SteadyState,
     SteadyStateOptions,
 };
 pub use sweep::{linear_sweep, omega_steps, stepped_sweep, LinearSweepOptions, SweepRecord};

@@ -35,6 +35,9 @@ pub struct SteadyStateOptions {
     /// A recorded section with return distance (see [`PoincareEvidence`]) below this for
     /// some `k` is `k T`-periodic.
     pub classify_tolerance: f64,
+    /// The recorded section is stationary ([`SteadyState::stationary`]) when the bounding
+    /// boxes of its two halves differ by at most this, relative to the section's size.
+    pub stationary_tolerance: f64,
     /// The DOF whose recorded displacement gives the dominant frequencies.
     pub output_dof: usize,
     pub peaks: PeakOptions,
@@ -45,7 +48,7 @@ pub struct SteadyStateOptions {
 impl Default for SteadyStateOptions {
     /// DOP853 at `rtol = 1e-10`, `atol = 1e-12`; at most 1000 transient periods; settled
     /// at `1e-8` over 4 periods; 64 recorded periods of 64 samples; subharmonics up to
-    /// `k = 8`, classified at `1e-6`; dominant frequencies of DOF 0 with the default
+    /// `k = 8`, classified at `1e-6`; stationary at `2e-2`; dominant frequencies of DOF 0 with the default
     /// [`PeakOptions`]; time series kept.
     fn default() -> Self {
         Self {
@@ -57,6 +60,7 @@ impl Default for SteadyStateOptions {
             samples_per_period: 64,
             max_subharmonic: 8,
             classify_tolerance: 1e-6,
+            stationary_tolerance: 2e-2,
             output_dof: 0,
             peaks: PeakOptions::default(),
             keep_time_series: true,
@@ -70,6 +74,7 @@ impl SteadyStateOptions {
         for (name, v) in [
             ("tolerance", self.tolerance),
             ("classify_tolerance", self.classify_tolerance),
+            ("stationary_tolerance", self.stationary_tolerance),
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return invalid(format!("{name}: must be finite and positive, got {v}"));
@@ -221,6 +226,53 @@ pub fn classify_section(
     ))
 }
 
+/// The drift of a section: `max_i max(|lo_i − lo'_i|, |hi_i − hi'_i|) / S`, where
+/// `[lo, hi]` and `[lo', hi']` are the bounding boxes (per coordinate) of the first and the
+/// second half of the points and `S = max_n ‖s_n‖`. It is near 0 for a section on its
+/// attractor, a point or a closed curve alike (for a curve, up to how densely each half
+/// fills it), and of the order of the remaining transient for a section still converging.
+/// Needs at least 2 points of one length; 0 for a section of zero states.
+pub fn section_drift(section: &[Vec<f64>]) -> Result<f64, EngineError> {
+    if section.len() < 2 {
+        return Err(EngineError::InvalidInput(format!(
+            "section: need at least 2 points, got {}",
+            section.len()
+        )));
+    }
+    let dim = section[0].len();
+    if dim == 0 || section.iter().any(|s| s.len() != dim) {
+        return Err(EngineError::InvalidInput(
+            "section: the points must be non-empty and of one length".into(),
+        ));
+    }
+    if section.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(EngineError::InvalidInput(
+            "section: every coordinate must be finite".into(),
+        ));
+    }
+    let scale = section.iter().map(|s| norm(s)).fold(0.0, f64::max);
+    if scale == 0.0 {
+        return Ok(0.0);
+    }
+    let half = section.len() / 2;
+    let bounds = |points: &[Vec<f64>], i: usize| {
+        points
+            .iter()
+            .map(|s| s[i])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    let drift = (0..dim)
+        .map(|i| {
+            let (lo1, hi1) = bounds(&section[..half], i);
+            let (lo2, hi2) = bounds(&section[section.len() - half..], i);
+            (lo1 - lo2).abs().max((hi1 - hi2).abs())
+        })
+        .fold(0.0, f64::max);
+    Ok(drift / scale)
+}
+
 fn norm(a: &[f64]) -> f64 {
     a.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
@@ -239,8 +291,17 @@ pub struct SteadyState {
     pub omega: f64,
     pub classification: Classification,
     pub evidence: PoincareEvidence,
-    /// Whether the settling test passed before `max_transient_periods`.
+    /// Whether the settling test passed before `max_transient_periods`: the section came
+    /// to a fixed point of the `k`-fold map. A quasi-periodic (or chaotic) response never
+    /// does, however long the transient; [`SteadyState::stationary`] tells whether it has
+    /// reached its attractor.
     pub converged: bool,
+    /// Whether the recorded section is stationary: the bounding boxes of its first and
+    /// second halves agree within [`SteadyStateOptions::stationary_tolerance`] (see
+    /// [`section_drift`]). A section still drifting towards its attractor is not.
+    pub stationary: bool,
+    /// The drift of the recorded section, [`section_drift`].
+    pub drift: f64,
     /// Forcing periods integrated before the recorded window.
     pub transient_periods: usize,
     /// The recorded section: `[q, q']` at the start of each recorded period and at the end.
@@ -407,6 +468,8 @@ pub fn steady_state(
         .collect();
 
     let (classification, evidence) = classify_section(&section, k_max, options.classify_tolerance)?;
+    let drift = section_drift(&section)?;
+    let stationary = converged || drift <= options.stationary_tolerance;
     let dominant_frequencies = dominant_frequencies(
         &displacements[options.output_dof],
         period / p as f64,
@@ -439,6 +502,8 @@ pub fn steady_state(
         classification,
         evidence,
         converged,
+        stationary,
+        drift,
         transient_periods: periods,
         section,
         dominant_frequencies,
