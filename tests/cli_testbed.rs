@@ -217,7 +217,7 @@ fn white_noise_signals_file() {
         "--signals",
         s(&sig),
         "--every",
-        "10",
+        "5",
     ]);
     assert_eq!(r["segment_duration"], 2.0);
     let (header, rows) = csv(&sig);
@@ -230,8 +230,8 @@ fn white_noise_signals_file() {
             "control_force_n"
         ]
     );
-    assert_eq!(rows.len(), 4000);
-    assert!((rows[1][0] - 1e-3).abs() < 1e-12);
+    assert_eq!(rows.len(), 8000);
+    assert!((rows[1][0] - 5e-4).abs() < 1e-12);
     // 5 mN RMS of force by default.
     let rms = (rows.iter().map(|r| r[1] * r[1]).sum::<f64>() / rows.len() as f64).sqrt();
     assert!((rms / 5e-3 - 1.0).abs() < 0.05, "rms {rms}");
@@ -278,6 +278,22 @@ fn figure_12_lppf_has_the_larger_second_peak_nppf_equal_peaks() {
     assert!(f(&lppf["envelope_max"]) > 1.3 * optimum);
     assert!((9.3..9.9).contains(&f(&lppf["envelope_max_frequency_hz"])));
     assert_eq!(nppf["jump"], false);
+}
+
+#[test]
+fn figure_13b_peaks_never_exceed_the_envelope_maximum() {
+    // 27 mN with sensor noise: the peak-hold envelope is ragged; the reported peaks are
+    // samples of it, the highest is envelope_max (at its frequency).
+    let r = json(&["sweep", "--force", "0.027", "--sensor-noise", "1e-6"]);
+    let emax = f(&r["envelope_max"]);
+    let p = peaks(&r["peaks"]);
+    assert!(!p.is_empty());
+    assert!(p.iter().all(|p| p.1 <= emax), "{p:?} above {emax}");
+    let top = p
+        .iter()
+        .fold((0.0, 0.0), |a, &b| if b.1 > a.1 { b } else { a });
+    assert_eq!(top.1, emax);
+    assert_eq!(top.0, f(&r["envelope_max_frequency_hz"]));
 }
 
 #[test]
@@ -439,13 +455,17 @@ fn weak_sine_is_the_closed_form_and_the_csv_holds_the_record() {
             "control_force_n"
         ]
     );
-    assert_eq!(rows.len(), 300_000);
+    // Every 10th of the 300 000 samples by default (1 kHz): the record's maximum within
+    // 1 − cos(π 6 / 1000) ≈ 2e-4 of the full one.
+    assert_eq!(rows.len(), 30_000);
+    assert!((rows[1][0] - 1e-3).abs() < 1e-12);
     let settled = rows
         .iter()
         .filter(|row| row[0] >= 10.0)
         .map(|row| row[2].abs())
         .fold(0.0, f64::max);
-    assert!((settled / f(&r["max_displacement"]) - 1.0).abs() < 1e-6);
+    let ratio = settled / f(&r["max_displacement"]);
+    assert!(ratio <= 1.0 + 1e-9 && ratio > 1.0 - 3e-4, "{ratio}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

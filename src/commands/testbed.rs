@@ -25,7 +25,7 @@ use nppf_testbed::{
 };
 use serde_json::{json, Value};
 
-use super::write_file;
+use super::{num, write_file};
 use crate::progress::Progress;
 
 /// Arguments of `nppf testbed`.
@@ -125,8 +125,9 @@ pub struct OutputArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Write every Nth sample of the time signals (1: all, at the loop rate).
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    /// Write every Nth sample of the time signals (default 10: 1 kHz at the default loop
+    /// rate, 50 samples a period at 20 Hz; 1: all, at the loop rate).
+    #[arg(long, value_name = "N", default_value_t = 10)]
     pub every: usize,
 }
 
@@ -557,8 +558,10 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     report(a.output.json, &summary, || {
         vec![
             format!(
-                "white noise, {duration} s, {} segments of {segment} s: H1 estimate of x/F_d",
-                r.frf.segments
+                "white noise, {} s, {} segments of {} s: H1 estimate of x/F_d",
+                num(duration),
+                r.frf.segments,
+                num(segment)
             ),
             format!("peaks:             {}", peaks_text(&r.summary.peaks)),
             format!("closed-form peaks: {}", peaks_text(&closed_peaks)),
@@ -718,9 +721,13 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     report(a.output.json, &summary, || {
         vec![
             format!(
-                "sweep {from_hz} -> {to_hz} Hz at {rate} Hz/s, F_d = {force} N: \
-                 envelope max {:.5} m/N at {:.3} Hz",
-                s.envelope_max, s.envelope_max_frequency_hz
+                "sweep {} -> {} Hz at {} Hz/s, F_d = {} N: envelope max {:.5} m/N at {:.3} Hz",
+                num(from_hz),
+                num(to_hz),
+                num(rate),
+                num(force),
+                s.envelope_max,
+                s.envelope_max_frequency_hz
             ),
             match s.jump_frequency_hz {
                 Some(f) => format!(
@@ -816,9 +823,12 @@ fn sine(a: &SineArgs) -> Result<()> {
             .collect();
         vec![
             format!(
-                "sine {frequency} Hz, F_d = {force} N, after {settle} s: max |x| {:.4e} m \
-                 ({:.5} m/N)",
-                s.max_displacement, s.max_normalised
+                "sine {} Hz, F_d = {} N, after {} s: max |x| {:.4e} m ({:.5} m/N)",
+                num(frequency),
+                num(force),
+                num(settle),
+                s.max_displacement,
+                s.max_normalised
             ),
             format!("frequencies: {}", lines.join(", ")),
         ]

@@ -24,6 +24,20 @@ pub(crate) fn find_peaks(
     separation: f64,
     relative_threshold: f64,
 ) -> Vec<Peak> {
+    peak_indices(frequency, magnitude, band, separation, relative_threshold)
+        .into_iter()
+        .map(|i| refine(frequency, magnitude, i))
+        .collect()
+}
+
+/// The indices of the points [`find_peaks`] reports, before refinement, in order.
+pub(crate) fn peak_indices(
+    frequency: &[f64],
+    magnitude: &[f64],
+    band: [f64; 2],
+    separation: f64,
+    relative_threshold: f64,
+) -> Vec<usize> {
     let inside: Vec<usize> = (0..frequency.len().min(magnitude.len()))
         .filter(|&i| frequency[i] >= band[0] && frequency[i] <= band[1])
         .collect();
@@ -56,7 +70,7 @@ pub(crate) fn find_peaks(
         if i == 0 || i + 1 >= magnitude.len() || magnitude[i - 1] >= m || magnitude[i + 1] > m {
             continue;
         }
-        peaks.push(refine(frequency, magnitude, i));
+        peaks.push(i);
     }
     peaks
 }

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::bed::{RunOptions, Signals, TestBed};
 use crate::error::TestbedError;
-use crate::peaks::{find_peaks, Peak};
+use crate::peaks::{peak_indices, Peak};
 
 /// Options of [`TestBed::sweep`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -207,24 +207,47 @@ fn summarise(env: &[f64], fs: f64, f0: f64, rate: f64, o: &SweepOptions) -> Swee
     }
     let largest_change = if emax > 0.0 { largest / emax } else { 0.0 };
     let jump = largest_change > o.jump_threshold;
-    // Envelope maxima per frequency bin, then their peaks.
+    // Envelope maxima per frequency bin, then their peaks. Each peak is the envelope's
+    // own largest sample in its bin (no refinement between bins: a parabola through bin
+    // maxima can overshoot), so no peak exceeds `envelope_max` and the highest one is it.
     let samples_per_bin = ((o.bin_hz / rate.abs() * fs).round() as usize).max(1);
-    let (mut bin_freq, mut bin_max) = (Vec::new(), Vec::new());
+    let (mut bin_freq, mut bin_max, mut bin_arg) = (Vec::new(), Vec::new(), Vec::new());
     for (b, chunk) in env.chunks(samples_per_bin).enumerate() {
+        let (j, m) = chunk
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |(j, m), (i, &v)| {
+                    if v > m {
+                        (i, v)
+                    } else {
+                        (j, m)
+                    }
+                },
+            );
         bin_freq.push(freq(b * samples_per_bin + chunk.len() / 2));
-        bin_max.push(chunk.iter().fold(0.0f64, |m, &v| m.max(v)));
+        bin_max.push(m);
+        bin_arg.push(b * samples_per_bin + j);
     }
     if rate < 0.0 {
         bin_freq.reverse();
         bin_max.reverse();
+        bin_arg.reverse();
     }
-    let peaks = find_peaks(
+    let peaks = peak_indices(
         &bin_freq,
         &bin_max,
         [f64::MIN, f64::MAX],
         o.peak_separation_hz,
         o.peak_threshold,
-    );
+    )
+    .into_iter()
+    .map(|b| Peak {
+        frequency_hz: freq(bin_arg[b]),
+        magnitude: env[bin_arg[b]],
+    })
+    .collect();
     SweepSummary {
         envelope_max: emax,
         envelope_max_frequency_hz: freq(imax),
@@ -267,6 +290,46 @@ mod tests {
         let s = summarise(&backwards, fs, 15.0, -rate, &o);
         assert!(s.jump && (s.jump_frequency_hz.unwrap() - 10.0).abs() < 0.06);
         assert!((s.peaks[0].frequency_hz - 8.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn peaks_never_exceed_the_envelope_maximum() {
+        // Two bumps under a ragged envelope (sensor noise held by the peak detector): a
+        // parabola through bin maxima would overshoot; the peaks are the envelope's own
+        // samples, so none exceeds envelope_max and the highest is it, in either direction.
+        let (fs, f0, rate) = (200.0, 4.0, 0.02);
+        let n = (11.0 / rate * fs) as usize + 1;
+        let f = |i: usize| f0 + rate * i as f64 / fs;
+        let mut seed = 12345u64;
+        for trial in 0..20 {
+            let env: Vec<f64> = (0..n)
+                .map(|i| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let noise = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                    let bump = |c: f64, h: f64| h / (1.0 + ((f(i) - c) / 0.3).powi(2));
+                    bump(7.6, 0.03) + bump(9.8, 0.029 + 1e-4 * trial as f64) + 4e-4 * noise
+                })
+                .collect();
+            for (e, start, r) in [
+                (env.clone(), f0, rate),
+                (env.iter().rev().copied().collect::<Vec<f64>>(), 15.0, -rate),
+            ] {
+                let s = summarise(&e, fs, start, r, &SweepOptions::default());
+                assert_eq!(s.peaks.len(), 2, "{:?}", s.peaks);
+                let highest = s.peaks.iter().map(|p| p.magnitude).fold(0.0, f64::max);
+                assert!(
+                    s.peaks.iter().all(|p| p.magnitude <= s.envelope_max),
+                    "{:?} above {}",
+                    s.peaks,
+                    s.envelope_max
+                );
+                assert_eq!(highest, s.envelope_max);
+                let top = s.peaks.iter().find(|p| p.magnitude == highest).unwrap();
+                assert_eq!(top.frequency_hz, s.envelope_max_frequency_hz);
+            }
+        }
     }
 
     #[test]
