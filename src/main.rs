@@ -21,9 +21,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// H-infinity tuning of the LPPF and NPPF controllers (eq. 7-37, exact minimax).
-    /// The main job: tuned LPPF and NPPF, predicted responses at every excitation level, plots.
+    /// The main job: tune LPPF and NPPF for a structure and predict their responses at every excitation level (table, CSV, plots).
     Design(commands::design::DesignArgs),
+    /// The controller parameters alone, from the closed-form H-infinity rules (eq. 7-37) and the exact minimax; no responses.
     Tune(commands::tune::TuneArgs),
     /// Frequency response by harmonic balance + continuation, with Hill stability and bifurcations (section 2.4).
     Frf(commands::frf::FrfArgs),

@@ -74,6 +74,24 @@ fn tune_table_shows_table1_beside_the_computed_values() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("Table 1") && text.contains("0.1391") && text.contains("1.82830e15"));
+    // kappa with its unit: eq. (3) gives u_a the unit of x s^2, so kappa u_a^3 is in m.
+    assert!(text.contains("kappa (1/(m^2 s^6))"), "{text}");
+}
+
+#[test]
+fn too_large_a_gain_names_the_largest_allowed() {
+    // g = g1 / (k_t omega_1^2) < 1 with omega_1^2 = k_t / m1: g1 < k_t^2 / m1.
+    let limit = 270.27f64.powi(2) / 0.093;
+    let path = write_config("big-gain.toml", &CONFIG.replace("g1 = 39000", "g1 = 3.9e6"));
+    let out = nppf(&["tune", "--config", &path]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let shown: f64 = err
+        .split("below k_t omega_1^2 = ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no limit in {err}"));
+    assert!((shown / limit - 1.0).abs() < 1e-6, "{shown} vs {limit}");
 }
 
 fn write_config(name: &str, text: &str) -> String {

@@ -13,6 +13,7 @@ use nppf_ppf::model::{Setup, TABLE1_PRINTED};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
 
+use crate::commands::num;
 use crate::figures::{self, Output, Section};
 use crate::progress::Progress;
 
@@ -90,8 +91,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     );
     std::fs::write(out.path("report.md"), report)
         .map_err(|e| anyhow::anyhow!("cannot write report.md: {e}"))?;
+    let panels: usize = sections
+        .iter()
+        .map(|s| s.files.iter().filter(|f| f.ends_with(".svg")).count())
+        .sum();
+    let csvs: usize = sections
+        .iter()
+        .map(|s| s.files.iter().filter(|f| f.ends_with(".csv")).count())
+        .sum();
     println!(
-        "wrote {} figures (one SVG, PNG and CSV per panel) and report.md to {} in {:.1} s",
+        "wrote {panels} panels of {} figures (an SVG and a PNG each, {csvs} CSVs) and report.md to {} in {:.1} s",
         sections.len(),
         args.out.display(),
         start.elapsed().as_secs_f64()
@@ -103,8 +112,13 @@ fn table1(d: &Design) -> String {
     let t = TABLE1_PRINTED;
     let n = &d.normalised;
     let mut s = String::from("## Table 1: printed and computed\n\n| quantity | printed | computed | from |\n|---|---|---|---|\n");
-    let _ = writeln!(s, "| g | {} | {:.5} | eq. (4) with g1 = 39000 |", t.g, n.g);
-    let _ = writeln!(s, "| μ_opt | 1 | {} | eq. (11) |", n.mu_opt);
+    let _ = writeln!(
+        s,
+        "| g | {} | {:.5} | eq. (4) with g1 = 39000 |",
+        num(t.g),
+        n.g
+    );
+    let _ = writeln!(s, "| μ_opt | 1 | {} | eq. (11) |", num(n.mu_opt));
     let _ = writeln!(
         s,
         "| α_opt | {} | {:.5} | eq. (14) |",
@@ -133,8 +147,8 @@ fn table1(d: &Design) -> String {
             let _ = writeln!(
                 s,
                 "| δ at F_d = {} mN | {} | {:.5} | eq. (4) |",
-                l.force * 1e3,
-                printed,
+                num(l.force * 1e3),
+                num(printed),
                 l.delta
             );
         }
@@ -165,7 +179,11 @@ fn closed_form(d: &Design, bandwidth: &[Result<Option<f64>>; 2]) -> String {
         "- exact minimax (not in the paper): μ = {:.6}, α = {:.6}, peak {:.6}",
         n.minimax.mu, n.minimax.alpha, n.minimax.peak
     );
-    let _ = writeln!(s, "- Routh-Hurwitz limit (eq. 16-20): g < μ² = {}", n.g_max);
+    let _ = writeln!(
+        s,
+        "- Routh-Hurwitz limit (eq. 16-20): g < μ² = {}",
+        num(n.g_max)
+    );
     for (name, b) in ["LPPF", "NPPF (β from eq. 37)"].iter().zip(bandwidth) {
         match b {
             Ok(Some(delta)) => {

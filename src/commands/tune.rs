@@ -127,13 +127,13 @@ fn table(d: &Design, test_bed: bool) -> String {
                 ),
                 ("alpha", num(dim.alpha), Some(t.alpha_opt), "(14)"),
                 (
-                    "kappa from beta series (37)",
+                    "kappa (1/(m^2 s^6)), beta series (37)",
                     num(dim.kappa_series),
                     Some(t.kappa_opt),
                     "(4)",
                 ),
                 (
-                    "kappa from beta root of (36)",
+                    "kappa (1/(m^2 s^6)), beta root of (36)",
                     num(dim.kappa_exact),
                     None,
                     "(4)",

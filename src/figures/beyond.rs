@@ -14,6 +14,8 @@ use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 use super::{options, paper_params, Output, Section};
+use crate::commands::num;
+use crate::row;
 
 const RANGE: [f64; 2] = [0.6, 2.4];
 
@@ -52,13 +54,21 @@ pub fn run_loci(out: &Output) -> Result<Section> {
         if i < 2 {
             add_loci(&mut fig, &l, CYCLE[i], &format!(", {label}"));
         }
-        rows.extend(l.fold_locus.iter().map(|f| {
-            format!(
-                "{label},{},{:.6},{:.8},{:.6e}",
-                f.curve, f.omega, f.parameter, f.amplitude
-            )
-        }));
-        let show = |v: Option<f64>| v.map_or("none up to 0.01".into(), |d| format!("{d:.6}"));
+        rows.extend(
+            l.fold_locus
+                .iter()
+                .map(|f| row![label, f.curve as f64, f.omega, f.parameter, f.amplitude]),
+        );
+        let last = *deltas().last().unwrap_or(&0.0);
+        let show =
+            |v: Option<f64>| v.map_or(format!("none up to {}", num(last)), |d| format!("{d:.6}"));
+        // `equal_peak_bandwidth`: None when even the smallest δ of the grid fails, the
+        // grid's end when every δ passes.
+        let equal = match bw {
+            None => format!("not even at δ = {}", num(deltas()[0])),
+            Some(d) if d >= last => format!("up to at least δ = {} (the grid's end)", num(last)),
+            Some(d) => format!("up to δ = {d:.6}"),
+        };
         let critical: Vec<String> = l
             .critical
             .iter()
@@ -72,11 +82,10 @@ pub fn run_loci(out: &Output) -> Result<Section> {
             })
             .collect();
         s.found.push(format!(
-            "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) up to δ = {}; \
+            "{label}: isola born at δ = {}, merges with the main branch at δ = {}; equal peaks (2 %) {equal}; \
              extrema of δ on the fold loci: {}",
             show(l.isola_birth),
             show(l.isola_merge),
-            show(bw),
             critical.join("; ")
         ));
     }
@@ -84,7 +93,7 @@ pub fn run_loci(out: &Output) -> Result<Section> {
     out.csv(
         &mut s,
         "beyond_fold_loci",
-        "controller,curve,omega,delta,amplitude",
+        &["controller", "curve", "omega", "delta", "amplitude"],
         &rows,
     )?;
     Ok(s)
@@ -123,9 +132,7 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
             c.push(v);
         }
         betas.push(b);
-        rows.push(format!(
-            "{delta:.4},{lppf:.6},{s37:.6},{s36:.6},{best:.6},{b:.6}"
-        ));
+        rows.push(row![delta, lppf, s37, s36, best, b]);
     }
     let mut fig = Figure::new().x_label("δ").y_label("max over Ω of max |y₁|");
     for (i, (c, label)) in curves
@@ -138,13 +145,35 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
         ])
         .enumerate()
     {
-        fig.add(Line::new(&grid, c).colour(CYCLE[i]).label(label));
+        // The rules' curves coincide over much of the range: each drawn differently
+        // (the wide ones first, the thin and dotted on top) and marked at the grid points.
+        let (width, dash, marker) = [
+            (2.6, Dash::Solid, Marker::Square),
+            (2.0, Dash::Dashed, Marker::Circle),
+            (1.4, Dash::Dotted, Marker::TriangleUp),
+            (1.0, Dash::Solid, Marker::Cross),
+        ][i];
+        fig.add(
+            Line::new(&grid, c)
+                .colour(CYCLE[i])
+                .width(width)
+                .dash(dash)
+                .label(label),
+        );
+        fig.add(Markers::new(&grid, c, marker).colour(CYCLE[i]).size(5.0));
     }
     out.figure(&mut s, "beyond_peak_vs_delta", &fig)?;
     out.csv(
         &mut s,
         "beyond_peak_vs_delta",
-        "delta,lppf,nppf_eq37,nppf_eq36,nppf_optimal,beta_optimal",
+        &[
+            "delta",
+            "lppf",
+            "nppf_eq37",
+            "nppf_eq36",
+            "nppf_optimal",
+            "beta_optimal",
+        ],
         &rows,
     )?;
     for (i, &delta) in grid.iter().enumerate() {
@@ -232,11 +261,7 @@ pub fn run_regimes(out: &Output) -> Result<Section> {
     );
     for (&delta, (split, death)) in deltas.iter().zip(&found) {
         let show = |v: &Option<f64>| v.map_or("none".into(), |b| format!("{b:.5}"));
-        rows.push(format!(
-            "{delta},{},{}",
-            split.map_or(String::new(), |b| b.to_string()),
-            death.map_or(String::new(), |b| b.to_string())
-        ));
+        rows.push(row![delta, *split, *death]);
         s.found.push(format!(
             "δ = {delta}: the isola splits off above β = {}, dies above β = {} (eq. 37: {series:.4})",
             show(split),
@@ -249,10 +274,13 @@ pub fn run_regimes(out: &Output) -> Result<Section> {
             .into(),
     );
     out.figure(&mut s, "beyond_beta_regimes", &fig)?;
+    s.csv_notes.push(
+        "`beta_split` or `beta_death` is empty where there is no such point for β in 0…2.2".into(),
+    );
     out.csv(
         &mut s,
         "beyond_beta_regimes",
-        "delta,beta_split,beta_death",
+        &["delta", "beta_split", "beta_death"],
         &rows,
     )?;
     Ok(s)

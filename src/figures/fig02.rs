@@ -6,6 +6,7 @@ use nppf_plot::{Figure, Line, Marker, Markers, Scale, CYCLE};
 use nppf_ppf::tuning::lppf::{alpha_opt, fixed_points, Lppf};
 
 use super::{Output, Section};
+use crate::row;
 
 /// |y1| of eq. (8); `alpha = ∞` is its limit `1 / |1 − Ω²|` (the controller locked).
 pub fn modulus(mu: f64, alpha: f64, g: f64, omega: f64) -> f64 {
@@ -44,11 +45,13 @@ pub fn run(out: &Output) -> Result<Section> {
             .iter()
             .map(|&w| modulus(mu, r * a_opt, g, w))
             .collect();
+        let curve = format!("α/α_opt = {label}");
+        let ratio = r.is_finite().then_some(*r);
         rows.extend(
             omega
                 .iter()
                 .zip(&y)
-                .map(|(w, v)| format!("{label},{w:.6},{v:.8e}")),
+                .map(|(&w, &v)| row![curve.as_str(), ratio, w, v.is_finite().then_some(v)]),
         );
         fig.add(
             Line::new(&omega, &y)
@@ -63,7 +66,17 @@ pub fn run(out: &Output) -> Result<Section> {
             .label("fixed points, eq. (9)-(10)"),
     );
     out.figure(&mut s, "fig02", &fig)?;
-    out.csv(&mut s, "fig02", "alpha_ratio,omega,y1", &rows)?;
+    out.csv(
+        &mut s,
+        "fig02",
+        &["curve", "alpha_ratio", "omega", "y1"],
+        &rows,
+    )?;
+    s.csv_notes.push(
+        "`alpha_ratio` is empty for α/α_opt = ∞ (the controller locked), and `y1` is empty where that \
+         undamped curve is unbounded (Ω = 1)"
+            .into(),
+    );
     // The invariance the figure shows: |y1| at the fixed points for every finite damping.
     let spread = |w: f64| {
         let v: Vec<f64> = [0.0, 0.25, 1.0, 4.0, 100.0]

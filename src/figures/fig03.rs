@@ -7,6 +7,7 @@ use nppf_ppf::tuning::lppf::{alpha_opt, peak_bound, Lppf, MU_OPT};
 use nppf_ppf::tuning::minimax::{max_response, minimax};
 
 use super::{Output, Section};
+use crate::row;
 
 pub fn run(out: &Output) -> Result<Section> {
     let mut s = Section::new(
@@ -37,7 +38,7 @@ pub fn run(out: &Output) -> Result<Section> {
             omega
                 .iter()
                 .zip(&y)
-                .map(|(w, v)| format!("{g},{w:.6},{v:.8e}")),
+                .map(|(&w, &v)| row![g, w, v.is_finite().then_some(v)]),
         );
         fig.add(
             Line::new(&omega, &y)
@@ -66,6 +67,8 @@ pub fn run(out: &Output) -> Result<Section> {
             .into(),
     );
     out.figure(&mut s, "fig03", &fig)?;
-    out.csv(&mut s, "fig03", "g,omega,y1", &rows)?;
+    out.csv(&mut s, "fig03", &["g", "omega", "y1"], &rows)?;
+    s.csv_notes
+        .push("`y1` is empty where the undamped primary (g = 0) is unbounded (Ω = 1)".into());
     Ok(s)
 }

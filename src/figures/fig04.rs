@@ -9,6 +9,7 @@ use super::{
     describe_bifurcations, describe_peaks, paper_params, peak_gap, solve, Output, Section,
 };
 use crate::plots::FrfPlot;
+use crate::row;
 
 const RANGE: [f64; 2] = [0.6, 1.5];
 
@@ -30,7 +31,7 @@ pub fn run_a(out: &Output) -> Result<Section> {
     ] {
         let r = solve(&paper_params(0.003, ratio), Control::Nppf, RANGE)?;
         plot.add_response(&r.response, |x| r.y1(x), &format!("β/β_opt = {label}"));
-        rows.extend(r.rows(label));
+        rows.extend(r.rows(&row![format!("β/β_opt = {label}"), ratio]));
         s.found.push(format!(
             "β/β_opt = {label}: peaks {}; peak gap {}; bifurcations: {}",
             describe_peaks(&r),
@@ -39,7 +40,12 @@ pub fn run_a(out: &Output) -> Result<Section> {
         ));
     }
     out.figure(&mut s, "fig04a", &plot.finish())?;
-    out.csv(&mut s, "fig04a", "beta_ratio,omega,max_y1,stable", &rows)?;
+    out.csv(
+        &mut s,
+        "fig04a",
+        &["curve", "beta_ratio", "omega", "max_y1", "stable"],
+        &rows,
+    )?;
     Ok(s)
 }
 
@@ -65,7 +71,12 @@ pub fn run_b(out: &Output) -> Result<Section> {
     for (label, p, control) in cases {
         let r = solve(&p, control, RANGE)?;
         plot.add_response(&r.response, |x| r.y1(x), label);
-        rows.extend(r.rows(label));
+        let beta = if control == Control::Nppf {
+            p.beta
+        } else {
+            0.0
+        };
+        rows.extend(r.rows(&row![label, beta]));
         s.found.push(format!(
             "{label} (β = {:.5}): peaks {}; peak gap {}; bifurcations: {}",
             if control == Control::Nppf {
@@ -79,6 +90,11 @@ pub fn run_b(out: &Output) -> Result<Section> {
         ));
     }
     out.figure(&mut s, "fig04b", &plot.finish())?;
-    out.csv(&mut s, "fig04b", "curve,omega,max_y1,stable", &rows)?;
+    out.csv(
+        &mut s,
+        "fig04b",
+        &["curve", "beta", "omega", "max_y1", "stable"],
+        &rows,
+    )?;
     Ok(s)
 }

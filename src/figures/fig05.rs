@@ -12,9 +12,11 @@ use nppf_ppf::system::{normalised_system, Control};
 use nppf_ppf::isola::isolas;
 
 use super::{
-    describe_bifurcations, describe_peaks, options, paper_params, peak_gap, solve, Output, Section,
+    branch_rows, describe_bifurcations, describe_peaks, options, paper_params, peak_gap, solve,
+    Output, Section,
 };
 use crate::plots::FrfPlot;
+use crate::row;
 
 /// A range wide enough for the merged branch's resonance near Ω = 2 at δ = 0.008.
 const RANGE: [f64; 2] = [0.6, 2.4];
@@ -28,7 +30,7 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
         let p = paper_params(delta, beta);
         let r = solve(&p, control, RANGE)?;
         plot.add_response(&r.response, |x| r.y1(x), &format!("δ = {delta}"));
-        rows.extend(r.rows(&delta.to_string()));
+        rows.extend(r.rows(&row!["main branch", delta]));
         for iso in isolas(&p, control, &options(RANGE), &r.response, 60)? {
             let (lo, hi) = iso
                 .points()
@@ -38,14 +40,7 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
                 });
             let top = iso.points().iter().map(|q| r.y1(&q.x)).fold(0.0, f64::max);
             plot.add_companion(&iso, |x| r.y1(x), &format!("isola, δ = {delta}"));
-            rows.extend(iso.points().iter().enumerate().map(|(i, q)| {
-                format!(
-                    "isola_{delta},{:.8},{:.8e},{}",
-                    q.omega,
-                    r.y1(&q.x),
-                    iso.stable(i).map_or(1, |s| s as u8)
-                )
-            }));
+            rows.extend(branch_rows(&iso, |x| r.y1(x), &row!["isola", delta]));
             s.found.push(format!(
                 "δ = {delta}: an isola (found from the one-term polynomial, continued to a closed curve) over Ω = {lo:.3}…{hi:.3}, \
                  |y₁| up to {top:.2}, not reached by continuation from the main branch; its bifurcations: {}",
@@ -71,11 +66,16 @@ fn panel(out: &Output, s: &mut Section, control: Control, name: &str, with_qp: b
             omega
                 .iter()
                 .zip(&max)
-                .map(|(w, m)| format!("quasi_periodic_0.008,{w:.6},{m:.8e},0")),
+                .map(|(&w, &m)| row!["quasi-periodic (time integration)", 0.008, w, m, false]),
         );
     }
     out.figure(s, name, &plot.finish())?;
-    out.csv(s, name, "delta,omega,max_y1,stable", &rows)?;
+    out.csv(
+        s,
+        name,
+        &["curve", "delta", "omega", "max_y1", "stable"],
+        &rows,
+    )?;
     Ok(())
 }
 
@@ -147,13 +147,13 @@ pub fn run_c(out: &Output) -> Result<Section> {
             .width(1.0),
     );
     out.figure(&mut s, "fig05c", &fig)?;
-    let rows: Vec<String> = t
+    let rows: Vec<_> = t
         .iter()
         .zip(&st.displacements[0])
         .zip(&st.displacements[1])
-        .map(|((t, a), b)| format!("{t:.6},{a:.8e},{b:.8e}"))
+        .map(|((&t, &a), &b)| row![t, a, b])
         .collect();
-    out.csv(&mut s, "fig05c", "tau,y1,y2", &rows)?;
+    out.csv(&mut s, "fig05c", &["tau", "y1", "y2"], &rows)?;
     let lines: Vec<String> = st
         .dominant_frequencies
         .iter()

@@ -11,6 +11,7 @@ use nppf_testbed::{BedConfig, ControllerKind, Peak, TestBed, Tuning};
 
 use super::{Output, Section};
 use crate::commands::testbed::{fine_grid, local_maxima};
+use crate::row;
 
 /// RMS of the sensor noise of every test-bed figure (m). Ideal sensor readings leave the
 /// 27 mN sweep of Figure 13 on the unstable periodic branch well past the Neimark-Sacker
@@ -217,13 +218,13 @@ pub(super) fn receptance_panel(
         rows.extend(
             e.f.iter()
                 .zip(&e.h)
-                .map(|(f, h)| format!("{},estimate,{f:.4},{h:.7e}", e.label)),
+                .map(|(&f, &h)| row![e.label.as_str(), "estimate", f, h]),
         );
         rows.extend(
             e.closed_f
                 .iter()
                 .zip(&e.closed_h)
-                .map(|(f, h)| format!("{},closed_form,{f:.4},{h:.7e}", e.label)),
+                .map(|(&f, &h)| row![e.label.as_str(), "closed_form", f, h]),
         );
     }
     // The closed forms on top, thin black dashes: they lie on the estimates.
@@ -238,7 +239,12 @@ pub(super) fn receptance_panel(
         fig.add(line);
     }
     out.figure(s, name, &fig)?;
-    out.csv(s, name, "curve,kind,frequency_hz,magnitude_m_per_n", &rows)?;
+    out.csv(
+        s,
+        name,
+        &["curve", "kind", "frequency_hz", "magnitude_m_per_n"],
+        &rows,
+    )?;
     Ok(())
 }
 

@@ -12,8 +12,9 @@ use nppf_testbed::sweep::{SweepOptions, SweepSummary};
 use nppf_testbed::{ControllerKind, Tuning};
 
 use super::fig08::{bed, in_pairs, legend_entry, peaks_text, ratio_text, SENSOR_NOISE};
-use super::{paper_params, solve, Output, Section};
+use super::{paper_params, solve, Cell, Output, Section};
 use crate::commands::testbed::min_max;
+use crate::row;
 
 /// Points per plotted sweep: the smallest and largest sample of each of this many buckets
 /// (0.37 s, three cycles, each), so the oscillation draws as the band it fills.
@@ -325,7 +326,12 @@ pub(super) fn history_panel(
     }
     out.figure(s, name, &fig)?;
     let rows = rows(sweeps, |sw| &sw.history);
-    out.csv(s, name, "curve,frequency_hz,x_over_f_m_per_n", &rows)?;
+    out.csv(
+        s,
+        name,
+        &["curve", "frequency_hz", "x_over_f_m_per_n"],
+        &rows,
+    )?;
     Ok(())
 }
 
@@ -348,7 +354,7 @@ pub(super) fn envelope_panel(
 }
 
 /// The CSV header of an envelope panel.
-pub(super) const ENVELOPE_HEADER: &str = "curve,frequency_hz,envelope_m_per_n";
+pub(super) const ENVELOPE_HEADER: &[&str] = &["curve", "frequency_hz", "envelope_m_per_n"];
 
 /// The envelope figure, for a panel that adds to it.
 pub(super) fn envelope_figure(sweeps: &[Sweep]) -> Figure {
@@ -366,7 +372,7 @@ pub(super) fn envelope_figure(sweeps: &[Sweep]) -> Figure {
 }
 
 /// The CSV rows of the envelopes.
-pub(super) fn envelope_rows(sweeps: &[Sweep]) -> Vec<String> {
+pub(super) fn envelope_rows(sweeps: &[Sweep]) -> Vec<Vec<Cell>> {
     rows(sweeps, |sw| &sw.envelope)
 }
 
@@ -374,14 +380,14 @@ pub(super) fn colour(i: usize) -> Rgb {
     CYCLE[i % CYCLE.len()]
 }
 
-fn rows(sweeps: &[Sweep], curve: impl Fn(&Sweep) -> &(Vec<f64>, Vec<f64>)) -> Vec<String> {
+fn rows(sweeps: &[Sweep], curve: impl Fn(&Sweep) -> &(Vec<f64>, Vec<f64>)) -> Vec<Vec<Cell>> {
     sweeps
         .iter()
         .flat_map(|sw| {
             let (f, y) = curve(sw);
             f.iter()
                 .zip(y)
-                .map(|(f, y)| format!("{},{f:.5},{y:.7e}", sw.label))
+                .map(|(&f, &y)| row![sw.label.as_str(), f, y])
                 .collect::<Vec<_>>()
         })
         .collect()

@@ -9,13 +9,14 @@ use nppf_testbed::{ControllerKind, Tuning};
 
 use super::fig10::{colour, envelope_figure, envelope_rows, settings, sweeps, ENVELOPE_HEADER};
 use super::fig11::FORCE;
-use super::{paper_params, solve, Output, Section};
+use super::{paper_params, solve, Cell, Output, Section};
+use crate::row;
 
 /// The prediction of section 2.4 for the same level, in the units of the bed: the
 /// harmonic-balance response (H = 5, g = 0.05 and 1 % damping as Figure 4(b)) with δ of
 /// eq. (4) for 16.5 mN, `x/F_d = max |y1| / k_t` against `f = Ω f1`; its bullet, its
 /// dashed curves and their CSV rows.
-fn harmonic_balance(fig: &mut Figure, rows: &mut Vec<String>) -> Result<String> {
+fn harmonic_balance(fig: &mut Figure, rows: &mut Vec<Vec<Cell>>) -> Result<String> {
     let plant = Setup::table1().plant;
     let delta = plant.delta(FORCE);
     let f1 = plant.omega_1() / std::f64::consts::TAU;
@@ -46,11 +47,7 @@ fn harmonic_balance(fig: &mut Figure, rows: &mut Vec<String>) -> Result<String> 
                 .stability(&stable)
                 .label(&label),
         );
-        rows.extend(
-            f.iter()
-                .zip(&x)
-                .map(|(f, x)| format!("{label},{f:.5},{x:.7e}")),
-        );
+        rows.extend(f.iter().zip(&x).map(|(&f, &x)| row![label.as_str(), f, x]));
     }
     Ok(format!(
         "harmonic balance for the same level (H = 5, g = 0.05, δ = {delta:.5}; dashed, \

@@ -14,6 +14,7 @@ use super::fig10::{
 };
 use super::{Output, Section};
 use crate::commands::testbed::min_max;
+use crate::row;
 
 /// The sweep levels of panels (a) and (b) (N).
 const LEVELS: [f64; 6] = [8e-3, 12e-3, 16.5e-3, 20e-3, 23e-3, 27e-3];
@@ -159,7 +160,7 @@ fn sine_panel(out: &Output, s: &mut Section, tuning: &Tuning) -> Result<()> {
             t.iter()
                 .zip(&x)
                 .zip(&axis)
-                .map(|((t, x), a)| format!("{hz},{t:.4},{x:.7e},{a:.6},{}", quasi as u8)),
+                .map(|((&t, &x), &a)| row![hz, t, x, a, quasi]),
         );
     }
     for (quasi, label) in [
@@ -189,7 +190,13 @@ fn sine_panel(out: &Output, s: &mut Section, tuning: &Tuning) -> Result<()> {
     out.csv(
         s,
         "fig13c",
-        "excitation_hz,time_s,x_over_f_m_per_n,plot_axis_hz,quasi_periodic",
+        &[
+            "excitation_hz",
+            "time_s",
+            "x_over_f_m_per_n",
+            "plot_axis_hz",
+            "quasi_periodic",
+        ],
         &rows,
     )?;
     Ok(())

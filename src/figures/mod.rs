@@ -43,6 +43,8 @@ pub struct Section {
     /// What the program found, one bullet each.
     pub found: Vec<String>,
     pub files: Vec<String>,
+    /// What the CSV's columns hold, where more than the header says (empty fields).
+    pub csv_notes: Vec<String>,
 }
 
 impl Section {
@@ -52,6 +54,7 @@ impl Section {
             paper: paper.into(),
             found: Vec::new(),
             files: Vec::new(),
+            csv_notes: Vec::new(),
         }
     }
 
@@ -74,6 +77,9 @@ impl Section {
                     .join(", ")
             );
         }
+        for n in &self.csv_notes {
+            let _ = writeln!(s, "\nCSV: {n}");
+        }
         s.push('\n');
         s
     }
@@ -95,28 +101,156 @@ impl Output {
         Ok(())
     }
 
-    /// Writes `name.csv` from a header and rows.
+    /// Writes `name.csv` from a header and rows of [`Cell`]s by the `csv` crate: labels
+    /// quoted, numbers in their shortest exact form. Refused before anything is written:
+    /// a row of the wrong length, a column that mixes labels with numbers, a non-finite
+    /// number (a value that is not defined is a [`Cell::Empty`], whose meaning the figure's
+    /// section states).
     pub fn csv(
         &self,
         section: &mut Section,
         name: &str,
-        header: &str,
-        rows: &[String],
+        header: &[&str],
+        rows: &[Vec<Cell>],
     ) -> Result<()> {
         let file = format!("{name}.csv");
-        write_file(&self.dir.join(&file), |w| {
-            writeln!(w, "{header}")?;
-            for r in rows {
-                writeln!(w, "{r}")?;
-            }
-            Ok(())
-        })?;
+        check_table(&file, header, rows)?;
+        write_file(&self.dir.join(&file), |w| write_table(w, header, rows))?;
         section.files.push(file);
         Ok(())
     }
 
     pub fn path(&self, file: &str) -> PathBuf {
         self.dir.join(file)
+    }
+}
+
+/// One field of a figure's CSV.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A name (a curve, a kind); quoted, and never a bare number.
+    Label(String),
+    /// A finite number.
+    Number(f64),
+    /// A flag, written 1 or 0.
+    Flag(bool),
+    /// No value (the section says what that means).
+    Empty,
+}
+
+impl From<f64> for Cell {
+    fn from(v: f64) -> Self {
+        Cell::Number(v)
+    }
+}
+
+impl From<bool> for Cell {
+    fn from(v: bool) -> Self {
+        Cell::Flag(v)
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(v: &str) -> Self {
+        Cell::Label(v.into())
+    }
+}
+
+impl From<String> for Cell {
+    fn from(v: String) -> Self {
+        Cell::Label(v)
+    }
+}
+
+impl From<Option<f64>> for Cell {
+    /// `None` is [`Cell::Empty`].
+    fn from(v: Option<f64>) -> Self {
+        v.map_or(Cell::Empty, Cell::Number)
+    }
+}
+
+/// A row of cells from values convertible into them: `row![label, omega, y]`.
+#[macro_export]
+macro_rules! row {
+    ($($v:expr),* $(,)?) => {
+        vec![$($crate::figures::Cell::from($v)),*]
+    };
+}
+
+/// Checks a table before it is written: see [`Output::csv`].
+pub fn check_table(file: &str, header: &[&str], rows: &[Vec<Cell>]) -> Result<()> {
+    let mut label_column = vec![None::<bool>; header.len()];
+    for (r, row) in rows.iter().enumerate() {
+        if row.len() != header.len() {
+            anyhow::bail!(
+                "{file}: row {} has {} fields for {} columns",
+                r + 1,
+                row.len(),
+                header.len()
+            );
+        }
+        for (c, cell) in row.iter().enumerate() {
+            let is_label = match cell {
+                Cell::Label(l) if l.trim().parse::<f64>().is_ok() => anyhow::bail!(
+                    "{file}: column {}, row {}: the label {l:?} reads as a number",
+                    header[c],
+                    r + 1
+                ),
+                Cell::Label(_) => true,
+                Cell::Number(v) if !v.is_finite() => anyhow::bail!(
+                    "{file}: column {}, row {}: the number {v} is not finite",
+                    header[c],
+                    r + 1
+                ),
+                Cell::Number(_) | Cell::Flag(_) => false,
+                Cell::Empty => continue,
+            };
+            match label_column[c] {
+                Some(was) if was != is_label => anyhow::bail!(
+                    "{file}: column {} mixes labels and numbers (row {})",
+                    header[c],
+                    r + 1
+                ),
+                _ => label_column[c] = Some(is_label),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes a checked table as CSV.
+fn write_table(
+    w: &mut dyn std::io::Write,
+    header: &[&str],
+    rows: &[Vec<Cell>],
+) -> std::io::Result<()> {
+    // Non-numeric fields quoted: every label (and an empty field, read as missing).
+    let mut out = csv::WriterBuilder::new()
+        .quote_style(csv::QuoteStyle::NonNumeric)
+        .from_writer(w);
+    out.write_record(header)?;
+    for row in rows {
+        for cell in row {
+            match cell {
+                Cell::Label(l) => out.write_field(l)?,
+                Cell::Number(v) => out.write_field(number(*v))?,
+                Cell::Flag(b) => out.write_field(if *b { "1" } else { "0" })?,
+                Cell::Empty => out.write_field("")?,
+            }
+        }
+        out.write_record(None::<&[u8]>)?;
+    }
+    out.flush()
+}
+
+/// A finite number in the shortest form that reads back exactly: plain between 1e-4 and
+/// 1e15, else with an exponent.
+fn number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -162,22 +296,33 @@ impl Response {
             .chain(self.peaks.iter().map(|p| (p.omega, p.amplitude)))
             .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a })
     }
-    /// CSV rows `curve,omega,max_y1,stable`.
-    pub fn rows(&self, curve: &str) -> Vec<String> {
-        self.response
-            .points()
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                format!(
-                    "{curve},{:.8},{:.8e},{}",
-                    p.omega,
-                    self.y1(&p.x),
-                    self.response.stable(i).map_or(1, |s| s as u8)
-                )
-            })
-            .collect()
+    /// CSV rows `prefix..., omega, max_y1, stable` (1 stable, 0 not; 1 when stability
+    /// was not computed).
+    pub fn rows(&self, prefix: &[Cell]) -> Vec<Vec<Cell>> {
+        branch_rows(&self.response, |x| self.y1(x), prefix)
     }
+}
+
+/// CSV rows `prefix..., omega, amplitude, stable` of a continued branch.
+pub fn branch_rows(
+    response: &FrequencyResponse,
+    amplitude: impl Fn(&[f64]) -> f64,
+    prefix: &[Cell],
+) -> Vec<Vec<Cell>> {
+    response
+        .points()
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut row = prefix.to_vec();
+            row.extend([
+                Cell::Number(p.omega),
+                Cell::Number(amplitude(&p.x)),
+                Cell::Flag(response.stable(i).unwrap_or(true)),
+            ]);
+            row
+        })
+        .collect()
 }
 
 /// Harmonic balance as the paper: 5 harmonics, continuation over `omega`, stability.

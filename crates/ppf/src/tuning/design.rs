@@ -111,7 +111,8 @@ impl Design {
             setup.controller.g1,
             &format!(
                 "such that g = g1 / (k_t omega_1^2) is in (0, 1), the stable range of \
-                 eq. (20) with mu = 1 (here g = {g})"
+                 eq. (20) with mu = 1: below k_t omega_1^2 = {:.6e} (here g = {g:.6})",
+                plant.k_t() * plant.omega_1().powi(2)
             ),
             |_| g > 0.0 && g < 1.0,
         )?;
