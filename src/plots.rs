@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::frf::FrequencyResponse;
-use nppf_plot::{Figure, Line, Marker, Markers, Rgb, CYCLE};
+use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
 
 /// A frequency-response figure being assembled: curves first, bifurcation markers (one
 /// legend entry per kind, whatever the number of curves) added by [`FrfPlot::finish`].
@@ -18,6 +18,9 @@ pub struct FrfPlot {
     neimark_sacker: (Vec<f64>, Vec<f64>),
     doubling: (Vec<f64>, Vec<f64>),
     quasi_periodic: (Vec<f64>, Vec<f64>),
+    /// A point of a curve with unstable parts, if any: where the legend's
+    /// "unstable (dashed)" entry is anchored (it draws nothing).
+    unstable: Option<(f64, f64)>,
 }
 
 impl FrfPlot {
@@ -29,6 +32,7 @@ impl FrfPlot {
             neimark_sacker: Default::default(),
             doubling: Default::default(),
             quasi_periodic: Default::default(),
+            unstable: None,
         }
     }
 
@@ -76,6 +80,9 @@ impl FrfPlot {
             let stable: Vec<bool> = (0..pts.len())
                 .map(|i| response.stable(i).unwrap_or(true))
                 .collect();
+            if let Some(i) = stable.iter().position(|s| !s) {
+                self.unstable.get_or_insert((x[i], y[i]));
+            }
             line = line.stability(&stable);
         }
         self.figure.add(line);
@@ -98,8 +105,17 @@ impl FrfPlot {
         self
     }
 
-    /// The figure with its markers.
+    /// The figure with its markers, and a legend entry saying that dashed is unstable
+    /// when a curve has unstable parts.
     pub fn finish(mut self) -> Figure {
+        if let Some((x, y)) = self.unstable {
+            self.figure.add(
+                Line::new(&[x], &[y])
+                    .colour(Rgb::GREY)
+                    .dash(Dash::Dashed)
+                    .label("dashed: unstable"),
+            );
+        }
         let sets = [
             (&self.folds, Marker::Circle, "fold bifurcation", true),
             (

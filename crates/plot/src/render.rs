@@ -85,6 +85,8 @@ pub(crate) struct Scene {
     pub samples: Vec<P>,
     /// The y map.
     pub ym: Map,
+    /// Canvas width in px: the figure's, or more when the legend is outside the plot.
+    pub width: u32,
 }
 
 /// A line's drawable points: runs of (x, y, stable) split at undrawable points.
@@ -338,11 +340,18 @@ enum Sample {
     },
 }
 
+/// The smallest fraction of the plot height an automatic legend may leave below it
+/// when the y range is raised for the data to pass under it: the range grows by at
+/// most `1 / MIN_BELOW_LEGEND` (43 %); a taller legend goes outside, right of the plot.
+const MIN_BELOW_LEGEND: f64 = 0.7;
+
 /// Lay the figure out. If an automatic legend covers data in every corner
 /// and the y range is automatic, the top of the range is raised just enough
-/// for the data under an upper corner's legend to pass below it.
+/// for the data under an upper corner's legend to pass below it, if that raises it
+/// by at most 43 %; otherwise the legend goes outside the plot, on its right (the
+/// canvas widens by the legend's width), and the range stays the data's.
 pub(crate) fn build(fig: &Figure) -> Result<Scene, Error> {
-    let scene = layout(fig, None)?;
+    let scene = layout(fig, None, false)?;
     let (Legend::Auto, None, Some(r)) = (fig.legend, fig.y.range, scene.legend) else {
         return Ok(scene);
     };
@@ -352,8 +361,8 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, Error> {
     let (plot, ym) = (scene.plot, scene.ym);
     // Fraction of the plot height left below the legend.
     let q = (plot.y1 - (r.y1 - r.y0) - LEGEND_INSET - 6.0 - plot.y0) / (plot.y1 - plot.y0);
-    if q < 0.3 {
-        return Ok(scene);
+    if q < MIN_BELOW_LEGEND {
+        return layout(fig, None, true);
     }
     let width = r.x1 - r.x0;
     let spans = [
@@ -375,15 +384,15 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, Error> {
         })
         .fold(f64::INFINITY, f64::min);
     if top.is_finite() && top > ym.hi {
-        layout(fig, Some(top))
+        layout(fig, Some(top), false)
     } else {
         Ok(scene)
     }
 }
 
 /// Lay the figure out, with the top of an automatic y range raised to `y_top`
-/// (axis units) if given.
-fn layout(fig: &Figure, y_top: Option<f64>) -> Result<Scene, Error> {
+/// (axis units) if given, and the legend in a corner or `outside` the plot.
+fn layout(fig: &Figure, y_top: Option<f64>, outside: bool) -> Result<Scene, Error> {
     let (w, h) = (fig.width as f64, fig.height as f64);
     let scale_ok = fig.png_scale.is_finite() && fig.png_scale > 0.0 && fig.png_scale <= 8.0;
     if !(100..=8000).contains(&fig.width) || !(100..=8000).contains(&fig.height) || !scale_ok {
@@ -686,8 +695,19 @@ fn layout(fig: &Figure, y_top: Option<f64>) -> Result<Scene, Error> {
     let (legend, legend_overlap) = if entries.is_empty() || fig.legend == Legend::Hidden {
         (None, 0)
     } else {
-        let (r, n) = legend(&mut prims, &entries, fig.legend, &plot, &samples);
+        let (r, n) = legend(
+            &mut prims,
+            &entries,
+            fig.legend,
+            &plot,
+            &samples,
+            outside.then_some(w - plot.x1),
+        );
         (Some(r), n)
+    };
+    let width = match legend {
+        Some(r) if outside => (r.x1 + PAD).ceil().max(w) as u32,
+        _ => fig.width,
     };
     Ok(Scene {
         prims,
@@ -696,6 +716,7 @@ fn layout(fig: &Figure, y_top: Option<f64>) -> Result<Scene, Error> {
         legend_overlap,
         samples,
         ym,
+        width,
     })
 }
 
@@ -724,14 +745,15 @@ fn split_stability(run: &[(f64, f64, bool)], to_px: impl Fn(f64, f64) -> P) -> V
     out
 }
 
-/// Draw the legend box in the requested (or least crowded) corner.
-/// Returns the box and the number of data samples it covers.
+/// Draw the legend box in the requested (or least crowded) corner, or right of the
+/// plot at `outside` px from it. Returns the box and the number of data samples it covers.
 fn legend(
     out: &mut Vec<Prim>,
     entries: &[(String, Sample)],
     pos: Legend,
     plot: &Rect,
     samples: &[P],
+    outside: Option<f64>,
 ) -> (Rect, usize) {
     let (pad_x, pad_y, sample_w, gap, inset) = (7.0, 4.0, 28.0, 6.0, LEGEND_INSET);
     let row = 1.5 * EM_LEGEND;
@@ -766,7 +788,14 @@ fn legend(
         Legend::LowerLeft,
     ];
     let score = |r: &Rect| samples.iter().filter(|&&p| r.contains(p, 3.0)).count();
-    let r = if pos == Legend::Auto {
+    let r = if let Some(gap) = outside {
+        Rect {
+            x0: plot.x1 + gap,
+            y0: plot.y0,
+            x1: plot.x1 + gap + bw,
+            y1: plot.y0 + bh,
+        }
+    } else if pos == Legend::Auto {
         corners.iter().map(|&c| at(c)).min_by_key(score).unwrap()
     } else {
         at(pos)
@@ -944,7 +973,7 @@ pub(crate) fn svg(fig: &Figure) -> Result<String, Error> {
     let scene = build(fig)?;
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, (fig.width, fig.height)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut s, (scene.width, fig.height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         emit(&root, &scene, 1.0, Kind::Svg)?;
         root.present().map_err(draw_err)?;
@@ -960,7 +989,7 @@ pub(crate) fn png(fig: &Figure) -> Result<Vec<u8>, Error> {
     let scene = build(fig)?;
     let s = fig.png_scale;
     let (w, h) = (
-        (fig.width as f64 * s).round() as u32,
+        (scene.width as f64 * s).round() as u32,
         (fig.height as f64 * s).round() as u32,
     );
     if !(16..=8000).contains(&w) || !(16..=8000).contains(&h) {
@@ -1184,6 +1213,38 @@ mod tests {
         assert!(s.legend_overlap > 0);
         let s = build(&fig.legend(Legend::UpperLeft)).unwrap();
         assert!(s.legend_overlap > 0 && s.ym.hi < 1.1);
+    }
+
+    #[test]
+    fn a_tall_legend_goes_outside_instead_of_doubling_the_range() {
+        // Figure 5(b)'s case: curves rising to 25 at both ends of the x range under a
+        // nine-entry legend. Raising the range for the legend would double it (to 50);
+        // the legend goes right of the plot and the axis ends within a tick of 25.
+        let x: Vec<f64> = (0..=100).map(|i| 0.6 + 1.8 * i as f64 / 100.0).collect();
+        let mut fig = Figure::new();
+        for k in 0..9 {
+            let y: Vec<f64> = x
+                .iter()
+                .map(|&w| 2.0 + 23.0 * ((w - 1.5).abs() / 0.9).powi(2) * (1.0 - 0.02 * k as f64))
+                .collect();
+            fig.add(Line::new(&x, &y).label(format!("curve number {k}")));
+        }
+        let s = build(&fig).unwrap();
+        assert!(s.ym.hi >= 25.0 && s.ym.hi <= 30.0, "{}", s.ym.hi);
+        let r = s.legend.unwrap();
+        assert!(r.x0 > s.plot.x1, "legend {r:?} inside plot {:?}", s.plot);
+        assert_eq!(s.legend_overlap, 0);
+        assert!(s.width > 600 && r.x1 < s.width as f64);
+        // The drawn files have the wider canvas.
+        let svg = fig.to_svg().unwrap();
+        assert!(svg.contains(&format!("width=\"{}\"", s.width)), "{}", &svg[..200]);
+        // A short legend still only raises the range a little.
+        let mut small = Figure::new();
+        small.add(Line::new(&x, &vec![25.0; x.len()]).label("top"));
+        small.add(Line::new(&x, &vec![0.0; x.len()]).label("bottom"));
+        let s = build(&small).unwrap();
+        assert!(s.ym.hi > 25.0 && s.ym.hi < 25.0 * 1.43 + 1.0, "{}", s.ym.hi);
+        assert_eq!(s.width, 600);
     }
 
     #[test]
