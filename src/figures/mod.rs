@@ -20,6 +20,8 @@ pub mod fig10;
 pub mod fig11;
 pub mod fig12;
 pub mod fig13;
+#[cfg(test)]
+mod tests;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
