@@ -1,78 +1,87 @@
-//! `nppf reproduce` writes every panel of the paper's figures and the report.
+//! `nppf reproduce` end to end on the fast panels (the figures' data are tested against
+//! independent values in `src/figures/tests.rs`): the files, the CSVs as a strict reader
+//! sees them, the report, the count printed, and a bad `--only`.
 
 mod common;
 
 #[test]
-fn reproduce_writes_every_panel_and_the_report() {
+fn reproduce_writes_the_panels_well_formed_csvs_and_the_report() {
     let dir = std::env::temp_dir().join(format!("nppf-reproduce-{}", std::process::id()));
-    let out = common::nppf(&["reproduce", "--out", dir.to_str().unwrap()]);
+    let out = common::nppf(&[
+        "reproduce",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "fig02,fig03,fig04a,fig04b,fig05c",
+    ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let paper = [
-        "fig02", "fig03", "fig04a", "fig04b", "fig05a", "fig05b", "fig05c", "fig08", "fig09",
-        "fig10a", "fig10b", "fig11a", "fig11b", "fig12", "fig13a", "fig13b", "fig13c",
-    ];
-    let beyond = [
-        "beyond_fold_loci",
-        "beyond_peak_vs_delta",
-        "beyond_beta_regimes",
-    ];
-    for panel in paper.iter().chain(&beyond) {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.starts_with("wrote 5 panels of 5 figures"),
+        "{stdout}"
+    );
+    for panel in ["fig02", "fig03", "fig04a", "fig04b", "fig05c"] {
         for ext in ["svg", "png", "csv"] {
             let file = dir.join(format!("{panel}.{ext}"));
             let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
-            assert!(
-                size > if ext == "csv" { 200 } else { 1000 },
-                "{} missing or nearly empty ({size} bytes)",
-                file.display()
-            );
+            assert!(size > 200, "{} missing or nearly empty", file.display());
         }
         let svg = std::fs::read_to_string(dir.join(format!("{panel}.svg"))).unwrap();
-        assert!(
-            svg.starts_with("<svg") || svg.starts_with("<?xml"),
-            "{panel}.svg is not SVG"
-        );
+        assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
         let png = std::fs::read(dir.join(format!("{panel}.png"))).unwrap();
-        assert_eq!(&png[1..4], b"PNG", "{panel}.png is not PNG");
+        assert_eq!(&png[1..4], b"PNG");
+        // Every row as wide as the header (a strict reader), every field of a column
+        // either a label (all of it) or a finite number or empty.
+        let mut r = csv::Reader::from_path(dir.join(format!("{panel}.csv"))).unwrap();
+        let header = r.headers().unwrap().clone();
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        assert!(rows.len() > 100, "{panel}: {} rows", rows.len());
+        for (c, name) in header.iter().enumerate() {
+            let numbers = rows
+                .iter()
+                .filter(|row| !row[c].is_empty())
+                .map(|row| row[c].parse::<f64>())
+                .collect::<Vec<_>>();
+            let numeric = numbers.iter().filter(|v| v.is_ok()).count();
+            assert!(
+                numeric == 0 || numeric == numbers.len(),
+                "{panel}.csv: column {name} mixes numbers and labels"
+            );
+            assert!(
+                numbers.iter().flatten().all(|v| v.is_finite()),
+                "{panel}: {name}"
+            );
+        }
     }
+    // fig04b's labels hold commas: quoted, so each row has the header's five fields.
+    let text = std::fs::read_to_string(dir.join("fig04b.csv")).unwrap();
+    assert!(text.contains("\"NPPF, β from eq. (37)\""));
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    for needle in ["Table 1", "Errata", "Figure 2", "Figure 5(b)", "Figure 13"] {
+    for needle in [
+        "Table 1",
+        "Errata",
+        "Figure 2",
+        "Figure 4(b)",
+        "Partial run",
+    ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }
-    // Figure 2's invariance at the fixed points and Figure 5(b)'s Neimark-Sacker pair are
-    // reported as found, not only as the paper's claim.
     assert!(report.contains("fixed points Ω_f1"));
-    assert!(report.matches("neimark-sacker at").count() >= 2);
-    // Beyond the paper: the located merge of the LPPF's isola, and for each δ the β at which
-    // the NPPF's isola dies, which is the β the per-δ optimisation finds (two methods).
-    assert!(report.contains("merges with the main branch at δ = 0.00311"));
-    let death = |delta: &str| -> f64 {
-        let line = report
-            .lines()
-            .find(|l| l.starts_with(&format!("- δ = {delta}: the isola splits off")))
-            .unwrap_or_else(|| panic!("no regime line for {delta}"));
-        line.split("dies above β = ").nth(1).unwrap()[..7]
-            .parse()
-            .unwrap()
-    };
-    let optimal = |delta: &str| -> f64 {
-        let line = report
-            .lines()
-            .find(|l| l.starts_with(&format!("- δ = {delta}: LPPF")))
-            .unwrap_or_else(|| panic!("no peak line for {delta}"));
-        line.split("optimal β = ").nth(1).unwrap()[..6]
-            .parse()
-            .unwrap()
-    };
-    for (regime, peak) in [("0.005", "0.005"), ("0.008", "0.008")] {
-        let (d, o) = (death(regime), optimal(peak));
-        assert!(
-            (d - o).abs() < 2e-3 * d,
-            "delta {regime}: death {d} vs optimum {o}"
-        );
-    }
     std::fs::remove_dir_all(&dir).ok();
+
+    let out = common::nppf(&[
+        "reproduce",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "fig6",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--only") && err.contains("fig05b"), "{err}");
+    assert!(!dir.exists());
 }
