@@ -1237,7 +1237,11 @@ mod tests {
         assert!(s.width > 600 && r.x1 < s.width as f64);
         // The drawn files have the wider canvas.
         let svg = fig.to_svg().unwrap();
-        assert!(svg.contains(&format!("width=\"{}\"", s.width)), "{}", &svg[..200]);
+        assert!(
+            svg.contains(&format!("width=\"{}\"", s.width)),
+            "{}",
+            &svg[..200]
+        );
         // A short legend still only raises the range a little.
         let mut small = Figure::new();
         small.add(Line::new(&x, &vec![25.0; x.len()]).label("top"));
