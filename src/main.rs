@@ -2,12 +2,14 @@
 //! (LPPF / NPPF) controllers for Duffing oscillators. One subcommand per file in
 //! `commands/`.
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 mod commands;
 mod figures;
+mod output;
 mod plots;
 mod progress;
 mod system_file;
@@ -40,29 +42,38 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => return commands::usage_error(e),
-    };
-    let result = match cli.command {
-        Command::Design(args) => commands::design::run(&args),
-        Command::Tune(args) => commands::tune::run(&args),
-        Command::Frf(args) => commands::frf::run(&args),
-        Command::Simulate(args) => commands::simulate::run(&args),
-        Command::Loci(args) => commands::loci::run(&args),
-        Command::Optimize(args) => commands::optimize::run(&args),
-        Command::Reproduce(args) => commands::reproduce::run(&args),
-        Command::Testbed(args) => commands::testbed::run(&args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
-        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+    let code = output_guard(|| {
+        let cli = match Cli::try_parse() {
+            Ok(cli) => cli,
+            Err(e) => return commands::usage_error(e),
+        };
+        let result = match cli.command {
+            Command::Design(args) => commands::design::run(&args),
+            Command::Tune(args) => commands::tune::run(&args),
+            Command::Frf(args) => commands::frf::run(&args),
+            Command::Simulate(args) => commands::simulate::run(&args),
+            Command::Loci(args) => commands::loci::run(&args),
+            Command::Optimize(args) => commands::optimize::run(&args),
+            Command::Reproduce(args) => commands::reproduce::run(&args),
+            Command::Testbed(args) => commands::testbed::run(&args),
+        };
+        // Whatever stdout still buffers must reach it, or the run failed.
+        let result = result.and_then(|()| {
+            std::io::stdout()
+                .flush()
+                .map_err(|e| anyhow::Error::new(e).context("cannot write to stdout"))
+        });
+        match result {
+            Ok(()) => ExitCode::SUCCESS,
+            // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
+            Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+            Err(e) => {
+                output::warnln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
         }
-    }
+    });
+    code
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -70,4 +81,59 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
         c.downcast_ref::<std::io::Error>()
             .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
     })
+}
+
+/// The start of the message with which `print!`/`println!` (`eprint!`/`eprintln!`) panic
+/// when stdout (stderr) cannot be written.
+const PRINT_PANIC: [&str; 2] = ["failed printing to stdout: ", "failed printing to stderr: "];
+
+/// Runs `run` so that a failed `print!`/`eprint!` ends the program without a panic
+/// message: a closed pipe quietly with exit 0 (the reader stopped reading, as `head`
+/// does), any other write error (a full disk) with one line on stderr, if stderr can still
+/// take it, and exit 1. Files being written at that moment are left only as their
+/// temporary names ([`output`]). Any other panic is a bug and is reported as usual.
+fn output_guard(run: impl FnOnce() -> ExitCode) -> ExitCode {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if print_failure(info.payload()).is_none() {
+            default_hook(info);
+        }
+    }));
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
+        Ok(code) => code,
+        Err(payload) => match print_failure(payload.as_ref()) {
+            Some(message) if message.ends_with(&broken_pipe_text()) => ExitCode::SUCCESS,
+            Some(message) => {
+                let message = message.replacen("failed printing to", "cannot write to", 1);
+                output::warnln!("error: {message}");
+                ExitCode::FAILURE
+            }
+            None => std::panic::resume_unwind(payload),
+        },
+    }
+}
+
+/// The message of a panic raised by a failed `print!`/`eprint!`, if it is one.
+fn print_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
+    let message = payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))?;
+    PRINT_PANIC
+        .iter()
+        .any(|p| message.starts_with(p))
+        .then_some(message)
+}
+
+/// How a broken pipe's `io::Error` is displayed, as it ends a print panic's message.
+fn broken_pipe_text() -> String {
+    // EPIPE is 32 on Linux, the BSDs and macOS.
+    #[cfg(unix)]
+    {
+        std::io::Error::from_raw_os_error(32).to_string()
+    }
+    #[cfg(not(unix))]
+    {
+        std::io::Error::from(std::io::ErrorKind::BrokenPipe).to_string()
+    }
 }

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::frf::FrequencyResponse;
 use nppf_plot::{Figure, Line, Marker, Markers, Rgb, CYCLE};
@@ -143,10 +143,23 @@ pub fn lines(x_label: &str, y_label: &str, series: &[(&str, &[f64], &[f64])]) ->
     fig
 }
 
-/// Saves a figure (SVG or PNG by the extension), with the path in any error.
+/// Saves a figure (SVG or PNG by the extension) atomically
+/// ([`crate::output::atomic_write`]), with the path in any error.
 pub fn save(figure: &Figure, path: &Path) -> Result<()> {
-    figure
-        .save(path)
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let bytes = match ext.as_deref() {
+        Some("svg") => figure.to_svg().map(String::into_bytes),
+        Some("png") => figure.to_png(),
+        _ => bail!(
+            "cannot write the plot {}: the file name must end in .svg or .png",
+            path.display()
+        ),
+    }
+    .with_context(|| format!("cannot draw the plot {}", path.display()))?;
+    crate::output::atomic_write_bytes(path, &bytes)
         .with_context(|| format!("cannot write the plot {}", path.display()))
 }
 

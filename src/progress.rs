@@ -1,5 +1,6 @@
 //! Progress on stderr for long runs: drawn only once a run has lasted a second, and only
-//! when stderr is a terminal.
+//! when stderr is a terminal. Never panics: indicatif ignores errors writing to the
+//! terminal (a closed or full stderr loses the bar, not the run).
 
 use std::time::{Duration, Instant};
 
@@ -14,11 +15,10 @@ pub struct Progress {
 
 impl Progress {
     fn new(bar: ProgressBar, template: &str, prefix: &'static str) -> Self {
-        bar.set_style(
-            ProgressStyle::with_template(template)
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
+        // The templates are constants; a bad one would only lose the styling.
+        if let Ok(style) = ProgressStyle::with_template(template) {
+            bar.set_style(style.progress_chars("=> "));
+        }
         bar.set_prefix(prefix);
         Self {
             bar,

@@ -14,7 +14,7 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 /// Widest spacing of the isola search's probe frequencies (in Ω) below which isolas as
 /// narrow as the paper's are resolved.
@@ -25,7 +25,7 @@ const PROBE_SPACING: f64 = 0.05;
 pub fn warn_isola_resolution(omega: [f64; 2], probes: usize) {
     let spacing = (omega[1] - omega[0]).abs() / (probes + 1) as f64;
     if spacing > PROBE_SPACING {
-        eprintln!(
+        crate::output::warnln!(
             "warning: the isola search probes every {spacing:.3} in Omega over this range; an isola \
              narrower than that is missed (narrow the --omega range)"
         );
@@ -38,11 +38,19 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-            print!("{e}");
-            ExitCode::SUCCESS
+            let mut out = std::io::stdout().lock();
+            match write!(out, "{e}").and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`nppf --help | head -1`) is the reader's choice.
+                Err(w) if w.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(w) => {
+                    crate::output::warnln!("error: cannot write to stdout: {w}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            eprint!("{e}");
+            let _ = write!(std::io::stderr().lock(), "{e}");
             ExitCode::from(2)
         }
         _ => {
@@ -60,7 +68,7 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
             } else {
                 first.to_string()
             };
-            eprintln!("{line}");
+            crate::output::warnln!("{line}");
             ExitCode::from(2)
         }
     }
@@ -83,15 +91,12 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// Writes a file through a buffered writer, with the path in any error.
+/// Writes a file atomically through a buffered writer ([`crate::output::atomic_write`]):
+/// the bytes go to `.NAME.tmp-PID-N` beside it, renamed onto `path` when complete. The
+/// path is in any error.
 pub fn write_file(
     path: &Path,
     body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    body(&mut w)
-        .and_then(|()| w.flush())
-        .with_context(|| format!("cannot write {}", path.display()))
+    crate::output::atomic_write(path, body)
 }

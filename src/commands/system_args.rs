@@ -282,7 +282,7 @@ impl SystemChoice {
         }
         let unused = ppf.unused();
         if !unused.is_empty() {
-            eprintln!(
+            crate::output::warnln!(
                 "warning: {}: not used with --controller {} (ignored)",
                 unused.join(", "),
                 ppf.controller().name()
