@@ -3,10 +3,13 @@
 //! `M q'' + C q' + K q + Σ cubic/polynomial springs = force cos(Ω t)`.
 //!
 //! ```toml
-//! mass = [[1.0, 0.0], [0.0, 1.0]]      # N x N, rows
-//! damping = [[0.02, 0.0], [0.0, 0.28]]
-//! stiffness = [[1.0, -0.05], [-1.0, 1.0]]
+//! mass = [[1.0, 0.0], [0.0, 1.0]]      # N x N, rows; symmetric positive definite
+//! damping = [[0.02, 0.0], [0.0, 0.28]]  # symmetric positive semi-definite
+//! stiffness = [[1.0, -0.05], [-0.05, 1.0]] # symmetric positive semi-definite
 //! force = [1.0, 0.0]                    # amplitude per DOF of the cos(Omega t) forcing
+//! # allow_non_symmetric = true         # optional: gyroscopic / circulatory terms (or a
+//! #                                     # feedback loop); the symmetric parts of damping
+//! #                                     # and stiffness must still be semi-definite
 //!
 //! [[cubic]]                             # k r^3, r = q[dof] (grounded) or q[dof] - q[to]
 //! dof = 0
@@ -28,14 +31,22 @@
 //! its own `--omega`. The PPF system's flags (`--controller`, `--g`, ...) are refused
 //! with `--system`.
 //!
-//! Errors name the key (`analysis.omega: ...`) or, for TOML syntax and type errors, the
-//! line and column ([`nppf_ppf::config::toml_error_message`]).
+//! **Checked when read** (each error starts with the key, e.g. `damping: ...`,
+//! `cubic[1].dof: ...`, `analysis.omega: ...`, or for TOML syntax and type errors with
+//! the line and column, [`nppf_ppf::config::toml_error_message`]): matrices square, of
+//! one size, every entry finite; the mass symmetric positive definite, damping and
+//! stiffness symmetric positive semi-definite (no energy source, no negative spring;
+//! [`MechanicalSystem::check_passive`]), unless `allow_non_symmetric = true`, when only
+//! their symmetric parts must be semi-definite; springs on existing, distinct DOFs with
+//! finite coefficients and exponents up to [`MAX_EXPONENT`]; the analysis settings in
+//! their ranges.
 
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use nppf_engine::nalgebra::DMatrix;
-use nppf_engine::system::{MechanicalSystem, NonlinearElement};
+use nppf_engine::system::{MechanicalSystem, NonlinearElement, MAX_EXPONENT};
+use nppf_engine::EngineError;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -51,6 +62,8 @@ struct SystemFile {
     polynomial: Vec<PolynomialSpring>,
     #[serde(default)]
     analysis: AnalysisTable,
+    #[serde(default)]
+    allow_non_symmetric: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -161,7 +174,40 @@ fn matrix(name: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>> {
             r.len()
         );
     }
+    for (i, r) in rows.iter().enumerate() {
+        if let Some((j, v)) = r.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            bail!("{name}[{i}][{j}]: must be a finite number, got {v}");
+        }
+    }
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
+}
+
+/// Checks a spring's DOFs, coefficient and exponent against `dofs`, naming `key`
+/// (`cubic[0]`, `polynomial[2]`).
+fn check_spring(key: &str, dof: usize, to: Option<usize>, k: f64, dofs: usize) -> Result<()> {
+    for (field, d) in [("dof", Some(dof)), ("to", to)] {
+        if let Some(d) = d.filter(|&d| d >= dofs) {
+            bail!(
+                "{key}.{field}: {d} is out of range (the system has {dofs} DOFs, counted from 0)"
+            );
+        }
+    }
+    if to == Some(dof) {
+        bail!("{key}.to: must differ from dof ({dof}); leave it out for a grounded spring");
+    }
+    if !k.is_finite() {
+        bail!("{key}.k: must be a finite number, got {k}");
+    }
+    Ok(())
+}
+
+/// An engine error's message without its kind, so that it starts with the key.
+fn engine_message(e: EngineError) -> anyhow::Error {
+    match e {
+        EngineError::InvalidInput(m) | EngineError::Singular(m) | EngineError::Diverged(m) => {
+            anyhow::anyhow!(m)
+        }
+    }
 }
 
 /// Parses and checks a system file's text.
@@ -171,6 +217,37 @@ pub fn parse(text: &str) -> Result<LoadedSystem> {
     let mass = matrix("mass", &file.mass)?;
     let damping = matrix("damping", &file.damping)?;
     let stiffness = matrix("stiffness", &file.stiffness)?;
+    let n = mass.nrows();
+    for (name, m) in [("damping", &damping), ("stiffness", &stiffness)] {
+        if m.nrows() != n {
+            bail!(
+                "{name}: the matrix is {0} x {0}, but mass is {n} x {n}",
+                m.nrows()
+            );
+        }
+    }
+    if file.force.len() != n {
+        bail!(
+            "force: expected {n} amplitudes (one per DOF), got {}",
+            file.force.len()
+        );
+    }
+    if let Some((i, v)) = file.force.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        bail!("force[{i}]: must be a finite number, got {v}");
+    }
+    for (i, s) in file.cubic.iter().enumerate() {
+        check_spring(&format!("cubic[{i}]"), s.dof, s.to, s.k, n)?;
+    }
+    for (i, p) in file.polynomial.iter().enumerate() {
+        let key = format!("polynomial[{i}]");
+        check_spring(&key, p.dof, p.to, p.k, n)?;
+        if p.exponent > MAX_EXPONENT {
+            bail!(
+                "{key}.exponent: must be from 0 to {MAX_EXPONENT}, got {}",
+                p.exponent
+            );
+        }
+    }
     let elements = file
         .cubic
         .iter()
@@ -186,7 +263,11 @@ pub fn parse(text: &str) -> Result<LoadedSystem> {
                 }),
         )
         .collect();
-    let system = MechanicalSystem::new(mass, damping, stiffness, file.force, elements)?;
+    let system = MechanicalSystem::new(mass, damping, stiffness, file.force, elements)
+        .map_err(engine_message)?;
+    system
+        .check_passive(file.allow_non_symmetric)
+        .map_err(engine_message)?;
     let analysis = file.analysis.check(system.dofs())?;
     Ok(LoadedSystem { system, analysis })
 }
@@ -203,6 +284,7 @@ mod tests {
     use super::*;
 
     const EXAMPLE: &str = r#"
+allow_non_symmetric = true
 mass = [[1.0, 0.0], [0.0, 1.0]]
 damping = [[0.02, 0.0], [0.0, 0.28]]
 stiffness = [[1.0, -0.05], [-1.0, 1.0]]
@@ -310,14 +392,50 @@ output_dof = 0
                 "{h}"
             );
         }
-        // EXAMPLE starts with an empty line: harmonics is on line 17.
+        // EXAMPLE starts with an empty line: harmonics is on line 18.
         assert!(
-            err("harmonics = -1").starts_with("line 17, column 13"),
+            err("harmonics = -1").starts_with("line 18, column 13"),
             "{}",
             err("harmonics = -1")
         );
         let text = EXAMPLE.replace("harmonics = 3", "harmonics = 64");
         assert_eq!(parse(&text).unwrap().analysis.harmonics, Some(64));
+    }
+
+    #[test]
+    fn physically_invalid_systems_are_refused_naming_the_key() {
+        let sym = EXAMPLE.replace("allow_non_symmetric = true\n", "").replace(
+            "[[1.0, -0.05], [-1.0, 1.0]]",
+            "[[1.0, -0.05], [-0.05, 1.0]]",
+        );
+        assert!(parse(&sym).is_ok());
+        let err = |from: &str, to: &str| {
+            let text = sym.replace(from, to);
+            assert_ne!(text, sym, "{from}");
+            format!("{:#}", parse(&text).err().expect(to))
+        };
+        for (from, to, needle) in [
+            ("mass = [[1.0, 0.0], [0.0, 1.0]]", "mass = [[-1.0, 0.0], [0.0, -1.0]]", "mass: must be positive definite, but has the eigenvalue -1 "),
+            ("mass = [[1.0, 0.0], [0.0, 1.0]]", "mass = [[1.0, 0.3], [0.0, 1.0]]", "mass: must be symmetric, but [0][1] = 0.3 and [1][0] = 0"),
+            ("[0.0, 0.28]", "[0.0, -0.28]", "damping: must be positive semi-definite, but has the eigenvalue -0.28 (an energy source)"),
+            ("[-0.05, 1.0]]", "[-0.05, -1.0]]", "stiffness: must be positive semi-definite"),
+            ("[-0.05, 1.0]]", "[-1.0, 1.0]]", "stiffness: must be symmetric, but [0][1] = -0.05 and [1][0] = -1 (set allow_non_symmetric"),
+            ("[0.0, 0.28]", "[0.0, inf]", "damping[1][1]: must be a finite number, got inf"),
+            ("force = [1.0, 0.0]", "force = [1.0, nan]", "force[1]: must be a finite number, got NaN"),
+            ("dof = 1\nto = 0", "dof = 1\nto = 1", "cubic[1].to: must differ from dof"),
+            ("dof = 1\nto = 0", "dof = 1\nto = 7", "cubic[1].to: 7 is out of range"),
+            ("k = 0.003", "k = -inf", "cubic[0].k: must be a finite number"),
+            ("damping = [[0.02, 0.0], [0.0, 0.28]]", "damping = [[0.02]]", "damping: the matrix is 1 x 1, but mass is 2 x 2"),
+        ] {
+            let e = err(from, to);
+            assert!(e.starts_with(needle), "{to}: {e}");
+        }
+        let poly = format!("{sym}\n[[polynomial]]\ndof = 0\nk = 1.0\nexponent = 16\n");
+        let e = format!("{:#}", parse(&poly).err().unwrap());
+        assert!(
+            e.starts_with("polynomial[0].exponent: must be from 0 to 15, got 16"),
+            "{e}"
+        );
     }
 
     #[test]

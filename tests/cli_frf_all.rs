@@ -8,8 +8,10 @@ use common::json;
 use serde_json::Value;
 
 /// The LPPF-controlled Duffing oscillator of `--controller lppf --delta 0.003` (g = 0.05,
-/// μ = 1, α from eq. (14): 2α = 0.27735, ζ = 1 %) as a general system file.
+/// μ = 1, α from eq. (14): 2α = 0.27735, ζ = 1 %) as a general system file (its
+/// feedback coupling makes the stiffness non-symmetric).
 const LPPF: &str = "\
+allow_non_symmetric = true
 mass = [[1.0, 0.0], [0.0, 1.0]]
 damping = [[0.02, 0.0], [0.0, 0.2773500981126146]]
 stiffness = [[1.0, -0.05], [-1.0, 1.0]]

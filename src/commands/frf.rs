@@ -96,6 +96,9 @@ impl Problem {
         }
         // The file's analysis.harmonics is checked when the file is read.
         let harmonics = harmonics.or(choice.analysis.harmonics).unwrap_or(5);
+        if let Some(w) = super::system_args::harmonics_warning(harmonics, choice.system.dofs()) {
+            crate::output::warnln!("{w}");
+        }
         let omega = omega_flag.or(choice.analysis.omega).unwrap_or([0.6, 1.5]);
         let SystemChoice {
             system,

@@ -96,6 +96,30 @@ fn finite(name: &str, v: f64) -> Result<f64> {
     }
 }
 
+/// The largest `--delta` accepted: δ = 1 already bends the response far beyond the
+/// paper's cases (δ ≤ 0.02) and the harmonic balance's reach at small H.
+pub const MAX_DELTA: f64 = 1.0;
+/// The largest `--mu`, `--alpha` and `|--beta|` accepted (the paper's values are near
+/// 1, 0.14 and 0.1); beyond, the controller is detuned past any meaning.
+pub const MAX_CONTROLLER_PARAMETER: f64 = 100.0;
+/// The frequencies `parse_range` accepts: from `MIN_FREQUENCY` to `MAX_FREQUENCY`, so
+/// that Ω², (H Ω)² and the period 2π/Ω stay far inside floating point.
+pub const MIN_FREQUENCY: f64 = 1e-9;
+pub const MAX_FREQUENCY: f64 = 1e9;
+
+/// Checks `0 < v <= MAX_CONTROLLER_PARAMETER` for `--name`.
+fn controller_parameter(name: &str, v: f64) -> Result<f64> {
+    let v = finite(name, v)?;
+    if !(v > 0.0 && v <= MAX_CONTROLLER_PARAMETER) {
+        bail!(
+            "--{name}: must be in (0, {}], got {}",
+            num(MAX_CONTROLLER_PARAMETER),
+            num(v)
+        );
+    }
+    Ok(v)
+}
+
 impl PpfArgs {
     /// The controller, given or default.
     pub fn controller(&self) -> ControllerArg {
@@ -149,6 +173,13 @@ impl PpfArgs {
         if delta < 0.0 {
             bail!("--delta: must be non-negative, got {}", num(delta));
         }
+        if delta > MAX_DELTA {
+            bail!(
+                "--delta: must be in [0, {}] (the paper's cases are below 0.02), got {}",
+                num(MAX_DELTA),
+                num(delta)
+            );
+        }
         let zeta = finite("zeta", self.zeta.unwrap_or(DEFAULT_ZETA))?;
         if !(0.0..1.0).contains(&zeta) {
             bail!(
@@ -173,6 +204,7 @@ impl PpfArgs {
         if mu <= 0.0 {
             bail!("--mu: must be positive, got {}", num(mu));
         }
+        let mu = controller_parameter("mu", mu)?;
         if !(g > 0.0 && g < mu * mu) {
             bail!(
                 "--g: must be in (0, mu^2) = (0, {}) for a stable loop (eq. 20), got {}",
@@ -188,6 +220,7 @@ impl PpfArgs {
         if alpha <= 0.0 {
             bail!("--alpha: must be positive, got {}", num(alpha));
         }
+        let alpha = controller_parameter("alpha", alpha)?;
         let beta = if controller == ControllerArg::Nppf {
             self.beta_value(g)?
         } else {
@@ -207,7 +240,22 @@ impl PpfArgs {
     /// β of the NPPF: `--beta`, else `--beta-ratio` times the `--beta-rule` value.
     fn beta_value(&self, g: f64) -> Result<f64> {
         if let Some(b) = self.beta {
-            return finite("beta", b);
+            let b = finite("beta", b)?;
+            if b.abs() > MAX_CONTROLLER_PARAMETER {
+                bail!(
+                    "--beta: must be in [-{0}, {0}], got {1}",
+                    num(MAX_CONTROLLER_PARAMETER),
+                    num(b)
+                );
+            }
+            if b < 0.0 {
+                crate::output::warnln!(
+                    "warning: --beta {}: a negative beta makes a softening controller (the \
+                     paper's NPPF hardens, beta > 0)",
+                    num(b)
+                );
+            }
+            return Ok(b);
         }
         let ratio = finite("beta-ratio", self.beta_ratio.unwrap_or(1.0))?;
         if ratio < 0.0 {
@@ -231,25 +279,70 @@ impl PpfArgs {
     }
 }
 
-/// Parses `MIN:MAX`.
+/// Parses a frequency range `START:END` (either order): both ends finite, from
+/// [`MIN_FREQUENCY`] to [`MAX_FREQUENCY`], and distinct. Errors name `flag` and state the
+/// allowed range.
 pub fn parse_range(flag: &str, text: &str) -> Result<[f64; 2]> {
     let (a, b) = text
         .split_once(':')
-        .with_context(|| format!("{flag}: expected MIN:MAX, got {text:?}"))?;
+        .with_context(|| format!("{flag}: expected START:END, got {:?}", short_text(text)))?;
     let parse = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .with_context(|| format!("{flag}: {s:?} is not a number"))
+        s.trim().parse::<f64>().with_context(|| {
+            format!(
+                "{flag}: {:?} is not a number (expected START:END)",
+                short_text(s)
+            )
+        })
     };
     let (lo, hi) = (parse(a)?, parse(b)?);
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > 0.0) {
-        bail!("{flag}: both ends must be positive and finite, got {text}");
+    for v in [lo, hi] {
+        if !(v.is_finite() && (MIN_FREQUENCY..=MAX_FREQUENCY).contains(&v)) {
+            bail!(
+                "{flag}: both ends must be from {} to {}, got {}",
+                num(MIN_FREQUENCY),
+                num(MAX_FREQUENCY),
+                if v.is_finite() { num(v) } else { v.to_string() }
+            );
+        }
     }
     if lo == hi {
-        bail!("{flag}: the range {text} is empty");
+        bail!("{flag}: the range {}:{} is empty", num(lo), num(hi));
     }
     Ok([lo, hi])
 }
+
+/// `text` cut to 40 characters for an error message.
+fn short_text(text: &str) -> String {
+    if text.chars().count() > 40 {
+        format!("{}...", text.chars().take(40).collect::<String>())
+    } else {
+        text.to_string()
+    }
+}
+
+/// Hill matrix sizes `2 N (2H + 1)` above which `nppf frf` warns that the stability
+/// analysis is slow (its eigenvalues cost about `(size / 300)^3` seconds a point here:
+/// 0.5 s at size 260, 2 DOFs and H = 32).
+pub const SLOW_HILL_SIZE: usize = 200;
+
+/// A warning for `harmonics` on a system of `dofs` DOFs when Hill's stability analysis
+/// would take long, with the estimate per point, or `None`.
+pub fn harmonics_warning(harmonics: usize, dofs: usize) -> Option<String> {
+    let size = 2 * dofs * (2 * harmonics + 1);
+    (size > SLOW_HILL_SIZE).then(|| {
+        let per_point = (size as f64 / HILL_SIZE_PER_SECOND).powi(3);
+        format!(
+            "warning: --harmonics {harmonics} with {dofs} DOFs: Hill's stability matrix is \
+             {size} x {size}, about {} s per point of the branch (often a few hundred \
+             points); a smaller --harmonics is faster",
+            num(per_point)
+        )
+    })
+}
+
+/// The Hill matrix size whose eigenvalues take one second (measured on the 2-core
+/// reference machine).
+const HILL_SIZE_PER_SECOND: f64 = 300.0;
 
 /// The system to solve: the PPF system or a general system file, with DOF names, the
 /// file's analysis settings and a JSON description of the parameters.

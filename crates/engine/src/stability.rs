@@ -79,11 +79,16 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
     apply_minv(&d1, &mut a, len);
     if a.iter().any(|v| !v.is_finite()) {
         return Err(EngineError::Diverged(format!(
-            "non-finite Hill matrix at Omega = {omega}"
+            "non-finite Hill matrix at Omega = {omega:.6e}"
         )));
     }
     balance(&mut a);
-    let all: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    let all = crate::linalg::eigenvalues(a).map_err(|e| match e {
+        EngineError::Diverged(m) => EngineError::Diverged(format!(
+            "Hill's stability at Omega = {omega:.6e}: {m}; skip the stability analysis or rescale the system"
+        )),
+        other => other,
+    })?;
     let mut exponents = select(all, 2 * n, omega);
     exponents.sort_by(|p, q| q.re.total_cmp(&p.re));
     let period = std::f64::consts::TAU / omega;
@@ -128,12 +133,23 @@ fn select(mut all: Vec<Complex<f64>>, count: usize, omega: f64) -> Vec<Complex<f
     kept
 }
 
+/// Sweeps of [`balance`] at most (it usually settles in a few).
+const BALANCE_SWEEPS: usize = 100;
+
+/// Largest power of two by which [`balance`] scales one row and column in one step, so
+/// that no scaling overflows (LAPACK `dgebal` bounds its factors likewise).
+const BALANCE_MAX_FACTOR: f64 = 1.0e100;
+
 /// Diagonal similarity scaling by powers of two that equalises row and column norms
 /// (Parlett and Reinsch 1969): eigenvalues unchanged, the QR iteration better conditioned.
+/// Bounded: at most [`BALANCE_SWEEPS`] sweeps, each factor within
+/// `[1 / BALANCE_MAX_FACTOR, BALANCE_MAX_FACTOR]`.
 fn balance(a: &mut DMatrix<f64>) {
     let n = a.nrows();
     let mut converged = false;
-    while !converged {
+    let mut sweeps = 0;
+    while !converged && sweeps < BALANCE_SWEEPS {
+        sweeps += 1;
         converged = true;
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
@@ -150,11 +166,11 @@ fn balance(a: &mut DMatrix<f64>) {
             // The power of two f that brings c f close to r / f.
             let mut f = 1.0;
             let mut cf = c;
-            while cf < r / 2.0 {
+            while cf < r / 2.0 && f < BALANCE_MAX_FACTOR {
                 f *= 2.0;
                 cf *= 4.0;
             }
-            while cf >= r * 2.0 {
+            while cf >= r * 2.0 && f > 1.0 / BALANCE_MAX_FACTOR {
                 f /= 2.0;
                 cf /= 4.0;
             }

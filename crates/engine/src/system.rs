@@ -285,6 +285,110 @@ impl MechanicalSystem {
     }
 }
 
+/// Relative asymmetry `|a_ij − a_ji| / max |a|` above which a matrix counts as
+/// non-symmetric in [`MechanicalSystem::check_passive`].
+pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
+
+/// Relative size `|λ| / max |λ|` below which a negative eigenvalue counts as zero (a
+/// semi-definite matrix), and below which a positive one of the mass counts as singular.
+pub const DEFINITENESS_TOLERANCE: f64 = 1e-12;
+
+/// A number in six significant digits, for messages.
+fn short(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".into()
+        } else {
+            s.to_string()
+        }
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// The eigenvalues of the symmetric matrix `a`, ascending (scaled to unit largest entry
+/// for the bounded Jacobi-free QL iteration of `nalgebra`, scaled back).
+fn symmetric_eigenvalues(name: &str, a: &DMatrix<f64>) -> Result<Vec<f64>, EngineError> {
+    let scale = a.amax();
+    if scale == 0.0 {
+        return Ok(vec![0.0; a.nrows()]);
+    }
+    let eig =
+        nalgebra::SymmetricEigen::try_new(a / scale, f64::EPSILON, 1000).ok_or_else(|| {
+            EngineError::Diverged(format!("{name}: the eigenvalues did not converge"))
+        })?;
+    let mut v: Vec<f64> = eig.eigenvalues.iter().map(|l| l * scale).collect();
+    v.sort_by(f64::total_cmp);
+    Ok(v)
+}
+
+impl MechanicalSystem {
+    /// Checks that the system is a passive mechanical one: the mass symmetric positive
+    /// definite, damping and stiffness symmetric positive semi-definite (no energy
+    /// source, no negative spring). With `allow_non_symmetric`, damping and stiffness may
+    /// carry skew-symmetric parts (gyroscopic and circulatory forces, or a feedback loop
+    /// such as the PPF's), and only their symmetric parts must be semi-definite. Errors
+    /// name the matrix (`mass`, `damping`, `stiffness`) and the offending entry or
+    /// eigenvalue. Not called by [`MechanicalSystem::new`]: a controlled system is in
+    /// general not passive.
+    pub fn check_passive(&self, allow_non_symmetric: bool) -> Result<(), EngineError> {
+        let n = self.dofs();
+        let invalid = |m: String| Err(EngineError::InvalidInput(m));
+        for (name, m, may_skew) in [
+            ("mass", &self.mass, false),
+            ("damping", &self.damping, allow_non_symmetric),
+            ("stiffness", &self.stiffness, allow_non_symmetric),
+        ] {
+            let scale = m.amax();
+            if !may_skew {
+                for i in 0..n {
+                    for j in i + 1..n {
+                        if (m[(i, j)] - m[(j, i)]).abs() > SYMMETRY_TOLERANCE * scale {
+                            let hint = if name == "mass" {
+                                ""
+                            } else {
+                                " (set allow_non_symmetric = true for gyroscopic or circulatory terms)"
+                            };
+                            return invalid(format!(
+                                "{name}: must be symmetric, but [{i}][{j}] = {} and [{j}][{i}] = {}{hint}",
+                                short(m[(i, j)]),
+                                short(m[(j, i)])
+                            ));
+                        }
+                    }
+                }
+            }
+            let sym = (m + m.transpose()) * 0.5;
+            let eig = symmetric_eigenvalues(name, &sym)?;
+            let (lo, hi) = (eig[0], eig[n - 1]);
+            let largest = lo.abs().max(hi.abs());
+            let part = if may_skew { "its symmetric part " } else { "" };
+            if name == "mass" {
+                if !(lo > DEFINITENESS_TOLERANCE * largest) {
+                    return invalid(format!(
+                        "mass: must be positive definite, but {part}has the eigenvalue {} (largest {})",
+                        short(lo),
+                        short(hi)
+                    ));
+                }
+            } else if lo < -DEFINITENESS_TOLERANCE * largest {
+                let what = if name == "damping" {
+                    "an energy source"
+                } else {
+                    "a negative spring"
+                };
+                return invalid(format!(
+                    "{name}: {part}must be positive semi-definite, but has the eigenvalue {} ({what})",
+                    short(lo)
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -375,6 +479,78 @@ mod tests {
             vec![],
         );
         assert!(nan.is_err());
+    }
+
+    fn passive(m: &[f64], c: &[f64], k: &[f64], skew: bool) -> Result<(), EngineError> {
+        let n = (m.len() as f64).sqrt() as usize;
+        MechanicalSystem::new(
+            DMatrix::from_row_slice(n, n, m),
+            DMatrix::from_row_slice(n, n, c),
+            DMatrix::from_row_slice(n, n, k),
+            vec![1.0; n],
+            vec![],
+        )?
+        .check_passive(skew)
+    }
+
+    #[test]
+    fn passivity_names_the_matrix_and_the_eigenvalue() {
+        let eye = [1.0, 0.0, 0.0, 1.0];
+        let msg = |r: Result<(), EngineError>| match r {
+            Err(EngineError::InvalidInput(m)) => m,
+            other => panic!("{other:?}"),
+        };
+        assert!(passive(&eye, &[0.1, 0.0, 0.0, 0.0], &[2.0, -1.0, -1.0, 1.0], false).is_ok());
+        // [[1, 2], [2, 1]] has the eigenvalues 3 and -1: indefinite.
+        let indefinite = [1.0, 2.0, 2.0, 1.0];
+        let e = msg(passive(&indefinite, &eye, &eye, false));
+        assert!(
+            e.starts_with("mass: must be positive definite") && e.contains("eigenvalue -1 "),
+            "{e}"
+        );
+        let e = msg(passive(&eye, &indefinite, &eye, false));
+        assert!(
+            e.starts_with("damping: must be positive semi-definite, but has the eigenvalue -1 "),
+            "{e}"
+        );
+        let e = msg(passive(&eye, &eye, &[-2.0, 0.0, 0.0, -3.0], false));
+        assert!(
+            e.starts_with("stiffness: must be positive semi-definite, but has the eigenvalue -3 "),
+            "{e}"
+        );
+        let e = msg(passive(&[1.0, 0.5, 0.2, 1.0], &eye, &eye, false));
+        assert_eq!(
+            e,
+            "mass: must be symmetric, but [0][1] = 0.5 and [1][0] = 0.2"
+        );
+        // The PPF's coupling: K = [[1, -g], [-1, mu^2]] is not symmetric; allowed on
+        // request, its symmetric part [[1, -0.525], [-0.525, 1]] being definite.
+        let ppf = [1.0, -0.05, -1.0, 1.0];
+        let e = msg(passive(&eye, &eye, &ppf, false));
+        assert!(
+            e.starts_with("stiffness: must be symmetric") && e.contains("allow_non_symmetric"),
+            "{e}"
+        );
+        assert!(passive(&eye, &eye, &ppf, true).is_ok());
+        // A gyroscopic damping: skew part allowed, symmetric part still checked.
+        assert!(passive(&eye, &[0.0, 3.0, -3.0, 0.0], &eye, true).is_ok());
+        let e = msg(passive(&eye, &[-0.1, 3.0, -3.0, 0.0], &eye, true));
+        assert!(e.starts_with("damping: its symmetric part must be positive semi-definite, but has the eigenvalue -0.1 "), "{e}");
+        // The mass is never allowed a skew part; a numerically singular one is refused.
+        assert!(msg(passive(&[1.0, 0.5, 0.2, 1.0], &eye, &eye, true))
+            .starts_with("mass: must be symmetric"));
+        let e = msg(passive(&[1.0, 0.0, 0.0, 1e-300], &eye, &eye, false));
+        assert!(e.contains("eigenvalue 1.00000e-300 (largest 1)"), "{e}");
+        // Semi-definite is enough for damping and stiffness (a free body, no damping).
+        assert!(passive(&eye, &[0.0; 4], &[1.0, -1.0, -1.0, 1.0], false).is_ok());
+        // Extreme but valid scales.
+        assert!(passive(
+            &[1e300, 0.0, 0.0, 1e300],
+            &[1e9, 0.0, 0.0, 1e9],
+            &[1e-300, 0.0, 0.0, 1e-300],
+            false
+        )
+        .is_ok());
     }
 
     #[test]
