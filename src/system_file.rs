@@ -446,4 +446,156 @@ output_dof = 0
         assert!(e.starts_with("line 5, column 1: "), "{e}");
         assert!(e.contains("duplicate"), "{e}");
     }
+
+    /// Property tests: random matrices (symmetric definite ones, arbitrary ones, entries
+    /// from 1e-300 to 1e300, zero, NaN and infinities), forces and springs never panic the
+    /// parser; it accepts a system only if it is valid (checked by a second method,
+    /// Cholesky) and refuses with a message that starts with the culprit's key.
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// A TOML float: finite ones in Rust's shortest round-trip form.
+        fn toml_float(v: f64) -> String {
+            if v.is_nan() {
+                "nan".into()
+            } else if v.is_infinite() {
+                if v > 0.0 { "inf" } else { "-inf" }.into()
+            } else {
+                format!("{v:?}")
+            }
+        }
+
+        fn value() -> impl Strategy<Value = f64> {
+            prop_oneof![
+                4 => -10.0..10.0f64,
+                1 => (-300i32..300).prop_map(|e| 10f64.powi(e)),
+                1 => (-300i32..300).prop_map(|e| -(10f64.powi(e))),
+                1 => Just(0.0),
+                1 => prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
+            ]
+        }
+
+        /// An n x n matrix as rows: arbitrary entries, or B Bᵀ + d I scaled (symmetric
+        /// semi-definite or definite), or with a row of the wrong length.
+        fn matrix_rows(n: usize) -> impl Strategy<Value = Vec<Vec<f64>>> {
+            prop_oneof![
+                2 => proptest::collection::vec(proptest::collection::vec(value(), n), n),
+                3 => (
+                    proptest::collection::vec(-2.0..2.0f64, n * n),
+                    0.0..1.0f64,
+                    -30i32..30
+                )
+                    .prop_map(move |(b, d, e)| {
+                        let scale = 10f64.powi(e);
+                        (0..n)
+                            .map(|i| {
+                                (0..n)
+                                    .map(|j| {
+                                        let bb: f64 =
+                                            (0..n).map(|k| b[i * n + k] * b[j * n + k]).sum();
+                                        (bb + if i == j { d } else { 0.0 }) * scale
+                                    })
+                                    .collect()
+                            })
+                            .collect()
+                    }),
+                1 => proptest::collection::vec(proptest::collection::vec(value(), 1..4), n),
+            ]
+        }
+
+        fn rows_toml(rows: &[Vec<f64>]) -> String {
+            let r: Vec<String> = rows
+                .iter()
+                .map(|r| {
+                    let v: Vec<String> = r.iter().map(|&x| toml_float(x)).collect();
+                    format!("[{}]", v.join(", "))
+                })
+                .collect();
+            format!("[{}]", r.join(", "))
+        }
+
+        fn system_text() -> impl Strategy<Value = String> {
+            (1usize..4).prop_flat_map(|n| {
+                (
+                    matrix_rows(n),
+                    matrix_rows(n),
+                    matrix_rows(n),
+                    proptest::collection::vec(value(), n..n + 2),
+                    proptest::collection::vec((0usize..4, proptest::option::of(0usize..4), value()), 0..3),
+                    any::<bool>(),
+                    proptest::option::of((0usize..70, value(), value())),
+                )
+                    .prop_map(|(m, c, k, f, springs, skew, analysis)| {
+                        let mut t = format!(
+                            "allow_non_symmetric = {skew}\nmass = {}\ndamping = {}\nstiffness = {}\nforce = [{}]\n",
+                            rows_toml(&m),
+                            rows_toml(&c),
+                            rows_toml(&k),
+                            f.iter().map(|&x| toml_float(x)).collect::<Vec<_>>().join(", ")
+                        );
+                        for (dof, to, kk) in springs {
+                            t += &format!("[[cubic]]\ndof = {dof}\nk = {}\n", toml_float(kk));
+                            if let Some(to) = to {
+                                t += &format!("to = {to}\n");
+                            }
+                        }
+                        if let Some((h, a, b)) = analysis {
+                            t += &format!(
+                                "[analysis]\nharmonics = {h}\nomega = [{}, {}]\n",
+                                toml_float(a),
+                                toml_float(b)
+                            );
+                        }
+                        t
+                    })
+            })
+        }
+
+        const KEYS: [&str; 9] = [
+            "mass",
+            "damping",
+            "stiffness",
+            "force",
+            "cubic[",
+            "polynomial[",
+            "analysis.",
+            "line ",
+            "nonlinear",
+        ];
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+            #[test]
+            fn the_parser_accepts_valid_systems_or_names_the_culprit(text in system_text()) {
+                match parse(&text) {
+                    Ok(loaded) => {
+                        let sys = &loaded.system;
+                        let finite = |m: &DMatrix<f64>| m.iter().all(|v| v.is_finite());
+                        prop_assert!(finite(sys.mass()) && finite(sys.damping()) && finite(sys.stiffness()));
+                        prop_assert!(sys.forcing().iter().all(|v| v.is_finite()));
+                        // Positive definite by a second method, scaled against overflow.
+                        let m = sys.mass() / sys.mass().amax();
+                        prop_assert!(m.clone().cholesky().is_some(), "{text}");
+                        prop_assert!((&m - m.transpose()).amax() <= 1e-10);
+                        if let Some(o) = loaded.analysis.omega {
+                            prop_assert!(o[0] > 0.0 && o[1] > 0.0 && o[0] != o[1]);
+                        }
+                    }
+                    Err(e) => {
+                        let e = format!("{e:#}");
+                        prop_assert!(KEYS.iter().any(|k| e.starts_with(k)), "{e}\n{text}");
+                        prop_assert!(!e.contains('\n') || e.starts_with("line "), "{e}");
+                        prop_assert!(e.len() < 400, "{e}");
+                    }
+                }
+            }
+
+            #[test]
+            fn arbitrary_text_never_panics(text in "[a-z_\\[\\]=., 0-9\\-\n\"]{0,200}") {
+                let _ = parse(&text);
+            }
+        }
+    }
 }

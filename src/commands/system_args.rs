@@ -321,28 +321,29 @@ fn short_text(text: &str) -> String {
 }
 
 /// Hill matrix sizes `2 N (2H + 1)` above which `nppf frf` warns that the stability
-/// analysis is slow (its eigenvalues cost about `(size / 300)^3` seconds a point here:
-/// 0.5 s at size 260, 2 DOFs and H = 32).
-pub const SLOW_HILL_SIZE: usize = 200;
+/// analysis is slow: its eigenvalues cost about `(size / HILL_SIZE_PER_SECOND)^3` seconds
+/// a point (measured: 0.34 s a point at size 516, 2 DOFs and H = 64; 0.05 s at H = 32).
+pub const SLOW_HILL_SIZE: usize = 300;
+
+/// The Hill matrix size whose eigenvalues take about one second on the 2-core reference
+/// machine.
+const HILL_SIZE_PER_SECOND: f64 = 750.0;
 
 /// A warning for `harmonics` on a system of `dofs` DOFs when Hill's stability analysis
-/// would take long, with the estimate per point, or `None`.
+/// would take long, with the estimate, or `None`.
 pub fn harmonics_warning(harmonics: usize, dofs: usize) -> Option<String> {
     let size = 2 * dofs * (2 * harmonics + 1);
     (size > SLOW_HILL_SIZE).then(|| {
         let per_point = (size as f64 / HILL_SIZE_PER_SECOND).powi(3);
         format!(
             "warning: --harmonics {harmonics} with {dofs} DOFs: Hill's stability matrix is \
-             {size} x {size}, about {} s per point of the branch (often a few hundred \
-             points); a smaller --harmonics is faster",
-            num(per_point)
+             {size} x {size}, about {} s a point, {} s for a branch of 100 points; a smaller \
+             --harmonics is faster",
+            num(per_point),
+            num((100.0 * per_point).round())
         )
     })
 }
-
-/// The Hill matrix size whose eigenvalues take one second (measured on the 2-core
-/// reference machine).
-const HILL_SIZE_PER_SECOND: f64 = 300.0;
 
 /// The system to solve: the PPF system or a general system file, with DOF names, the
 /// file's analysis settings and a JSON description of the parameters.
@@ -546,5 +547,150 @@ mod tests {
             e.starts_with("--beta-rule exact: g: must be in (0, 2)"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn ranges_and_bounds_state_the_allowed_values() {
+        assert_eq!(parse_range("--omega", "0.6:1.5").unwrap(), [0.6, 1.5]);
+        assert_eq!(parse_range("--omega", " 2 : 1 ").unwrap(), [2.0, 1.0]);
+        for (text, needle) in [
+            ("1", "--omega: expected START:END"),
+            ("a:1", "--omega: \"a\" is not a number"),
+            ("1:2:3", "--omega: \"2:3\" is not a number"),
+            (
+                "0:1",
+                "--omega: both ends must be from 1.00000e-9 to 1.00000e9, got 0",
+            ),
+            (
+                "1:1e308",
+                "--omega: both ends must be from 1.00000e-9 to 1.00000e9, got 1.00000e308",
+            ),
+            ("1e-308:1", "got 1.00000e-308"),
+            ("nan:1", "got NaN"),
+            ("1:inf", "got inf"),
+            ("1:1e400", "got inf"),
+            ("-1:1", "got -1"),
+            ("1.5:1.5", "--omega: the range 1.5:1.5 is empty"),
+        ] {
+            let e = format!("{:#}", parse_range("--omega", text).unwrap_err());
+            assert!(
+                e.starts_with("--omega: ") && e.contains(needle),
+                "{text}: {e}"
+            );
+        }
+        let long = "x".repeat(10_000);
+        assert!(format!("{:#}", parse_range("--omega", &long).unwrap_err()).len() < 100);
+        assert!(error(&["--delta", "1e308"]).starts_with("--delta: must be in [0, 1]"));
+        assert!(error(&["--mu", "1e308"]).starts_with("--mu: must be in (0, 100]"));
+        assert!(error(&["--alpha", "1e3"]).starts_with("--alpha: must be in (0, 100]"));
+        assert!(error(&["--beta", "-1e3"]).starts_with("--beta: must be in [-100, 100]"));
+        // A softening controller is allowed, with a warning.
+        assert_eq!(args(&["--beta", "-1"]).normalised().unwrap().beta, -1.0);
+    }
+
+    #[test]
+    fn large_harmonics_warn_with_an_estimate() {
+        assert!(harmonics_warning(5, 2).is_none());
+        assert!(harmonics_warning(32, 2).is_none());
+        let w = harmonics_warning(64, 2).unwrap();
+        // 2 N (2H + 1) = 516; (516 / 750)^3 = 0.3257 s.
+        assert!(
+            w.contains("516 x 516") && w.contains("about 0.325") && w.contains("33 s"),
+            "{w}"
+        );
+        assert!(harmonics_warning(10, 8).unwrap().contains("336 x 336"));
+    }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn number_text() -> impl Strategy<Value = String> {
+            prop_oneof![
+                (-1e3..1e3f64).prop_map(|v| v.to_string()),
+                (-400i32..400).prop_map(|e| format!("1e{e}")),
+                (-400i32..400).prop_map(|e| format!("-1e{e}")),
+                prop_oneof![
+                    Just("nan"),
+                    Just("inf"),
+                    Just("-inf"),
+                    Just(""),
+                    Just("0"),
+                    Just("-0"),
+                    Just("x")
+                ]
+                .prop_map(String::from),
+            ]
+        }
+
+        fn value() -> impl Strategy<Value = f64> {
+            prop_oneof![
+                4 => -2.0..2.0f64,
+                1 => (-320i32..309).prop_map(|e| 10f64.powi(e)),
+                1 => (-320i32..309).prop_map(|e| -(10f64.powi(e))),
+                1 => prop_oneof![Just(0.0), Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
+            ]
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
+
+            #[test]
+            fn parse_range_accepts_valid_ranges_or_names_the_flag(
+                a in number_text(), b in number_text(), sep in prop_oneof![Just(":"), Just(","), Just("::")]
+            ) {
+                let text = format!("{a}{sep}{b}");
+                match parse_range("--omega", &text) {
+                    Ok([lo, hi]) => {
+                        for v in [lo, hi] {
+                            prop_assert!((MIN_FREQUENCY..=MAX_FREQUENCY).contains(&v));
+                        }
+                        prop_assert!(lo != hi);
+                    }
+                    Err(e) => {
+                        let e = format!("{e:#}");
+                        prop_assert!(e.starts_with("--omega: ") && e.len() < 120, "{e}");
+                    }
+                }
+            }
+
+            #[test]
+            fn ppf_flags_give_finite_parameters_or_name_the_flag(
+                g in proptest::option::of(value()),
+                delta in proptest::option::of(value()),
+                beta in proptest::option::of(value()),
+                mu in proptest::option::of(value()),
+                alpha in proptest::option::of(value()),
+                zeta in proptest::option::of(value()),
+                ratio in proptest::option::of(value()),
+                controller in proptest::option::of(prop_oneof![
+                    Just(ControllerArg::Nppf), Just(ControllerArg::Lppf), Just(ControllerArg::None)
+                ]),
+            ) {
+                let a = PpfArgs {
+                    controller, g, delta, beta_ratio: if beta.is_some() { None } else { ratio },
+                    beta, mu, alpha, zeta, beta_rule: None,
+                };
+                match a.normalised() {
+                    Ok(p) => {
+                        for v in [p.g, p.mu, p.alpha, p.beta, p.delta, p.zeta] {
+                            prop_assert!(v.is_finite());
+                        }
+                        prop_assert!((0.0..=MAX_DELTA).contains(&p.delta));
+                        prop_assert!((0.0..1.0).contains(&p.zeta));
+                        if a.controller() != ControllerArg::None {
+                            prop_assert!(p.g > 0.0 && p.g < p.mu * p.mu);
+                            prop_assert!(p.alpha > 0.0 && p.mu > 0.0);
+                            // The PPF system is then built without an error.
+                            prop_assert!(normalised_system(&p, a.control()).is_ok());
+                        }
+                    }
+                    Err(e) => {
+                        let e = format!("{e:#}");
+                        prop_assert!(e.starts_with("--") && e.len() < 160, "{e}");
+                    }
+                }
+            }
+        }
     }
 }
