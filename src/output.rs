@@ -36,10 +36,23 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// Writes `path` atomically: `body` writes into a buffered temporary file in the same
 /// folder, which is flushed, synced and renamed onto `path`. On any error (in `body`
 /// included) the temporary is removed and `path` is left as it was. Errors name `path`.
+///
+/// A path that exists and is not a regular file (`/dev/null`, `/dev/stdout`, a FIFO) is
+/// written in place, as renaming over it would replace the device; a symbolic link to a
+/// regular file is followed, its target replaced.
 pub fn atomic_write(
     path: &Path,
     body: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<()> {
+    let resolved;
+    let path = match fs::metadata(path) {
+        Ok(meta) if !meta.is_file() && !meta.is_dir() => return write_in_place(path, body),
+        Ok(_) => {
+            resolved = fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+            resolved.as_path()
+        }
+        Err(_) => path,
+    };
     let tmp = temp_path(path);
     let file = File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
     let result = (|| {
@@ -57,6 +70,18 @@ pub fn atomic_write(
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Writes a special file (a device, a FIFO) directly.
+fn write_in_place(path: &Path, body: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+    let file = fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let mut w = BufWriter::new(file);
+    body(&mut w)
+        .and_then(|()| w.flush())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Writes `bytes` to `path` atomically ([`atomic_write`]).
@@ -256,6 +281,32 @@ mod tests {
             assert_eq!(*l, format!("{writer},{i},{}", i as f64 * 1e-3));
         }
         assert_eq!(entries(&dir), ["big.csv"]);
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_are_written_in_place_and_links_followed() {
+        atomic_write_bytes(Path::new("/dev/null"), b"x").unwrap();
+        use std::os::unix::fs::FileTypeExt;
+        assert!(fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device());
+        let e = format!(
+            "{:#}",
+            atomic_write_bytes(Path::new("/dev/full"), b"x").unwrap_err()
+        );
+        assert!(e.starts_with("cannot write /dev/full"), "{e}");
+        let dir = scratch("link");
+        fs::write(dir.join("real.csv"), "old").unwrap();
+        std::os::unix::fs::symlink(dir.join("real.csv"), dir.join("link.csv")).unwrap();
+        atomic_write_bytes(&dir.join("link.csv"), b"new").unwrap();
+        assert!(fs::symlink_metadata(dir.join("link.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(fs::read_to_string(dir.join("real.csv")).unwrap(), "new");
         fs::remove_dir_all(dir).unwrap();
     }
 
