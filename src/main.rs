@@ -69,11 +69,42 @@ fn main() -> ExitCode {
             Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
             Err(e) => {
                 output::warnln!("error: {e:#}");
-                ExitCode::FAILURE
+                exit_code(&e)
             }
         }
     });
     code
+}
+
+/// 1 when the computation or a file operation failed (a singular or diverging solve, no
+/// convergence, an unstable simulated loop, a file that could not be read or written); 2
+/// when the input was refused (a flag, a key or a file's content out of its range).
+fn exit_code(e: &anyhow::Error) -> ExitCode {
+    use nppf_engine::EngineError;
+    use nppf_ppf::PpfError;
+    use nppf_testbed::TestbedError;
+    let engine_failure = |e: &EngineError| !matches!(e, EngineError::InvalidInput(_));
+    let failed = e.chain().any(|c| {
+        c.is::<std::io::Error>()
+            || c.is::<nppf_plot::Error>()
+            || c.downcast_ref::<EngineError>().is_some_and(engine_failure)
+            || match c.downcast_ref::<PpfError>() {
+                Some(PpfError::NoConvergence { .. }) => true,
+                Some(PpfError::Engine(e)) => engine_failure(e),
+                _ => false,
+            }
+            || match c.downcast_ref::<TestbedError>() {
+                Some(TestbedError::Unstable { .. }) => true,
+                Some(TestbedError::Signal(e)) => engine_failure(e),
+                Some(TestbedError::Design(PpfError::NoConvergence { .. })) => true,
+                _ => false,
+            }
+    });
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::from(2)
+    }
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {

@@ -171,7 +171,7 @@ fn physically_invalid_system_files_are_refused_naming_the_key() {
             }
             let out = common::nppf(&args);
             let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
             assert_eq!(err.lines().count(), 1, "{err}");
             assert!(err.contains(needle), "{needle}: {err}");
         }

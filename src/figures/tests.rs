@@ -351,7 +351,7 @@ fn beyond_the_isola_dies_at_the_optimal_beta() {
     // with every isola followed (`beyond_peak_vs_delta`).
     use nppf_engine::frf::FrfOptions;
     use nppf_ppf::loci::{loci, CriticalKind, Parameter};
-    use nppf_ppf::tuning::forcing::optimal_beta_search;
+    use nppf_ppf::tuning::forcing::{optimal_beta_search, Objective};
     use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
     let p = paper_params(0.005, 1.0);
     let grid: Vec<f64> = (0..16).map(|i| 2.2 * i as f64 / 15.0).collect();
@@ -374,7 +374,15 @@ fn beyond_the_isola_dies_at_the_optimal_beta() {
         ..options([0.6, 2.4])
     };
     let (series, exact) = (beta_opt_series(0.05), beta_opt_exact(0.05).unwrap());
-    let found = optimal_beta_search(&p, &opts, 4.0 * exact, &[series, exact]).unwrap();
+    let found = optimal_beta_search(
+        &p,
+        &opts,
+        4.0 * exact,
+        &[series, exact],
+        Objective::Worst,
+        |_| {},
+    )
+    .unwrap();
     assert!(
         (found.beta / death - 1.0).abs() < 2e-3,
         "optimum {} vs death {death}",
