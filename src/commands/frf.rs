@@ -15,6 +15,7 @@ use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::deflation::IsolaSearchOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
+use nppf_engine::isola::DetachedKind;
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
@@ -139,18 +140,70 @@ impl Problem {
     }
 }
 
+/// What a computed branch is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BranchKind {
+    /// Continued from the linear solution at the start of the range.
+    Main,
+    /// A closed branch the main branch never reaches.
+    Isola,
+    /// A branch the main branch never reaches that leaves the range; `start` is how its
+    /// first point ended (its last point's is the branch's termination).
+    Open { start: Termination, complete: bool },
+}
+
+impl BranchKind {
+    /// `main`, `isola` or `detached`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Main => "main",
+            Self::Isola => "isola",
+            Self::Open { .. } => "detached",
+        }
+    }
+}
+
 /// One computed branch with its refined peaks.
 pub struct Computed {
+    pub kind: BranchKind,
     pub response: FrequencyResponse,
     pub peaks: Vec<nppf_engine::frf::Peak>,
 }
 
 impl Computed {
-    fn new(problem: &Problem, options: &FrfOptions, response: FrequencyResponse) -> Result<Self> {
+    fn new(
+        problem: &Problem,
+        options: &FrfOptions,
+        kind: BranchKind,
+        response: FrequencyResponse,
+    ) -> Result<Self> {
         let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
         let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
             .map_err(engine_error)?;
-        Ok(Self { response, peaks })
+        Ok(Self {
+            kind,
+            response,
+            peaks,
+        })
+    }
+
+    /// Whether the whole branch inside the range was traced.
+    fn complete(&self) -> bool {
+        match &self.kind {
+            BranchKind::Open { complete, .. } => *complete,
+            _ => self.response.branch.termination.is_complete(),
+        }
+    }
+
+    /// Why the branch ended, in words (both ends for a detached branch that leaves the range).
+    fn termination(&self) -> String {
+        let end = termination(&self.response.branch.termination);
+        match &self.kind {
+            BranchKind::Open { start, .. } => {
+                format!("open: one end {}, the other {end}", termination(start))
+            }
+            _ => end,
+        }
     }
 }
 
@@ -158,9 +211,9 @@ impl Computed {
 #[derive(Debug, Clone, Copy)]
 pub enum IsolaSearch {
     /// The PPF system: every solution of the one-term polynomial
-    /// ([`nppf_ppf::isola::isolas`]).
+    /// ([`nppf_ppf::isola::detached`]).
     Ppf(Normalised, Control),
-    /// Any system: deflated Newton ([`nppf_engine::deflation::isolas`]).
+    /// Any system: deflated Newton ([`nppf_engine::deflation::detached`]).
     General,
 }
 
@@ -168,7 +221,8 @@ pub enum IsolaSearch {
 const ISOLA_PROBES: usize = 60;
 
 /// The main branch from the start of the range (with a spinner on stderr), then, with
-/// `isolas`, the isolas found by that search at [`ISOLA_PROBES`] probe frequencies.
+/// `isolas`, the detached branches (isolas and branches leaving the range) found by that
+/// search at [`ISOLA_PROBES`] probe frequencies.
 pub fn compute(
     problem: &Problem,
     options: &FrfOptions,
@@ -182,12 +236,15 @@ pub fn compute(
     progress.finish();
     let mut detached = match isolas {
         Some(IsolaSearch::Ppf(p, control)) => {
-            nppf_ppf::isola::isolas(&p, control, options, &response, ISOLA_PROBES)
-                .map_err(engine_error)?
+            let progress = Progress::spinner("isola search (one-term balance)");
+            let found = nppf_ppf::isola::detached(&p, control, options, &response, ISOLA_PROBES)
+                .map_err(engine_error)?;
+            progress.finish();
+            found
         }
         Some(IsolaSearch::General) => {
             let progress = Progress::spinner("isola search (deflated Newton)");
-            let found = nppf_engine::deflation::isolas(
+            let found = nppf_engine::deflation::detached(
                 &problem.system,
                 options,
                 &response,
@@ -202,9 +259,16 @@ pub fn compute(
         }
         None => Vec::new(),
     };
-    let mut all = vec![Computed::new(problem, options, response)?];
-    for r in detached.drain(..) {
-        all.push(Computed::new(problem, options, r)?);
+    let mut all = vec![Computed::new(problem, options, BranchKind::Main, response)?];
+    for d in detached.drain(..) {
+        let kind = match d.kind {
+            DetachedKind::Isola => BranchKind::Isola,
+            DetachedKind::Open => BranchKind::Open {
+                complete: d.is_complete(),
+                start: d.start,
+            },
+        };
+        all.push(Computed::new(problem, options, kind, d.response)?);
     }
     Ok(all)
 }
@@ -250,7 +314,8 @@ fn termination(t: &Termination) -> String {
     }
 }
 
-/// The JSON object of `nppf frf --json`: branch 0 is the main branch, the others isolas.
+/// The JSON object of `nppf frf --json`: branch 0 is the main branch, the others detached
+/// branches (`kind`: `isola` when closed, `detached` when it leaves the range).
 pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let branch = |id: usize, c: &Computed| {
@@ -271,9 +336,10 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
             .collect();
         json!({
             "id": id,
-            "isola": id > 0,
-            "complete": r.branch.termination.is_complete(),
-            "termination": termination(&r.branch.termination),
+            "kind": c.kind.name(),
+            "isola": c.kind == BranchKind::Isola,
+            "complete": c.complete(),
+            "termination": c.termination(),
             "points": points,
         })
     };
@@ -309,13 +375,29 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
         "branches": branches.iter().enumerate().map(|(id, c)| branch(id, c)).collect::<Vec<_>>(),
         "bifurcations": bifurcations,
         "peaks": peaks,
-        "maximum": maximum(problem, branches),
+        "maximum": maximum(problem, branches).to_json(),
     })
+}
+
+/// The largest response over the range on any branch.
+#[derive(Debug, Clone, Copy)]
+pub struct Maximum {
+    pub omega: f64,
+    pub amplitude: f64,
+    /// At an end of the range, the response still rising towards it: a resonance lies
+    /// beyond the range.
+    pub at_range_end: bool,
+}
+
+impl Maximum {
+    fn to_json(self) -> Value {
+        json!({ "omega": self.omega, "amplitude": self.amplitude, "at_range_end": self.at_range_end })
+    }
 }
 
 /// The largest response over the range on any branch: the highest peak, or a range end
 /// when the response is still rising there (a resonance beyond the range).
-fn maximum(problem: &Problem, branches: &[Computed]) -> Value {
+pub fn maximum(problem: &Problem, branches: &[Computed]) -> Maximum {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let (omega, amplitude, at_end) = branches
         .iter()
@@ -338,7 +420,38 @@ fn maximum(problem: &Problem, branches: &[Computed]) -> Value {
             }
         });
     let at_range_end = at_end && problem.omega.iter().any(|&w| (w - omega).abs() < 1e-12);
-    json!({ "omega": omega, "amplitude": amplitude, "at_range_end": at_range_end })
+    Maximum {
+        omega,
+        amplitude,
+        at_range_end,
+    }
+}
+
+/// The stderr warning for a response still rising at an end of the range: where, and an
+/// `--omega` twice as wide on that side.
+fn beyond_range_warning(problem: &Problem, m: &Maximum) -> Option<String> {
+    if !m.at_range_end {
+        return None;
+    }
+    let [a, b] = problem.omega;
+    let (lo, hi) = (a.min(b), a.max(b));
+    // Twice as wide on the side of the maximum (and still above 0 from a positive start).
+    let (lo, hi) = if (m.omega - hi).abs() <= (m.omega - lo).abs() {
+        (lo, hi + (hi - lo))
+    } else if lo > 0.0 {
+        ((lo - (hi - lo)).max(0.5 * lo), hi)
+    } else {
+        (lo - (hi - lo), hi)
+    };
+    let wider = if a <= b { [lo, hi] } else { [hi, lo] };
+    Some(format!(
+        "warning: the largest response ({}) is at the range's end, Omega = {}, still rising: a \
+         resonance lies beyond the range; widen --omega (e.g. --omega {}:{})",
+        num(m.amplitude),
+        num(m.omega),
+        num(wider[0]),
+        num(wider[1])
+    ))
 }
 
 /// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
@@ -379,10 +492,10 @@ pub fn figure(problem: &Problem, branches: &[Computed]) -> nppf_plot::Figure {
     let mut plot =
         crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(name)));
     for (id, c) in branches.iter().enumerate() {
-        let label = if id == 0 {
-            format!("H = {h}")
-        } else {
-            format!("isola {id}")
+        let label = match c.kind {
+            BranchKind::Main => format!("H = {h}"),
+            BranchKind::Isola => format!("isola {id}"),
+            BranchKind::Open { .. } => format!("detached branch {id}"),
         };
         plot.add_response(&c.response, |x| max_abs(x, n, h, d), &label);
     }
@@ -420,6 +533,17 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             "warning: the branch is incomplete ({}); the output holds what was computed",
             termination(main)
         );
+    }
+    for c in &computed[1..] {
+        if !c.complete() {
+            eprintln!(
+                "warning: a detached branch is incomplete ({}); the output holds what was computed",
+                c.termination()
+            );
+        }
+    }
+    if let Some(w) = beyond_range_warning(&problem, &maximum(&problem, &computed)) {
+        eprintln!("{w}");
     }
     if let Some(path) = &args.plot {
         crate::plots::save(&figure(&problem, &computed), path)?;

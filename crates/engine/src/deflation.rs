@@ -54,7 +54,7 @@ use std::f64::consts::PI;
 
 use crate::frf::{FrequencyResponse, FrfOptions};
 use crate::hb::{cos_slot, sin_slot, HarmonicBalance};
-use crate::isola::isolas_from;
+use crate::isola::{detached_from, isolas_from, Detached};
 use crate::linalg::LuWorkspace;
 use crate::system::MechanicalSystem;
 use crate::EngineError;
@@ -452,6 +452,26 @@ pub fn isolas(
     let hb = HarmonicBalance::new(system, options.hb)?;
     let mut newton = DeflatedNewton::new(&hb, search.deflation)?;
     isolas_from(
+        system,
+        options,
+        main,
+        search.probes,
+        |corrector, omega, known| newton.search(corrector.hb(), omega, known),
+    )
+}
+
+/// Every branch of `system` over the range of `options` that the main branch `main` does
+/// not reach, isolas and branches leaving the range alike ([`crate::isola::detached_from`]),
+/// with the solutions at each probe found by deflated Newton as for [`isolas`].
+pub fn detached(
+    system: &MechanicalSystem,
+    options: &FrfOptions,
+    main: &FrequencyResponse,
+    search: &IsolaSearchOptions,
+) -> Result<Vec<Detached>, EngineError> {
+    let hb = HarmonicBalance::new(system, options.hb)?;
+    let mut newton = DeflatedNewton::new(&hb, search.deflation)?;
+    detached_from(
         system,
         options,
         main,

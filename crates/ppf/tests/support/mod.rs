@@ -45,12 +45,36 @@ pub fn assert_time_integration_stays(
     sys: &MechanicalSystem,
     iso: &FrequencyResponse,
 ) -> (f64, f64) {
-    let (i, q) = iso
-        .points()
-        .iter()
-        .enumerate()
-        .find(|(i, _)| iso.stable(*i) == Some(true))
+    let i = (0..iso.points().len())
+        .find(|&i| iso.stable(i) == Some(true))
         .expect("a stable isola point");
+    assert_time_integration_stays_at(sys, iso, i)
+}
+
+/// [`assert_time_integration_stays`] from the stable point of `branch` nearest `omega`.
+pub fn assert_time_integration_stays_near(
+    sys: &MechanicalSystem,
+    branch: &FrequencyResponse,
+    omega: f64,
+) -> (f64, f64) {
+    let i = (0..branch.points().len())
+        .filter(|&i| branch.stable(i) == Some(true))
+        .min_by(|&a, &b| {
+            let d = |i: usize| (branch.points()[i].omega - omega).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .expect("a stable point");
+    assert_time_integration_stays_at(sys, branch, i)
+}
+
+/// [`assert_time_integration_stays`] from point `i` of `branch`.
+pub fn assert_time_integration_stays_at(
+    sys: &MechanicalSystem,
+    branch: &FrequencyResponse,
+    i: usize,
+) -> (f64, f64) {
+    let q = &branch.points()[i];
+    assert_eq!(branch.stable(i), Some(true), "point {i} is stable");
     let state: Vec<f64> = (0..2)
         .map(|d| time_value(&q.x, 2, 5, d, 0.0))
         .chain((0..2).map(|d| {
