@@ -18,13 +18,35 @@ use nppf_ppf::system::Control;
 use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::json;
 
+use super::num;
 use super::system_args::parse_range;
+use crate::progress::Progress;
 
 /// The controllers with an isola story.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LociController {
     Lppf,
     Nppf,
+}
+
+impl LociController {
+    /// `LPPF` or `NPPF`.
+    fn name(self) -> &'static str {
+        match self {
+            Self::Lppf => "LPPF",
+            Self::Nppf => "NPPF",
+        }
+    }
+}
+
+/// How the NPPF's β is chosen (`loci` always uses μ = 1 and α_opt of eq. 11 and 14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LociBetaRule {
+    /// Eq. (37) as printed: β = 2g − 9/16 g².
+    Series,
+    /// The root of the equal-peak condition (36) at first order in δ, for μ = 1, α_opt
+    /// and an undamped primary (whatever --zeta is; 2g for g < 1e-5).
+    Exact,
 }
 
 /// The parameter continued with Ω.
@@ -35,9 +57,14 @@ pub enum LociParameter {
     G,
 }
 
-/// Arguments of `nppf loci`.
+/// Arguments of `nppf loci`. Its defaults differ from `frf`'s on purpose: the LPPF, whose
+/// isola section 2.4 describes; Ω up to 2.4, where the isola and the detuned resonance lie
+/// for δ up to 0.01; and δ = 0.008 for `--parameter beta|g`, where eq. (37)'s NPPF has
+/// merged with its isola, so that raising β splits it off again and kills it.
 #[derive(Args, Debug)]
 pub struct LociArgs {
+    /// The controller (default the LPPF, whose isola section 2.4 describes; `frf`'s
+    /// default is the NPPF of Figure 4(b)).
     #[arg(long, value_enum, default_value = "lppf")]
     pub controller: LociController,
     /// Normalised gain g; μ, α and β from eq. (11), (14) and (37).
@@ -46,27 +73,31 @@ pub struct LociArgs {
     /// Modal damping ratio of the primary.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub zeta: f64,
-    /// Frequency range MIN:MAX of each response (default 0.6:2.4; with `--system`, the
-    /// file's `[analysis] omega`).
+    /// Frequency range MIN:MAX of each response (default 0.6:2.4, wider than `frf`'s
+    /// 0.6:1.5 so as to hold the isola and the detuned resonance for δ up to 0.01; with
+    /// `--system`, the file's `[analysis] omega`).
     #[arg(long, allow_hyphen_values = true)]
     pub omega: Option<String>,
     /// The second parameter of the loci, beside Ω (β: NPPF only; g: μ and α of the
     /// `--g` design held).
     #[arg(long, value_enum, default_value = "delta")]
     pub parameter: LociParameter,
-    /// δ when the parameter is β or g.
+    /// δ when the parameter is β or g (default 0.008: eq. (37)'s NPPF has merged with its
+    /// isola there, so the isola's split and death in β both show).
     #[arg(long, default_value_t = 0.008, allow_hyphen_values = true)]
     pub delta: f64,
     /// Range MIN:MAX of the parameter whose grid values seed the loci (default
-    /// 0.0005:0.01 for δ, 0.01:0.4 for β, 0.01:0.2 for g).
+    /// 0.0005:0.01 for δ, 0.01:0.4 for β, 0.01:0.2 for g, each doubled, spacing kept, while
+    /// an isola still exists at its end, up to δ = 0.04, β = 3.2, g = 0.8; a range given
+    /// here is kept as it is).
     #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub grid: Option<String>,
-    /// Number of evenly spaced grid values.
+    /// Number of evenly spaced grid values (over the default range before it is widened).
     #[arg(long, default_value_t = 20)]
     pub grid_points: usize,
     /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
     #[arg(long, value_enum, default_value = "series")]
-    pub beta_rule: super::system_args::BetaRule,
+    pub beta_rule: LociBetaRule,
     /// A general system file (TOML, as `nppf frf --system`): the loci in (Ω, s), s the
     /// factor of every nonlinear force, through the folds and Neimark-Sacker points of its
     /// response at s = 1 (the PPF flags are then not used).
@@ -108,13 +139,18 @@ pub fn run(args: &LociArgs) -> Result<()> {
         LociParameter::Beta => Parameter::Beta,
         LociParameter::G => Parameter::G,
     };
-    let [lo, hi] = match &args.grid {
-        Some(text) => parse_range("--grid", text)?,
-        None => match parameter {
-            Parameter::Delta => [0.0005, 0.01],
-            Parameter::Beta => [0.01, 0.4],
-            Parameter::G => [0.01, 0.2],
-        },
+    // The default grid and how far it may be widened.
+    let ([default_lo, default_hi], limit) = match parameter {
+        Parameter::Delta => ([0.0005, 0.01], 0.04),
+        Parameter::Beta => ([0.01, 0.4], 3.2),
+        Parameter::G => ([0.01, 0.2], 0.8),
+    };
+    let (lo, hi, limit) = match &args.grid {
+        Some(text) => {
+            let [lo, hi] = parse_range("--grid", text)?;
+            (lo, hi, hi)
+        }
+        None => (default_lo, default_hi, limit),
     };
     if !(lo > 0.0 && lo < hi) {
         bail!("--grid: need 0 < MIN < MAX, got {lo}:{hi}");
@@ -135,8 +171,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
         g,
         delta: args.delta,
         beta: match (control, args.beta_rule) {
-            (Control::Nppf, super::system_args::BetaRule::Series) => nppf::beta_opt_series(g),
-            (Control::Nppf, super::system_args::BetaRule::Exact) => nppf::beta_opt_exact(g)?,
+            (Control::Nppf, LociBetaRule::Series) => nppf::beta_opt_series(g),
+            (Control::Nppf, LociBetaRule::Exact) => nppf::beta_opt_exact(g)?,
             _ => 0.0,
         },
         alpha: lppf::alpha_opt(g),
@@ -151,27 +187,72 @@ pub fn run(args: &LociArgs) -> Result<()> {
         },
         skip_stability: false,
     };
-    let n = args.grid_points;
+    let name = parameter.name();
+    let mut progress = Progress::spinner("loci");
+    let l = nppf_ppf::loci::loci_until_gone(
+        &p,
+        control,
+        &options,
+        parameter,
+        (lo, hi, args.grid_points),
+        limit,
+        &mut |value, i| {
+            progress.set_message(format!(
+                "responses and isola search at {name} = {} (grid value {})",
+                num(value),
+                i + 1
+            ))
+        },
+    )?;
+    let end = l.grid_end;
+    let n = 1 + ((args.grid_points - 1) as f64 * (end - lo) / (hi - lo)).round() as usize;
     let grid: Vec<f64> = (0..n)
-        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .map(|i| lo + (end - lo) * i as f64 / (n - 1) as f64)
         .collect();
-    let l = nppf_ppf::loci::loci(&p, control, &options, parameter, &grid)?;
+    if parameter == Parameter::Delta {
+        progress.set_message("equal-peak bandwidth".into());
+    }
     let bandwidth = match parameter {
         Parameter::Delta => {
             nppf_ppf::loci::equal_peak_bandwidth(&p, control, &options, &grid, l.isola_merge)?
         }
         _ => None,
     };
+    progress.finish();
     // Still equal at the grid's last value: only a lower bound.
-    let bandwidth_at_end = bandwidth.is_some_and(|b| b >= hi * (1.0 - 1e-12));
-    let name = parameter.name();
+    let bandwidth_at_end = bandwidth.is_some_and(|b| b >= end * (1.0 - 1e-12));
+    if end > hi {
+        eprintln!(
+            "note: an isola still existed at {name} = {}, the default grid's end: the grid was widened to {}:{}",
+            num(hi),
+            num(lo),
+            num(end)
+        );
+    }
+    if l.isola_at_end {
+        eprintln!(
+            "warning: an isola still exists at the grid's end, {name} = {}: its merge or death lies beyond{}",
+            num(end),
+            if args.grid.is_some() {
+                " (widen --grid)"
+            } else {
+                " the widest default grid (give a wider --grid)"
+            }
+        );
+    }
     if let Some(path) = &args.plot {
         let symbol = match parameter {
             Parameter::Delta => "δ",
             Parameter::Beta => "β",
             Parameter::G => "g",
         };
-        let mut fig = Figure::new().x_label("Ω").y_label(symbol);
+        let mut fig = Figure::new()
+            .title(format!(
+                "{} (g = {g}): fold and Neimark-Sacker loci in (Ω, {symbol})",
+                args.controller.name()
+            ))
+            .x_label("Ω")
+            .y_label(symbol);
         add_loci(&mut fig, &l, CYCLE[0], "");
         crate::plots::save(&fig, path)?;
     }
@@ -183,8 +264,12 @@ pub fn run(args: &LociArgs) -> Result<()> {
     let mut out = json!({
         "controller": format!("{:?}", args.controller).to_lowercase(),
         "parameter": name,
+        "grid": [lo, end],
         format!("isola_birth_{name}"): l.isola_birth,
+        format!("isola_split_{name}"): l.isola_split,
         format!("isola_merge_{name}"): l.isola_merge,
+        format!("isola_death_{name}"): l.isola_death,
+        "isola_at_grid_end": l.isola_at_end,
         "equal_peak_bandwidth": bandwidth,
         "equal_peak_bandwidth_at_grid_end": bandwidth_at_end,
         "isola_at_grid_start": l.isola_at_start,
@@ -219,16 +304,34 @@ pub fn run(args: &LociArgs) -> Result<()> {
             ),
             _ => String::new(),
         };
-        let birth = if l.isola_at_start {
-            format!("an isola exists at the grid's start {name} = {lo}")
-        } else {
-            format!("isola born at {name} = {}", show(l.isola_birth))
-        };
+        let mut events = Vec::new();
+        if l.isola_at_start {
+            events.push(format!("an isola exists at the grid's start {name} = {lo}"));
+        } else if let Some(b) = l.isola_birth {
+            events.push(format!("isola born at {name} = {b:.6}"));
+        }
+        if let Some(v) = l.isola_split {
+            events.push(format!("splits off the main branch at {name} = {v:.6}"));
+        }
+        if let Some(v) = l.isola_merge {
+            events.push(format!("merges with the main branch at {name} = {v:.6}"));
+        }
+        if let Some(v) = l.isola_death {
+            events.push(format!("dies at {name} = {v:.6}"));
+        }
+        if l.isola_at_end {
+            events.push(format!(
+                "still exists at the grid's end {name} = {}",
+                num(end)
+            ));
+        }
+        if events.is_empty() {
+            events.push(format!("no isola for {name} in {}:{}", num(lo), num(end)));
+        }
         println!(
-            "{:?}, g = {g}: {birth}, merges with the main branch at {name} = {}{}; \
-             {} fold loci ({} points), {} Neimark-Sacker loci",
-            args.controller,
-            show(l.isola_merge),
+            "{}, g = {g}: {}{}; {} fold loci ({} points), {} Neimark-Sacker loci",
+            args.controller.name(),
+            events.join(", "),
             bandwidth,
             curves(&l.fold_locus),
             l.fold_locus.len(),
@@ -292,7 +395,9 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
     );
     for (kind, marker, name) in [
         (CriticalKind::IsolaBirth, Marker::Circle, "isola born"),
+        (CriticalKind::Split, Marker::TriangleUp, "isola splits off"),
         (CriticalKind::Merge, Marker::Square, "isola merges"),
+        (CriticalKind::IsolaDeath, Marker::TriangleDown, "isola dies"),
         (CriticalKind::Cusp, Marker::Cross, "cusp"),
     ] {
         let (w, d): (Vec<f64>, Vec<f64>) = l

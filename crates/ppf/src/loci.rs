@@ -19,6 +19,9 @@
 //! the grid's first value is not counted (its merge then reads as a split); the test for
 //! lying on the main branch runs at the critical point itself, a singular point of the
 //! branch, with a relative tolerance of `1e-3`.
+//!
+//! [`loci_until_gone`] widens the grid (doubling it, spacing kept) while an isola still
+//! exists at its last value, so that its merge or death is found when it lies beyond.
 
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
@@ -113,13 +116,23 @@ pub struct Critical {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loci {
     pub parameter: Parameter,
-    /// The smallest value at which an isola exists: its birth or its split from the main
-    /// branch (the first of the grid if one exists there already, see `isola_at_start`).
+    /// The first birth of an isola off the main branch (the first value of the grid if one
+    /// exists there already, see `isola_at_start`).
     pub isola_birth: Option<f64>,
-    /// The first merge with the main branch above the birth, unless the isola dies first.
+    /// The first split of an isola from the main branch.
+    pub isola_split: Option<f64>,
+    /// The first merge with the main branch above the first birth or split, unless the
+    /// isola dies first.
     pub isola_merge: Option<f64>,
+    /// The first death above the first birth or split, unless the isola merges first.
+    pub isola_death: Option<f64>,
     /// An isola exists at the grid's first value (found by the probe search there).
     pub isola_at_start: bool,
+    /// An isola still exists at the grid's last value (found by the probe search there, or
+    /// born or split off and neither merged nor dead): its end lies beyond the grid.
+    pub isola_at_end: bool,
+    /// The grid's last value.
+    pub grid_end: f64,
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
@@ -157,6 +170,53 @@ pub fn loci(
     parameter: Parameter,
     grid: &[f64],
 ) -> Result<Loci, EngineError> {
+    loci_observed(p, control, options, parameter, grid, &mut |_, _| {})
+}
+
+/// [`loci`] on the grid of `points` values evenly spaced from `lo` to `hi`, doubled
+/// (from `lo`, spacing kept, at most up to `limit`) while an isola still exists at its
+/// last value ([`Loci::isola_at_end`]); `on_value(value, grid_index)` as for
+/// [`loci_observed`].
+pub fn loci_until_gone(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    parameter: Parameter,
+    (lo, hi, points): (f64, f64, usize),
+    limit: f64,
+    on_value: &mut dyn FnMut(f64, usize),
+) -> Result<Loci, EngineError> {
+    if !(points >= 2 && lo < hi && hi <= limit) {
+        return Err(EngineError::InvalidInput(format!(
+            "{}: need at least two grid values, MIN < MAX <= the limit {limit}",
+            parameter.name()
+        )));
+    }
+    let (mut hi, mut n) = (hi, points);
+    loop {
+        let grid: Vec<f64> = (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect();
+        let l = loci_observed(p, control, options, parameter, &grid, on_value)?;
+        if !l.isola_at_end || hi >= limit {
+            return Ok(l);
+        }
+        let wider = (lo + 2.0 * (hi - lo)).min(limit);
+        n = 1 + ((n - 1) as f64 * (wider - lo) / (hi - lo)).ceil() as usize;
+        hi = wider;
+    }
+}
+
+/// [`loci`], calling `on_value(value, index)` before the responses at each grid value
+/// are computed (for progress reports).
+pub fn loci_observed(
+    p: &Normalised,
+    control: Control,
+    options: &FrfOptions,
+    parameter: Parameter,
+    grid: &[f64],
+    on_value: &mut dyn FnMut(f64, usize),
+) -> Result<Loci, EngineError> {
     let (Some(&lo), Some(&hi)) = (grid.first(), grid.last()) else {
         return Err(EngineError::InvalidInput("grid: empty".into()));
     };
@@ -189,12 +249,14 @@ pub fn loci(
     let mut family = Family::between(&at_0, &at_1, options.hb)?;
     let y1 = |x: &[f64]| max_abs(x, at_1.dofs(), h, 0);
     let mut seeds = Vec::new();
-    let mut isolas_at_first = 0;
+    let (mut isolas_at_first, mut isolas_at_last) = (0, 0);
     for (i, &value) in grid.iter().enumerate() {
+        on_value(value, i);
         let r = responses(&parameter.set(p, value), control, options)?;
         if i == 0 {
             isolas_at_first = r.isolas.len();
         }
+        isolas_at_last = r.isolas.len();
         seeds.extend(
             std::iter::once(&r.main)
                 .chain(&r.isolas)
@@ -272,27 +334,39 @@ pub fn loci(
         }
         critical.push(Critical { kind, point, x });
     }
+    let first = |kind: CriticalKind| {
+        critical
+            .iter()
+            .find(|c| c.kind == kind)
+            .map(|c| c.point.parameter)
+    };
     let isola_birth = if isolas_at_first > 0 {
         Some(lo)
     } else {
-        critical
-            .iter()
-            .find(|c| matches!(c.kind, CriticalKind::IsolaBirth | CriticalKind::Split))
-            .map(|c| c.point.parameter)
+        first(CriticalKind::IsolaBirth)
     };
-    let isola_merge = isola_birth.and_then(|birth| {
+    let isola_split = first(CriticalKind::Split);
+    // The isola's end: the first merge or death after it first exists.
+    let appears = match (isola_birth, isola_split) {
+        (Some(b), Some(s)) => Some(b.min(s)),
+        (b, s) => b.or(s),
+    };
+    let end = appears.and_then(|from| {
         critical
             .iter()
-            .filter(|c| c.point.parameter > birth)
+            .filter(|c| c.point.parameter > from)
             .find(|c| matches!(c.kind, CriticalKind::Merge | CriticalKind::IsolaDeath))
-            .filter(|c| c.kind == CriticalKind::Merge)
-            .map(|c| c.point.parameter)
     });
+    let end_of = |kind: CriticalKind| end.filter(|c| c.kind == kind).map(|c| c.point.parameter);
     Ok(Loci {
         parameter,
         isola_birth,
-        isola_merge,
+        isola_split,
+        isola_merge: end_of(CriticalKind::Merge),
+        isola_death: end_of(CriticalKind::IsolaDeath),
         isola_at_start: isolas_at_first > 0,
+        isola_at_end: isolas_at_last > 0 || alive > 0,
+        grid_end: hi,
         fold_locus,
         critical,
         neimark_sacker_locus,
