@@ -257,8 +257,9 @@ fn flags_the_controller_does_not_use_are_ignored_with_a_warning() {
         err.contains("warning: --beta: not used with --controller lppf"),
         "{err}"
     );
+    // (0.5:0.6 is below the resonance: only the warning that it lies beyond the range.)
     let err = succeeds(&["frf", "--controller", "lppf", "--omega", "0.5:0.6"]);
-    assert!(!err.contains("warning"), "{err}");
+    assert!(!err.contains("warning: --"), "{err}");
     let v = json(&[
         "frf",
         "--controller",
@@ -301,9 +302,97 @@ fn maximum_reports_a_resonance_beyond_the_range() {
         .map(|p| p["amplitude"].as_f64().unwrap())
         .fold(0.0, f64::max);
     assert!(m["amplitude"].as_f64().unwrap() > 2.0 * highest);
-    // The optimal NPPF's maximum is its higher peak.
-    let n = json(&["frf", "--json"]);
+    // Said on stderr too, with a wider range to try ...
+    let out = nppf(&["frf", "--controller", "lppf", "--delta", "0.005", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("resonance lies beyond the range") && err.contains("--omega 0.6:2.4"),
+        "{err}"
+    );
+    // ... on which the resonance is inside: higher than the response at 1.5, and a peak.
+    let wide = json(&[
+        "frf",
+        "--controller",
+        "lppf",
+        "--delta",
+        "0.005",
+        "--omega",
+        "0.6:2.4",
+        "--json",
+    ]);
+    let w = &wide["maximum"];
+    assert_eq!(w["at_range_end"], false);
+    assert!(w["omega"].as_f64().unwrap() > 1.5);
+    assert!(w["amplitude"].as_f64().unwrap() > m["amplitude"].as_f64().unwrap());
+    // The optimal NPPF's maximum is its higher peak, and no warning is given.
+    let out = nppf(&["frf", "--json"]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("beyond the range"));
+    let n: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(n["maximum"]["at_range_end"], false);
+}
+
+#[test]
+fn all_finds_a_branch_that_leaves_the_range() {
+    // The LPPF at delta = 0.008 on the default 0.6:1.5: the main branch climbs to the range's
+    // end; the lower branch, stable from its fold at Omega = 1.184 to the range's end, with
+    // the unstable branch above it, is found by --all as a detached branch, not an isola.
+    let args = ["frf", "--controller", "lppf", "--delta", "0.008"];
+    let v = json(&[&args[..], &["--all", "--json"]].concat());
+    let branches = v["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 2);
+    assert_eq!(branches[0]["kind"], "main");
+    let d = &branches[1];
+    assert_eq!(d["kind"], "detached");
+    assert_eq!(d["isola"], false);
+    assert_eq!(d["complete"], true);
+    assert!(d["termination"].as_str().unwrap().starts_with("open"));
+    let fold = v["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["branch"] == 1 && b["kind"] == "fold")
+        .and_then(|b| b["omega"].as_f64())
+        .expect("the fold on the detached branch");
+    assert!((fold - 1.184).abs() < 1e-3, "{fold}");
+    // On 0.6:2.4 the main branch turns back at its upper fold and runs along the same
+    // branch: at the detached branch's frequencies it has a solution of the same amplitude
+    // (to the interpolation between its points).
+    let wide = json(&[&args[..], &["--omega", "0.6:2.4", "--json"]].concat());
+    let wide_points: Vec<(f64, f64)> = wide["branches"][0]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["omega"].as_f64().unwrap(),
+                p["amplitude"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let mut checked = 0;
+    for p in d["points"].as_array().unwrap() {
+        let (w, a) = (
+            p["omega"].as_f64().unwrap(),
+            p["amplitude"].as_f64().unwrap(),
+        );
+        if w < fold + 0.02 {
+            continue;
+        }
+        let nearest = wide_points
+            .windows(2)
+            .filter(|s| (s[0].0 - w) * (s[1].0 - w) <= 0.0 && s[0].0 != s[1].0)
+            .map(|s| {
+                let f = (w - s[0].0) / (s[1].0 - s[0].0);
+                (s[0].1 + f * (s[1].1 - s[0].1) - a).abs() / a
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 0.02, "Omega = {w}, amplitude {a}: {nearest}");
+        checked += 1;
+    }
+    assert!(checked > 20);
+    // Without --all only the main branch.
+    let main_only = json(&[&args[..], &["--json"]].concat());
+    assert_eq!(main_only["branches"].as_array().unwrap().len(), 1);
 }
 
 #[test]
@@ -321,6 +410,7 @@ fn all_finds_the_lppf_isola() {
     let branches = v["branches"].as_array().unwrap();
     assert_eq!(branches.len(), 2);
     assert_eq!(branches[1]["isola"], true);
+    assert_eq!(branches[1]["kind"], "isola");
     assert_eq!(branches[1]["complete"], true);
     let top = |b: &Value| {
         b["points"]

@@ -69,9 +69,10 @@ fn all_on_a_system_file_reports_the_isola_as_a_branch() {
     assert_eq!(p.len(), 2, "{p:?}");
     assert!(!g[0].2 && g[0].3 == "completed");
     assert!(g[1].2 && g[1].3.starts_with("closed"), "{:?}", g[1]);
-    // The same isola as the polynomial search: Ω = 1.194 to 1.547.
+    // The same isola as the polynomial search (its extent against the one-term balance:
+    // crates/engine/tests/deflation.rs).
     assert!((g[1].0 - p[1].0).abs() < 1e-3 && (g[1].1 - p[1].1).abs() < 1e-3);
-    assert!((g[1].0 - 1.194).abs() < 0.01 && (g[1].1 - 1.547).abs() < 0.01);
+    assert_eq!(general["branches"][1]["kind"], "isola");
     // Its folds are reported on branch 1, and the largest response is on it.
     let isola_folds = general["bifurcations"]
         .as_array()

@@ -180,3 +180,100 @@ fn a_system_file_has_its_loci_in_the_nonlinear_scale() {
     assert_eq!(folds_near(s_c * 0.98), 0, "below the cusp");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The number of isolas `nppf frf --all` finds by deflated Newton (H = 5, independent of
+/// the one-term polynomial and of the loci) for the NPPF (g = 0.05, μ = 1, α from eq. 14,
+/// ζ = 1 %) at this δ and β, written out as a system file, over Ω = 1.6 to 1.85.
+fn isolas_by_deflation(delta: f64, beta: f64, dir: &std::path::Path) -> usize {
+    let file = dir.join(format!("nppf-{beta}.toml"));
+    std::fs::write(
+        &file,
+        format!(
+            "mass = [[1.0, 0.0], [0.0, 1.0]]\n\
+             damping = [[0.02, 0.0], [0.0, 0.2773500981126146]]\n\
+             stiffness = [[1.0, -0.05], [-1.0, 1.0]]\n\
+             force = [1.0, 0.0]\n\
+             [[cubic]]\ndof = 0\nk = {delta}\n\
+             [[cubic]]\ndof = 1\nk = {}\n\
+             [analysis]\nomega = [1.6, 1.85]\n",
+            delta * beta
+        ),
+    )
+    .unwrap();
+    common::json(&["frf", "--system", file.to_str().unwrap(), "--all", "--json"])["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "isola")
+        .count()
+}
+
+#[test]
+fn in_beta_the_default_grid_reaches_the_isola_s_death() {
+    // At δ = 0.005 the isola splits off the main branch as β grows and dies near β = 0.63,
+    // beyond the default grid's end (0.4), which is widened until the isola is gone.
+    let args = [
+        "loci",
+        "--controller",
+        "nppf",
+        "--parameter",
+        "beta",
+        "--delta",
+        "0.005",
+    ];
+    let out = common::nppf(&[&args[..], &["--json"]].concat());
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("widened"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let death = v["isola_death_beta"].as_f64().expect("a death in beta");
+    let split = v["isola_split_beta"].as_f64().expect("a split in beta");
+    assert!(v["isola_birth_beta"].is_null() && v["isola_merge_beta"].is_null());
+    assert_eq!(v["isola_at_grid_end"], false);
+    assert!(v["grid"][1].as_f64().unwrap() > death);
+    assert!(
+        split < death && death > 0.4 && death < 1.0,
+        "{split}, {death}"
+    );
+    assert!(v["critical_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|c| c["kind"] == "isola_death" && c["beta"].as_f64() == Some(death)));
+    // Deflated Newton, a second method: the isola on one side, not on the other (the
+    // polynomial search of `frf --all` on 0.6:2.4 loses it earlier, between β = 0.55 and
+    // 0.6).
+    let dir = std::env::temp_dir().join(format!("nppf-loci-death-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    assert_eq!(
+        isolas_by_deflation(0.005, 0.97 * death, &dir),
+        1,
+        "below the death"
+    );
+    assert_eq!(
+        isolas_by_deflation(0.005, 1.03 * death, &dir),
+        0,
+        "above the death"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    // A grid given on the command line is kept, and the isola's end said to lie beyond.
+    let out = common::nppf(&[&args[..], &["--grid", "0.01:0.4", "--json"]].concat());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("lies beyond"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["isola_at_grid_end"], true);
+    assert!(v["isola_death_beta"].is_null());
+    assert_eq!(v["grid"][1].as_f64(), Some(0.4));
+}
+
+#[test]
+fn the_text_names_the_controller_and_the_help_only_its_own_flags() {
+    let out = common::nppf(&["loci", "--controller", "nppf", "--grid-points", "4"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("NPPF, g = 0.05"), "{text}");
+    let help = String::from_utf8_lossy(&common::nppf(&["loci", "--help"]).stdout).to_string();
+    assert!(
+        !help.contains("--mu") && !help.contains("--alpha"),
+        "{help}"
+    );
+    // The defaults that differ from `frf`'s say why.
+    assert!(help.contains("section 2.4") && help.contains("0.6:1.5"));
+}

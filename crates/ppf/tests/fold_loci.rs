@@ -93,8 +93,8 @@ fn the_loci_are_the_folds_of_the_frequency_responses() {
 fn the_merge_is_where_the_sampled_isola_search_loses_the_isola() {
     let l = lppf_loci();
     let merge = l.isola_merge.expect("the LPPF isola merges");
-    // Section 2.4: between 0.003 and 0.005; to three digits:
-    assert!((merge - 0.00312).abs() < 5e-6, "{merge}");
+    // Section 2.4: between 0.003 and 0.005 (located more finely below, by a second method).
+    assert!(merge > 0.003 && merge < 0.005, "{merge}");
     let kinds: Vec<CriticalKind> = l.critical.iter().map(|c| c.kind).collect();
     assert!(kinds.contains(&CriticalKind::IsolaBirth) && kinds.contains(&CriticalKind::Cusp));
     // Just below: the probe search finds an isola above the main branch; just above: none,
