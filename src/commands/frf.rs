@@ -197,12 +197,23 @@ impl Computed {
 
     /// Why the branch ended, in words (both ends for a detached branch that leaves the range).
     fn termination(&self) -> String {
-        let end = termination(&self.response.branch.termination);
+        let last = &self.response.branch.termination;
         match &self.kind {
             BranchKind::Open { start, .. } => {
-                format!("open: one end {}, the other {end}", termination(start))
+                let points = self.response.points();
+                let end = |t: &Termination, omega: f64| match t {
+                    Termination::Completed | Termination::LeftRange { .. } => {
+                        format!("leaves the range at Omega = {}", num(omega))
+                    }
+                    other => termination(other),
+                };
+                format!(
+                    "open: one end {}, the other {}",
+                    end(start, points[0].omega),
+                    end(last, points[points.len() - 1].omega)
+                )
             }
-            _ => end,
+            _ => termination(last),
         }
     }
 }

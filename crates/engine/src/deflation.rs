@@ -45,10 +45,10 @@
 //! every further solution is continued with [`crate::continuation::trace_from`], and a branch
 //! that closes on itself ([`crate::continuation::Termination::Closed`]) inside the range is an
 //! isola, analysed with [`crate::frf::analyse`] (Hill stability and bifurcations) like the
-//! main branch ([`crate::isola::isolas_from`]). An isola lying
-//! entirely between two probe frequencies, reaching outside the frequency range, or whose
-//! solutions no start reaches, is missed: the probe spacing and the amplitude range are
-//! the resolution of the search.
+//! main branch ([`crate::isola::isolas_from`]); [`detached`] keeps the branches that leave
+//! the range as well ([`crate::isola::detached_from`]). A branch lying entirely between two
+//! probe frequencies, or whose solutions no start reaches, is missed: the probe spacing and
+//! the amplitude range are the resolution of the search.
 
 use std::f64::consts::PI;
 

@@ -6,7 +6,8 @@
 //! the parameter's values 0 and 1 form a [`Family`] and
 //! [`nppf_engine::locus::fold_locus`] continues each fold with the minimally augmented fold
 //! condition. The loci are seeded by the located folds and Neimark-Sacker points of the main
-//! branch and of its isolas ([`crate::isola::isolas`]) on a grid of the parameter; a point
+//! branch and of the branches detached from it ([`crate::isola::detached`]: its isolas and
+//! those that leave the range) on a grid of the parameter; a point
 //! already on a continued locus seeds nothing ([`nppf_engine::locus::continue_seeds`]).
 //!
 //! The isola's birth and merge are extrema of the parameter along a fold locus (located to
@@ -27,11 +28,11 @@ use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
-use nppf_engine::isola::on_branch;
+use nppf_engine::isola::{on_branch, DetachedKind};
 use nppf_engine::locus::{continue_seeds, Family, LocusOptions, LocusPoint, Seed};
 use nppf_engine::EngineError;
 
-use crate::isola::isolas;
+use crate::isola::detached;
 use crate::model::Normalised;
 use crate::system::{normalised_system, Control};
 
@@ -144,10 +145,11 @@ pub struct Loci {
     pub skipped: usize,
 }
 
-/// The main branch and the isolas of `p`.
+/// The main branch of `p`, its isolas and its detached branches that leave the range.
 struct Responses {
     main: FrequencyResponse,
     isolas: Vec<FrequencyResponse>,
+    open: Vec<FrequencyResponse>,
 }
 
 fn responses(
@@ -157,8 +159,14 @@ fn responses(
 ) -> Result<Responses, EngineError> {
     let sys = normalised_system(p, control)?;
     let main = frequency_response(&sys, options, |_| {})?;
-    let isolas = isolas(p, control, options, &main, 60)?;
-    Ok(Responses { main, isolas })
+    let (mut isolas, mut open) = (Vec::new(), Vec::new());
+    for d in detached(p, control, options, &main, 60)? {
+        match d.kind {
+            DetachedKind::Isola => isolas.push(d.response),
+            DetachedKind::Open => open.push(d.response),
+        }
+    }
+    Ok(Responses { main, isolas, open })
 }
 
 /// The loci of `p` in Ω and `parameter` (its value in `p` is ignored) for the parameter
@@ -260,6 +268,7 @@ pub fn loci_observed(
         seeds.extend(
             std::iter::once(&r.main)
                 .chain(&r.isolas)
+                .chain(&r.open)
                 .flat_map(|resp| &resp.bifurcations)
                 .map(|b| Seed {
                     bifurcation: b.clone(),
