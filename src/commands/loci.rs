@@ -204,11 +204,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
             ))
         },
     )?;
-    let end = l.grid_end;
-    let n = 1 + ((args.grid_points - 1) as f64 * (end - lo) / (hi - lo)).round() as usize;
-    let grid: Vec<f64> = (0..n)
-        .map(|i| lo + (end - lo) * i as f64 / (n - 1) as f64)
-        .collect();
+    let (end, grid) = (l.grid_end, l.grid.clone());
     if parameter == Parameter::Delta {
         progress.set_message("equal-peak bandwidth".into());
     }

@@ -134,6 +134,8 @@ pub struct Loci {
     pub isola_at_end: bool,
     /// The grid's last value.
     pub grid_end: f64,
+    /// The grid's values.
+    pub grid: Vec<f64>,
     /// The continued fold loci, curve after curve, each in order along it.
     pub fold_locus: Vec<FoldPoint>,
     pub critical: Vec<Critical>,
@@ -376,6 +378,7 @@ pub fn loci_observed(
         isola_at_start: isolas_at_first > 0,
         isola_at_end: isolas_at_last > 0 || alive > 0,
         grid_end: hi,
+        grid: grid.to_vec(),
         fold_locus,
         critical,
         neimark_sacker_locus,
