@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use nppf_engine::continuation::Termination;
 use nppf_engine::hb::max_abs;
 use nppf_plot::{Figure, Line, CYCLE};
 use nppf_ppf::config;
@@ -143,7 +142,7 @@ fn plot(perf: &Performance, out: &std::path::Path) -> Result<()> {
                     .colour(colour)
                     .width(if j == 0 { 1.5 } else { 1.0 });
                 // One legend entry for the main branch, one per kind of detached branch.
-                let closed = r.branch.termination == Termination::Closed;
+                let closed = j > 0 && p.detached[j - 1].closed;
                 fig.add(if j == 0 {
                     line.label(label.clone())
                 } else if !std::mem::replace(&mut labelled[closed as usize], true) {

@@ -19,11 +19,12 @@
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions, Peak};
 use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
+use nppf_engine::isola::DetachedKind;
 use nppf_engine::stability::hill;
 use serde::Serialize;
 
 use crate::error::PpfError;
-use crate::isola::isolas;
+use crate::isola::detached;
 use crate::model::{Normalised, Setup};
 use crate::system::{normalised_system, Control};
 use crate::tuning::design::Design;
@@ -68,7 +69,7 @@ pub struct PredictionOptions {
     pub omega: [f64; 2],
     /// The NPPF's β.
     pub beta: BetaRule,
-    /// Probe frequencies of the isola search ([`isolas`]).
+    /// Probe frequencies of the search for detached branches ([`detached`]).
     pub probes: usize,
 }
 
@@ -126,6 +127,8 @@ pub struct Detached {
     /// Its largest stable response (over its stable points, its stable peaks, and its
     /// bifurcations beside a stable point); `None` when no part is stable.
     pub max_stable: Option<Extremum>,
+    /// Closed on itself (an isola) rather than leaving the range.
+    pub closed: bool,
 }
 
 /// The predicted response of one controller at one level.
@@ -228,8 +231,10 @@ pub fn predict_one(
         .any(|&w| (w - from_rest.omega).abs() < 1e-12);
     let mut hb = HarmonicBalance::new(&sys, frf.hb)?;
     let mut worst = from_rest;
-    let mut detached = Vec::new();
-    for response in isolas(p, control, &frf, &main, options.probes)? {
+    let mut found = Vec::new();
+    for branch in detached(p, control, &frf, &main, options.probes)? {
+        let closed = branch.kind == DetachedKind::Isola;
+        let response = branch.response;
         let stable = |i: usize| response.stable(i) == Some(true);
         let branch_peaks = peaks(&sys, &frf, &response, measure)?;
         let mut stable_peaks = Vec::new();
@@ -277,10 +282,11 @@ pub fn predict_one(
             omegas.clone().fold(f64::INFINITY, f64::min),
             omegas.fold(f64::NEG_INFINITY, f64::max),
         ];
-        detached.push(Detached {
+        found.push(Detached {
             response,
             omega_range,
             max_stable,
+            closed,
         });
     }
     Ok(Prediction {
@@ -290,7 +296,7 @@ pub fn predict_one(
         peaks: main_peaks,
         from_rest,
         at_range_end,
-        detached,
+        detached: found,
         worst,
     })
 }
@@ -587,8 +593,7 @@ impl Performance {
                         max_stable_receptance_m_per_n: d.max_stable.map(|m| m.amplitude * m_per_n),
                         max_stable_frequency_hz: d.max_stable.map(|m| m.omega * hz),
                         stable: d.max_stable.is_some(),
-                        closed: d.response.branch.termination
-                            == nppf_engine::continuation::Termination::Closed,
+                        closed: d.closed,
                     })
                     .collect(),
             }
