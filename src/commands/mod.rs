@@ -16,6 +16,33 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_file_for_two_outputs_is_refused() {
+        let a = Path::new("x.csv");
+        assert!(distinct_outputs(&[("--out", Some(a)), ("--plot", None)]).is_ok());
+        let e = distinct_outputs(&[("--out", Some(a)), ("--plot", Some(a))]).unwrap_err();
+        assert!(e
+            .to_string()
+            .starts_with("--plot: names the same file as --out"));
+    }
+
+    #[test]
+    fn ignored_flags_are_named() {
+        assert!(refuse_ignored(&[], "").is_ok());
+        let e = refuse_ignored(&["--scale"], "without --system").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--scale: has no effect without --system; drop it"
+        );
+        let e = refuse_ignored(&["--g", "--mu"], "with --system").unwrap_err();
+        assert!(e.to_string().starts_with("--g, --mu: have no effect"));
+    }
+}
+
 /// Widest spacing of the isola search's probe frequencies (in Ω) below which isolas as
 /// narrow as the paper's are resolved.
 const PROBE_SPACING: f64 = 0.05;
@@ -29,6 +56,37 @@ pub fn warn_isola_resolution(omega: [f64; 2], probes: usize) {
             "warning: the isola search probes every {spacing:.3} in Omega over this range; an isola \
              narrower than that is missed (narrow the --omega range)"
         );
+    }
+}
+
+/// Refuses two output flags naming one file (one would silently overwrite the other):
+/// `outputs` are the given output flags with their paths.
+pub fn distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
+    let given: Vec<(&str, &Path)> = outputs
+        .iter()
+        .filter_map(|(flag, path)| path.map(|p| (*flag, p)))
+        .collect();
+    for (i, (a, pa)) in given.iter().enumerate() {
+        for (b, pb) in &given[i + 1..] {
+            if pa == pb {
+                anyhow::bail!(
+                    "{b}: names the same file as {a} ({}); give each output its own file",
+                    pa.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses flags that have no effect in this run: `flags` are the given flags that the
+/// chosen options ignore, `why` says which option makes them unused (e.g. "without
+/// --system"). Every command refuses such combinations the same way.
+pub fn refuse_ignored(flags: &[&str], why: &str) -> Result<()> {
+    match flags {
+        [] => Ok(()),
+        [one] => anyhow::bail!("{one}: has no effect {why}; drop it"),
+        many => anyhow::bail!("{}: have no effect {why}; drop them", many.join(", ")),
     }
 }
 
