@@ -7,12 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod commands;
-mod figures;
-mod output;
-mod plots;
-mod progress;
-mod system_file;
+use nppf::{commands, output};
 
 #[derive(Parser)]
 #[command(name = "nppf", version, about, long_about = None)]
@@ -68,7 +63,7 @@ fn main() -> ExitCode {
             // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
             Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
             Err(e) => {
-                output::warnln!("error: {e:#}");
+                output::warn(&format!("error: {e:#}"));
                 exit_code(&e)
             }
         }
@@ -136,7 +131,7 @@ fn output_guard(run: impl FnOnce() -> ExitCode) -> ExitCode {
             Some(message) if message.ends_with(&broken_pipe_text()) => ExitCode::SUCCESS,
             Some(message) => {
                 let message = message.replacen("failed printing to", "cannot write to", 1);
-                output::warnln!("error: {message}");
+                output::warn(&format!("error: {message}"));
                 ExitCode::FAILURE
             }
             None => std::panic::resume_unwind(payload),

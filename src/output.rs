@@ -209,6 +209,12 @@ macro_rules! warnln {
 #[allow(unused_imports)]
 pub(crate) use {out, outln, warnln};
 
+/// [`warnln!`] for callers outside this crate (the binary): one line on stderr, dropped
+/// when stderr cannot take it.
+pub fn warn(line: &str) {
+    warnln!("{line}");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
