@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use nppf_engine::hb::max_abs;
 use nppf_plot::{Figure, Line, CYCLE};
@@ -16,6 +16,8 @@ use nppf_ppf::performance::{
 };
 
 use crate::commands::num;
+use crate::figures::Cell;
+use crate::output::{out, outln, warnln};
 use crate::progress::Progress;
 
 /// Arguments of `nppf design`.
@@ -70,6 +72,19 @@ pub fn run(args: &DesignArgs) -> Result<()> {
         Some(path) => config::load(path)?,
         None => Setup::table1(),
     };
+    if setup.plant.zeta <= 0.0 {
+        // The uncontrolled reference is then unbounded at resonance (no reduction to
+        // compute), and its harmonic balance singular wherever k Omega = 1, k <= H.
+        bail!(
+            "{}plant.zeta: design needs a damped primary (zeta > 0; Table 1 has 0.01): \
+             undamped, the uncontrolled response is unbounded at its resonance and singular \
+             at Omega = 1/k for each harmonic k, so no reduction can be computed; got {}",
+            args.config
+                .as_ref()
+                .map_or(String::new(), |p| format!("{}: ", p.display())),
+            num(setup.plant.zeta)
+        );
+    }
     let options = PredictionOptions {
         omega: super::system_args::parse_range("--omega", &args.omega)?,
         beta: args.beta.into(),
@@ -79,23 +94,55 @@ pub fn run(args: &DesignArgs) -> Result<()> {
     let performance = predict(&setup, &options, |f| progress.set_fraction(f))?;
     progress.finish();
     let summary = performance.summary();
+    if no_resonance(&summary) {
+        warnln!(
+            "warning: the analysed range holds no resonance (--omega {}: every response is \
+             largest at an end of the range, so the reductions compare no peaks); the \
+             resonance is near Omega = 1: widen --omega (the default is 0.5:2.5)",
+            args.omega
+        );
+    }
+    let json = super::finite::json_text(&summary)?;
 
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
     plot(&performance, &args.out)?;
     write_csv(&performance, &args.out.join("frf.csv"))?;
-    let json = serde_json::to_string_pretty(&summary)?;
     super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     if args.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else {
-        print!("{}", table(&summary));
-        println!(
+        out!("{}", table(&summary))?;
+        outln!(
             "plots, frf.csv and summary.json written to {}",
             args.out.display()
-        );
+        )?;
     }
     Ok(())
+}
+
+/// Every level's responses, controlled or not, largest at an end of the range: the range
+/// holds no resonance.
+fn no_resonance(s: &Summary) -> bool {
+    s.levels
+        .iter()
+        .all(|l| l.none.at_range_end && l.lppf.at_range_end && l.nppf.at_range_end)
+}
+
+/// A reduction in dB to one decimal ("0.0", never "-0.0"), or "-" when the controlled
+/// and uncontrolled maxima both lie at an end of the range (no peaks compared).
+fn db(v: Option<f64>, compared: bool) -> String {
+    match v {
+        Some(v) if compared && v.is_finite() => {
+            let s = format!("{v:.1}");
+            if s == "-0.0" {
+                "0.0".into()
+            } else {
+                s
+            }
+        }
+        _ => "-".into(),
+    }
 }
 
 /// The three predictions of a level with their names.
@@ -161,35 +208,42 @@ fn plot(perf: &Performance, out: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
-/// `frf.csv`: one row per point of every branch.
+/// `frf.csv`: one row per point of every branch,
+/// `controller,force_n,branch,frequency_hz,receptance_m_per_n,stable`, by the `csv` crate
+/// (the controller's name quoted); a non-finite number is refused before it is written.
 fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
     let (m_per_n, hz) = perf.scales();
     let h = perf.options.harmonics;
-    super::write_file(path, |w| {
-        writeln!(
-            w,
-            "controller,force_n,branch,frequency_hz,receptance_m_per_n,stable"
-        )?;
-        for level in &perf.levels {
-            for (name, p) in named(level) {
-                let branches =
-                    std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
-                for (b, r) in branches.enumerate() {
-                    for (j, q) in r.points().iter().enumerate() {
-                        let stable = r.stable(j).map_or(1, |s| s as u8);
-                        writeln!(
-                            w,
-                            "{name},{},{b},{:.6},{:.8e},{stable}",
-                            level.force,
-                            q.omega * hz,
-                            y1(&q.x, h) * m_per_n
-                        )?;
-                    }
+    let mut rows = Vec::new();
+    for level in &perf.levels {
+        for (name, p) in named(level) {
+            let branches = std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
+            for (b, r) in branches.enumerate() {
+                for (j, q) in r.points().iter().enumerate() {
+                    rows.push(vec![
+                        Cell::Label(name.into()),
+                        Cell::Number(level.force),
+                        Cell::Number(b as f64),
+                        Cell::Number(q.omega * hz),
+                        Cell::Number(y1(&q.x, h) * m_per_n),
+                        Cell::Flag(r.stable(j).unwrap_or(true)),
+                    ]);
                 }
             }
         }
-        Ok(())
-    })
+    }
+    super::finite::write_csv(
+        Some(path),
+        &[
+            "controller",
+            "force_n",
+            "branch",
+            "frequency_hz",
+            "receptance_m_per_n",
+            "stable",
+        ],
+        &rows,
+    )
 }
 
 /// The human-readable summary.
@@ -225,11 +279,12 @@ fn table(s: &Summary) -> String {
         "  {:<7} {:<8} {:<10} | {:<8} {:<8} {:<8} {:<8} {:<5} | {:<8} {:<8} {:<8} {:<8} {:<8} {:<5}\n",
         "F (mN)", "delta", "none", "LPPF", "dB", "worst", "dB", "equal", "beta", "NPPF", "dB", "worst", "dB", "equal"
     ));
-    let cols = |r: &ResponseSummary| {
+    let cols = |r: &ResponseSummary, none_at_end: bool| {
+        let compared = !(none_at_end && r.at_range_end);
         format!(
             "{:<8} {:<8} {:<8} {:<8} {:<5}",
             format!("{:.5}", r.max_receptance_m_per_n),
-            format!("{:.1}", r.peak_reduction_db.unwrap_or(f64::NAN)),
+            db(r.peak_reduction_db, compared),
             format!(
                 "{:.5}{}",
                 r.worst_receptance_m_per_n,
@@ -239,7 +294,7 @@ fn table(s: &Summary) -> String {
                     ""
                 }
             ),
-            format!("{:.1}", r.worst_reduction_db.unwrap_or(f64::NAN)),
+            db(r.worst_reduction_db, compared),
             if r.equal_peaks { "yes" } else { "no" }
         )
     };
@@ -253,9 +308,9 @@ fn table(s: &Summary) -> String {
                 lv.none.max_receptance_m_per_n,
                 if lv.none.at_range_end { "+" } else { "" }
             ),
-            cols(&lv.lppf),
+            cols(&lv.lppf, lv.none.at_range_end),
             format!("{:.4}", lv.nppf.beta.unwrap_or(f64::NAN)),
-            cols(&lv.nppf),
+            cols(&lv.nppf, lv.none.at_range_end),
         ));
     }
     let largest = |v: Option<f64>| v.map_or("none".into(), |x| format!("{} mN", num(x * 1e3)));
@@ -290,6 +345,14 @@ fn table(s: &Summary) -> String {
         for n in notes {
             t.push_str(&n);
         }
+    }
+    if s.levels
+        .iter()
+        .any(|l| l.none.at_range_end && (l.lppf.at_range_end || l.nppf.at_range_end))
+    {
+        t.push_str(
+            "-: both maxima at an end of the range, no peak to compare (no reduction given)\n",
+        );
     }
     if s.levels.iter().any(|l| l.none.at_range_end) {
         t.push_str(

@@ -6,7 +6,6 @@
 //! amplitude per DOF) on stdout or `--out FILE`; or `--json`, one object with `branches`,
 //! `bifurcations` and `peaks`.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
@@ -21,10 +20,12 @@ use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use serde_json::{json, Value};
 
+use crate::figures::Cell;
+use crate::output::{outln, warnln};
 use crate::progress::Progress;
 
+use super::num;
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::{num, write_file};
 use crate::system_file::MAX_HARMONICS;
 
 /// Arguments of `nppf frf`.
@@ -48,10 +49,11 @@ pub struct FrfArgs {
     /// Largest continuation step (scaled arclength), from 1e-7 (the smallest step) to 1.
     #[arg(long, default_value_t = 0.1)]
     pub max_step: f64,
-    /// Write the CSV here instead of stdout.
+    /// Write the CSV here instead of stdout (with --json too: the CSV to this file, the
+    /// JSON to stdout).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// Print one JSON object instead of CSV.
+    /// Print one JSON object instead of CSV on stdout.
     #[arg(long)]
     pub json: bool,
     /// Also search for isolas (closed branches the main branch never reaches) at 60 probe
@@ -468,12 +470,14 @@ fn beyond_range_warning(problem: &Problem, m: &Maximum) -> Option<String> {
     ))
 }
 
-/// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
+/// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...` (`stable`
+/// 1 or 0, empty where not computed), written by the `csv` crate to `path` or stdout; a
+/// non-finite number is refused before anything is written.
 pub fn write_csv(
-    w: &mut dyn Write,
+    path: Option<&std::path::Path>,
     problem: &Problem,
     branches: &[Computed],
-) -> std::io::Result<()> {
+) -> Result<()> {
     let (n, h) = (problem.system.dofs(), problem.harmonics);
     let names = &problem.dof_names;
     let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -481,19 +485,56 @@ pub fn write_csv(
         .chain(names.iter().map(|s| format!("max_{s}")))
         .chain(names.iter().map(|s| format!("h1_{s}")))
         .collect();
-    writeln!(w, "{}", header.join(","))?;
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut rows = Vec::new();
     for (id, c) in branches.iter().enumerate() {
         let r = &c.response;
         for (i, p) in r.points().iter().enumerate() {
-            let stable = r.stable(i).map_or("", |s| if s { "1" } else { "0" });
-            let maxes = (0..n).map(|k| format!("{:.10e}", max_abs(&p.x, n, h, k)));
-            let h1s = (0..n).map(|k| format!("{:.10e}", amplitude_h1(&p.x, n, k)));
-            let row: Vec<String> = [id.to_string(), format!("{:.10}", p.omega), stable.into()]
+            let stable = r.stable(i).map_or(Cell::Empty, Cell::Flag);
+            let row: Vec<Cell> = [Cell::Number(id as f64), Cell::Number(p.omega), stable]
                 .into_iter()
-                .chain(maxes)
-                .chain(h1s)
+                .chain((0..n).map(|k| Cell::Number(max_abs(&p.x, n, h, k))))
+                .chain((0..n).map(|k| Cell::Number(amplitude_h1(&p.x, n, k))))
                 .collect();
-            writeln!(w, "{}", row.join(","))?;
+            rows.push(row);
+        }
+    }
+    super::finite::write_csv(path, &header, &rows)
+}
+
+/// Refuses a non-finite number anywhere in the JSON of [`to_json`] before it is built
+/// (`serde_json` would print it as `null`).
+fn check_finite(problem: &Problem, branches: &[Computed]) -> Result<()> {
+    let (n, h) = (problem.system.dofs(), problem.harmonics);
+    for c in branches {
+        for p in c.response.points() {
+            super::finite::ensure_finite(std::iter::once(("omega of a point", p.omega)).chain(
+                (0..n).flat_map(|k| {
+                    [
+                        ("amplitude of a point", max_abs(&p.x, n, h, k)),
+                        ("amplitude_h1 of a point", amplitude_h1(&p.x, n, k)),
+                    ]
+                }),
+            ))?;
+        }
+        for b in &c.response.bifurcations {
+            super::finite::ensure_finite(
+                [("omega of a bifurcation", b.omega)]
+                    .into_iter()
+                    .chain((0..n).map(|k| ("amplitude of a bifurcation", max_abs(&b.x, n, h, k))))
+                    .chain(b.critical_multipliers.iter().flat_map(|m| {
+                        [
+                            ("critical_multipliers", m.re),
+                            ("critical_multipliers", m.im),
+                        ]
+                    })),
+            )?;
+        }
+        for p in &c.peaks {
+            super::finite::ensure_finite([
+                ("omega of a peak", p.omega),
+                ("amplitude of a peak", p.amplitude),
+            ])?;
         }
     }
     Ok(())
@@ -526,6 +567,10 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.output_dof,
     )?;
     let options = problem.frf_options(args.max_step)?;
+    super::distinct_outputs(&[
+        ("--out", args.out.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     if args.all {
         super::warn_isola_resolution(
             [
@@ -543,34 +588,38 @@ pub fn run(args: &FrfArgs) -> Result<()> {
     let computed = compute(&problem, &options, isolas)?;
     let main = &computed[0].response.branch.termination;
     if !main.is_complete() {
-        eprintln!(
+        warnln!(
             "warning: the branch is incomplete ({}); the output holds what was computed",
             termination(main)
         );
     }
     for c in &computed[1..] {
         if !c.complete() {
-            eprintln!(
+            warnln!(
                 "warning: a detached branch is incomplete ({}); the output holds what was computed",
                 c.termination()
             );
         }
     }
     if let Some(w) = beyond_range_warning(&problem, &maximum(&problem, &computed)) {
-        eprintln!("{w}");
+        warnln!("{w}");
     }
+    check_finite(&problem, &computed)?;
     if let Some(path) = &args.plot {
         crate::plots::save(&figure(&problem, &computed), path)?;
     }
+    // --out is the CSV file, --json what stdout holds: with both, the CSV goes to the
+    // file and the JSON to stdout.
+    if let Some(path) = &args.out {
+        write_csv(Some(path), &problem, &computed)?;
+    }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&to_json(&problem, &computed))?
-        );
-    } else if let Some(path) = &args.out {
-        write_file(path, |w| write_csv(w, &problem, &computed))?;
-    } else {
-        write_csv(&mut std::io::stdout().lock(), &problem, &computed)?;
+        )?;
+    } else if args.out.is_none() {
+        write_csv(None, &problem, &computed)?;
     }
     Ok(())
 }

@@ -19,8 +19,36 @@ use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::json;
 
 use super::num;
-use super::system_args::parse_range;
+use super::system_args::{
+    parse_interval, parse_range, MAX_CONTROLLER_PARAMETER, MAX_DELTA, MIN_GAIN,
+};
+use crate::output::{outln, warnln};
 use crate::progress::Progress;
+
+/// The most `--grid-points`: each grid value costs a response and an isola search, about
+/// [`SECONDS_PER_GRID_POINT`] (measured: 40 values in 5.9 s, 10 in 1.9 s).
+pub const MAX_GRID_POINTS: usize = 400;
+/// Seconds a grid value costs (measured on the 2-core reference machine).
+const SECONDS_PER_GRID_POINT: f64 = 0.15;
+/// The largest `--scale` end: a nonlinear force 1000 times the file's.
+pub const MAX_SCALE: f64 = 1000.0;
+
+/// The flags of `flags` that were given.
+fn given(flags: &[(&'static str, bool)]) -> Vec<&'static str> {
+    flags
+        .iter()
+        .filter_map(|(f, given)| given.then_some(*f))
+        .collect()
+}
+
+/// A number for a message: short, `NaN` and `inf` as themselves.
+fn shown(v: f64) -> String {
+    if v.is_finite() {
+        num(v)
+    } else {
+        v.to_string()
+    }
+}
 
 /// The controllers with an isola story.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -65,47 +93,52 @@ pub enum LociParameter {
 pub struct LociArgs {
     /// The controller (default the LPPF, whose isola section 2.4 describes; `frf`'s
     /// default is the NPPF of Figure 4(b)).
-    #[arg(long, value_enum, default_value = "lppf")]
-    pub controller: LociController,
-    /// Normalised gain g; μ, α and β from eq. (11), (14) and (37).
-    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
-    pub g: f64,
-    /// Modal damping ratio of the primary.
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
-    pub zeta: f64,
+    #[arg(long, value_enum)]
+    pub controller: Option<LociController>,
+    /// Normalised gain g in [1e-6, 1) [default: 0.05]; μ, α and β from eq. (11), (14)
+    /// and (37).
+    #[arg(long, allow_hyphen_values = true)]
+    pub g: Option<f64>,
+    /// Modal damping ratio of the primary, in [0, 1) [default: 0.01].
+    #[arg(long, allow_hyphen_values = true)]
+    pub zeta: Option<f64>,
     /// Frequency range MIN:MAX of each response (default 0.6:2.4, wider than `frf`'s
     /// 0.6:1.5 so as to hold the isola and the detuned resonance for δ up to 0.01; with
     /// `--system`, the file's `[analysis] omega`).
     #[arg(long, allow_hyphen_values = true)]
     pub omega: Option<String>,
     /// The second parameter of the loci, beside Ω (β: NPPF only; g: μ and α of the
-    /// `--g` design held).
-    #[arg(long, value_enum, default_value = "delta")]
-    pub parameter: LociParameter,
-    /// δ when the parameter is β or g (default 0.008: eq. (37)'s NPPF has merged with its
-    /// isola there, so the isola's split and death in β both show).
-    #[arg(long, default_value_t = 0.008, allow_hyphen_values = true)]
-    pub delta: f64,
+    /// `--g` design held) [default: delta].
+    #[arg(long, value_enum)]
+    pub parameter: Option<LociParameter>,
+    /// δ in (0, 1] when the parameter is β or g (default 0.008: eq. (37)'s NPPF has
+    /// merged with its isola there, so the isola's split and death in β both show);
+    /// refused with `--parameter delta`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub delta: Option<f64>,
     /// Range MIN:MAX of the parameter whose grid values seed the loci (default
     /// 0.0005:0.01 for δ, 0.01:0.4 for β, 0.01:0.2 for g, each doubled, spacing kept, while
     /// an isola still exists at its end, up to δ = 0.04, β = 3.2, g = 0.8; a range given
-    /// here is kept as it is).
+    /// here is kept as it is). Allowed: δ in (0, 1], β in (0, 100], g in (0, 1).
     #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub grid: Option<String>,
-    /// Number of evenly spaced grid values (over the default range before it is widened).
-    #[arg(long, default_value_t = 20)]
-    pub grid_points: usize,
-    /// Rule for the NPPF's β: eq. (37) or the root of eq. (36).
-    #[arg(long, value_enum, default_value = "series")]
-    pub beta_rule: LociBetaRule,
+    /// Number of evenly spaced grid values, 2 to 400 (each costs about 0.15 s; over the
+    /// default range before it is widened) [default: 20].
+    #[arg(long)]
+    pub grid_points: Option<usize>,
+    /// Rule for the NPPF's β: eq. (37) or the root of eq. (36) [default: series]; refused
+    /// with the LPPF and with `--parameter beta`.
+    #[arg(long, value_enum)]
+    pub beta_rule: Option<LociBetaRule>,
     /// A general system file (TOML, as `nppf frf --system`): the loci in (Ω, s), s the
     /// factor of every nonlinear force, through the folds and Neimark-Sacker points of its
     /// response at s = 1 (the PPF flags are then not used).
     #[arg(long, value_name = "FILE.toml")]
     pub system: Option<PathBuf>,
-    /// With `--system`: range MIN:MAX of the nonlinear scale s (must contain 1).
-    #[arg(long, default_value = "0.1:2", allow_hyphen_values = true)]
-    pub scale: String,
+    /// With `--system` only: range MIN:MAX of the nonlinear scale s, 0 < MIN < 1 < MAX
+    /// <= 1000 [default: 0.1:2].
+    #[arg(long, allow_hyphen_values = true)]
+    pub scale: Option<String>,
     /// Draw the loci to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
@@ -116,25 +149,66 @@ pub struct LociArgs {
 
 /// Runs `nppf loci`.
 pub fn run(args: &LociArgs) -> Result<()> {
+    super::distinct_outputs(&[("--plot", args.plot.as_deref())])?;
     if let Some(path) = &args.system {
         return run_system(args, path);
     }
-    if !(args.g > 0.0 && args.g < 1.0) {
-        bail!("--g: must be in (0, 1), got {}", args.g);
+    super::refuse_ignored(
+        &given(&[("--scale", args.scale.is_some())]),
+        "without --system (the nonlinear scale is a system file's parameter)",
+    )?;
+    let controller = args.controller.unwrap_or(LociController::Lppf);
+    let parameter = args.parameter.unwrap_or(LociParameter::Delta);
+    if parameter == LociParameter::Delta {
+        super::refuse_ignored(
+            &given(&[("--delta", args.delta.is_some())]),
+            "with --parameter delta (delta is then the parameter; give its range with --grid)",
+        )?;
     }
-    if !(0.0..1.0).contains(&args.zeta) {
+    if args.beta_rule.is_some() {
+        if controller == LociController::Lppf {
+            super::refuse_ignored(&["--beta-rule"], "with --controller lppf (it has no beta)")?;
+        }
+        if parameter == LociParameter::Beta {
+            super::refuse_ignored(
+                &["--beta-rule"],
+                "with --parameter beta (beta is then the parameter; give its range with --grid)",
+            )?;
+        }
+    }
+    let g = args.g.unwrap_or(0.05);
+    if !(MIN_GAIN..1.0).contains(&g) {
         bail!(
-            "--zeta: the primary's damping ratio must be in [0, 1), got {}",
-            args.zeta
+            "--g: must be in [{}, 1) (eq. 14 needs g < 1; below {0} the controller barely acts), got {}",
+            num(MIN_GAIN),
+            shown(g)
         );
     }
-    if !(2..=400).contains(&args.grid_points) {
-        bail!("--grid-points: need 2 to 400, got {}", args.grid_points);
+    let zeta = args.zeta.unwrap_or(0.01);
+    if !(0.0..1.0).contains(&zeta) {
+        bail!(
+            "--zeta: the primary's damping ratio must be in [0, 1), got {}",
+            shown(zeta)
+        );
     }
-    if !(args.delta.is_finite() && args.delta > 0.0) {
-        bail!("--delta: must be positive, got {}", args.delta);
+    let grid_points = args.grid_points.unwrap_or(20);
+    if !(2..=MAX_GRID_POINTS).contains(&grid_points) {
+        bail!(
+            "--grid-points: must be from 2 to {MAX_GRID_POINTS} (each value costs about {} s, \
+             {MAX_GRID_POINTS} about {} s, more when the default grid is widened), got {grid_points}",
+            num(SECONDS_PER_GRID_POINT),
+            num((SECONDS_PER_GRID_POINT * MAX_GRID_POINTS as f64).round())
+        );
     }
-    let parameter = match args.parameter {
+    let delta = args.delta.unwrap_or(0.008);
+    if !(delta > 0.0 && delta <= MAX_DELTA) {
+        bail!(
+            "--delta: must be in (0, {}] (the paper's cases are below 0.02), got {}",
+            num(MAX_DELTA),
+            shown(delta)
+        );
+    }
+    let parameter = match parameter {
         LociParameter::Delta => Parameter::Delta,
         LociParameter::Beta => Parameter::Beta,
         LociParameter::G => Parameter::G,
@@ -147,36 +221,40 @@ pub fn run(args: &LociArgs) -> Result<()> {
     };
     let (lo, hi, limit) = match &args.grid {
         Some(text) => {
-            let [lo, hi] = parse_range("--grid", text)?;
+            let (allowed, what) = match parameter {
+                Parameter::Delta => (
+                    [0.0, MAX_DELTA],
+                    "delta, as --delta; the paper's cases are below 0.02",
+                ),
+                Parameter::Beta => ([0.0, MAX_CONTROLLER_PARAMETER], "beta, as frf's --beta"),
+                Parameter::G => (
+                    [0.0, 1.0 - 1e-9],
+                    "g below 1: above, the closed loop is statically unstable, eq. 20",
+                ),
+            };
+            let [lo, hi] = parse_interval("--grid", text, allowed, true, what)?;
             (lo, hi, hi)
         }
         None => (default_lo, default_hi, limit),
     };
-    if !(lo > 0.0 && lo < hi) {
-        bail!("--grid: need 0 < MIN < MAX, got {lo}:{hi}");
-    }
     let omega = parse_range("--omega", args.omega.as_deref().unwrap_or("0.6:2.4"))?;
     super::warn_isola_resolution(omega, 60);
-    if parameter == Parameter::G && hi >= 1.0 {
-        bail!("--grid: g must stay below 1 (above, the closed loop is statically unstable, eq. 20), got {hi}");
-    }
-    let control = match args.controller {
+    let control = match controller {
         LociController::Lppf => Control::Lppf,
         LociController::Nppf => Control::Nppf,
     };
-    let g = args.g;
     let p = Normalised {
         omega_1: 1.0,
         mu: lppf::MU_OPT,
         g,
-        delta: args.delta,
-        beta: match (control, args.beta_rule) {
+        delta,
+        beta: match (control, args.beta_rule.unwrap_or(LociBetaRule::Series)) {
             (Control::Nppf, LociBetaRule::Series) => nppf::beta_opt_series(g),
             (Control::Nppf, LociBetaRule::Exact) => nppf::beta_opt_exact(g)?,
             _ => 0.0,
         },
         alpha: lppf::alpha_opt(g),
-        zeta: args.zeta,
+        zeta,
     };
     let options = FrfOptions {
         hb: HbOptions::default(),
@@ -194,7 +272,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         control,
         &options,
         parameter,
-        (lo, hi, args.grid_points),
+        (lo, hi, grid_points),
         limit,
         &mut |value, i| {
             progress.set_message(format!(
@@ -218,7 +296,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
     // Still equal at the grid's last value: only a lower bound.
     let bandwidth_at_end = bandwidth.is_some_and(|b| b >= end * (1.0 - 1e-12));
     if end > hi {
-        eprintln!(
+        warnln!(
             "note: an isola still existed at {name} = {}, the default grid's end: the grid was widened to {}:{}",
             num(hi),
             num(lo),
@@ -226,7 +304,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         );
     }
     if l.isola_at_end {
-        eprintln!(
+        warnln!(
             "warning: an isola still exists at the grid's end, {name} = {}: its merge or death lies beyond{}",
             num(end),
             if args.grid.is_some() {
@@ -245,7 +323,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         let mut fig = Figure::new()
             .title(format!(
                 "{} (g = {g}): fold and Neimark-Sacker loci in (Ω, {symbol})",
-                args.controller.name()
+                controller.name()
             ))
             .x_label("Ω")
             .y_label(symbol);
@@ -258,7 +336,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
             .collect()
     };
     let mut out = json!({
-        "controller": format!("{:?}", args.controller).to_lowercase(),
+        "controller": format!("{controller:?}").to_lowercase(),
         "parameter": name,
         "grid": [lo, end],
         format!("isola_birth_{name}"): l.isola_birth,
@@ -285,7 +363,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         out["beta"] = json!(p.beta);
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?)?;
     } else {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.6}"));
         let bandwidth = match parameter {
@@ -324,23 +402,23 @@ pub fn run(args: &LociArgs) -> Result<()> {
         if events.is_empty() {
             events.push(format!("no isola for {name} in {}:{}", num(lo), num(end)));
         }
-        println!(
+        outln!(
             "{}, g = {g}: {}{}; {} fold loci ({} points), {} Neimark-Sacker loci",
-            args.controller.name(),
+            controller.name(),
             events.join(", "),
             bandwidth,
             curves(&l.fold_locus),
             l.fold_locus.len(),
             curves(&l.neimark_sacker_locus)
-        );
+        )?;
         for c in &l.critical {
-            println!(
+            outln!(
                 "  {:<12} {name} = {:.6}, Omega = {:.5}, max |y1| = {:.4}",
                 c.kind.name(),
                 c.point.parameter,
                 c.point.omega,
                 c.point.amplitude
-            );
+            )?;
         }
     }
     Ok(())
@@ -415,15 +493,35 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
 
 /// `nppf loci --system FILE`: the loci of a general system in (Ω, nonlinear scale).
 fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
-    if args.parameter != LociParameter::Delta || args.grid.is_some() {
-        bail!("--parameter, --grid: not used with --system (its parameter is the nonlinear scale, --scale)");
+    super::refuse_ignored(
+        &given(&[
+            ("--controller", args.controller.is_some()),
+            ("--g", args.g.is_some()),
+            ("--zeta", args.zeta.is_some()),
+            ("--parameter", args.parameter.is_some()),
+            ("--delta", args.delta.is_some()),
+            ("--grid", args.grid.is_some()),
+            ("--grid-points", args.grid_points.is_some()),
+            ("--beta-rule", args.beta_rule.is_some()),
+        ]),
+        "with --system (the file defines the system; its parameter is the nonlinear scale, --scale)",
+    )?;
+    let [s0, s1] = parse_interval(
+        "--scale",
+        args.scale.as_deref().unwrap_or("0.1:2"),
+        [0.0, MAX_SCALE],
+        true,
+        "the factor of every nonlinear force",
+    )?;
+    if !(s0 < 1.0 && s1 > 1.0) {
+        bail!(
+            "--scale: need MIN < 1 < MAX (the loci are continued from the file's system, s = 1), got {}:{}",
+            num(s0),
+            num(s1)
+        );
     }
     let loaded = crate::system_file::load(path)?;
     let sys = &loaded.system;
-    let [s0, s1] = parse_range("--scale", &args.scale)?;
-    if !(s0 < 1.0 && s1 > 1.0) {
-        bail!("--scale: need 0 < MIN < 1 < MAX, got {s0}:{s1}");
-    }
     let omega = match (&args.omega, loaded.analysis.omega) {
         (Some(text), _) => parse_range("--omega", text)?,
         (None, Some(w)) => w,
@@ -521,24 +619,24 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
         "skipped": loci.skipped,
     });
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?)?;
     } else {
-        println!(
+        outln!(
             "{}: {} fold loci ({} points), {} Neimark-Sacker loci, in Omega {w0}:{w1} and scale {s0}:{s1}",
             path.display(),
             curves(&folds),
             folds.len(),
             curves(&ns)
-        );
+        )?;
         for e in extrema {
-            println!(
+            outln!(
                 "  {:<9} scale = {:.6} ({}), Omega = {:.5}, max |q{dof}| = {:.4}",
                 kind(e),
                 e.point.parameter,
                 if e.maximum { "largest" } else { "smallest" },
                 e.point.omega,
                 amplitude(&e.point.x)
-            );
+            )?;
         }
     }
     Ok(())

@@ -19,7 +19,9 @@ use nppf_ppf::tuning::forcing::{
 use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::{json, Value};
 
-use super::system_args::parse_range;
+use super::num;
+use super::system_args::{parse_interval, parse_range, MAX_DELTA, MIN_GAIN};
+use crate::output::outln;
 use crate::progress::Progress;
 
 /// Arguments of `nppf optimize`.
@@ -34,10 +36,10 @@ pub struct OptimizeArgs {
     /// starts; isolas ignored: what eq. 36-37 tune). Both figures are printed either way.
     #[arg(long, default_value = "worst", value_parser = ["worst", "from-rest"])]
     pub objective: String,
-    /// Normalised gain g (eq. 4); μ and α from eq. (11) and (14).
+    /// Normalised gain g (eq. 4), in [1e-6, 1); μ and α from eq. (11) and (14).
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub g: f64,
-    /// Normalised nonlinearity δ (the paper's 0.003, as `frf`).
+    /// Normalised nonlinearity δ in [0, 1] (the paper's 0.003, as `frf`).
     #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
     pub delta: f64,
     /// Modal damping ratio of the primary.
@@ -53,19 +55,45 @@ pub struct OptimizeArgs {
         allow_hyphen_values = true
     )]
     pub omega: String,
-    /// Harmonics of the balance.
+    /// Harmonics of the balance, 1 to 16.
     #[arg(long, default_value_t = 5)]
     pub harmonics: usize,
-    /// Also the one β best over δ in A:B (`--deltas` values).
+    /// Also the one β best over δ in A:B, 0 <= A < B <= 1 (`--deltas` values).
     #[arg(long, value_name = "A:B")]
     pub delta_range: Option<String>,
-    /// Number of δ values in `--delta-range`, at least 2 (default 5); only with
-    /// `--delta-range`.
+    /// Number of δ values in `--delta-range`, 2 to 100 (default 5; each costs about 5 s);
+    /// only with `--delta-range`.
     #[arg(long)]
     pub deltas: Option<usize>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The most `--deltas` values: each costs a β search of about [`SECONDS_PER_DELTA`]
+/// seconds at H = 5 (measured on the 2-core reference machine: 4 values, 23 s with the
+/// single-δ search), so 100 take about 9 minutes.
+pub const MAX_DELTAS: usize = 100;
+/// Seconds a δ value of `--delta-range` costs at `--harmonics 5` (measured).
+const SECONDS_PER_DELTA: f64 = 5.0;
+
+/// `seconds` in words: seconds, minutes, hours or days.
+fn duration(seconds: f64) -> String {
+    match seconds {
+        s if s < 120.0 => format!("{} s", num(s.round())),
+        s if s < 7200.0 => format!("{} min", num((s / 60.0).round())),
+        s if s < 172_800.0 => format!("{} h", num((s / 3600.0).round())),
+        s => format!("{} days", num((s / 86_400.0).round())),
+    }
+}
+
+/// A number for a message: short, `NaN` and `inf` as themselves.
+fn shown(v: f64) -> String {
+    if v.is_finite() {
+        num(v)
+    } else {
+        v.to_string()
+    }
 }
 
 /// Runs `nppf optimize`.
@@ -80,36 +108,64 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         .objective
         .parse()
         .map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
-    if !(args.g > 0.0 && args.g < 1.0) {
-        bail!("--g: must be in (0, 1), got {}", args.g);
-    }
-    if !(args.delta.is_finite() && args.delta >= 0.0) {
+    if !(MIN_GAIN..1.0).contains(&args.g) {
         bail!(
-            "--delta: must be finite and non-negative, got {}",
-            args.delta
+            "--g: must be in [{}, 1) (eq. 14 needs g < 1; below {0} the controller barely acts), got {}",
+            num(MIN_GAIN),
+            shown(args.g)
+        );
+    }
+    if !(0.0..=MAX_DELTA).contains(&args.delta) {
+        bail!(
+            "--delta: must be in [0, {}] (the paper's cases are below 0.02), got {}",
+            num(MAX_DELTA),
+            shown(args.delta)
         );
     }
     if !(args.zeta >= 0.0 && args.zeta < 1.0) {
         bail!(
             "--zeta: must be in [0, 1) (the primary is a lightly damped structure: modal \
              damping ratio below 1), got {}",
-            args.zeta
+            shown(args.zeta)
         );
     }
     if !(1..=16).contains(&args.harmonics) {
-        bail!("--harmonics: 1 to 16 here (each β costs a full response with its isolas)");
+        bail!(
+            "--harmonics: must be from 1 to 16 here (each beta costs a full response with its \
+             isolas), got {}",
+            args.harmonics
+        );
     }
     let omega = parse_range("--omega", &args.omega)?;
+    if args.delta_range.is_none() {
+        super::refuse_ignored(
+            &[("--deltas", args.deltas.is_some())]
+                .iter()
+                .filter_map(|(f, given)| given.then_some(*f))
+                .collect::<Vec<_>>(),
+            "without --delta-range A:B (the delta values it spans)",
+        )?;
+    }
     super::warn_isola_resolution(omega, 40);
     // Checked before the search, which takes seconds.
-    let deltas: Option<Vec<f64>> = match (&args.delta_range, args.deltas) {
-        (None, Some(_)) => bail!("--deltas: only with --delta-range A:B (the δ values it spans)"),
-        (None, None) => None,
-        (Some(range), n) => {
-            let [a, b] = parse_range("--delta-range", range)?;
-            let n = n.unwrap_or(5);
-            if n < 2 {
-                bail!("--deltas: at least 2, got {n}");
+    let deltas: Option<Vec<f64>> = match &args.delta_range {
+        None => None,
+        Some(range) => {
+            let [a, b] = parse_interval(
+                "--delta-range",
+                range,
+                [0.0, MAX_DELTA],
+                false,
+                "the values of --delta",
+            )?;
+            let n = args.deltas.unwrap_or(5);
+            if !(2..=MAX_DELTAS).contains(&n) {
+                bail!(
+                    "--deltas: must be from 2 to {MAX_DELTAS} (each value costs a beta search, \
+                     about {} s at --harmonics 5: {n} values would take about {}), got {n}",
+                    SECONDS_PER_DELTA,
+                    duration(n as f64 * SECONDS_PER_DELTA * args.harmonics as f64 / 5.0)
+                );
             }
             Some(
                 (0..n)
@@ -185,8 +241,9 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         figures(&mut robust, "", &r.largest, true);
         out["robust"] = robust;
     }
+    check_finite(&best, &rules, robust.as_ref())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?)?;
     } else {
         print_table(
             args,
@@ -195,9 +252,42 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
             &rules,
             robust.as_ref(),
             deltas.as_deref(),
-        );
+        )?;
     }
     Ok(())
+}
+
+/// Refuses a non-finite number in the answer before it is printed (in JSON it would be
+/// `null`).
+fn check_finite(best: &BetaOptimum, rules: &[f64; 2], robust: Option<&BetaOptimum>) -> Result<()> {
+    for (prefix, o) in std::iter::once(("", best)).chain(robust.map(|r| ("robust.", r))) {
+        let l = &o.largest;
+        super::finite::ensure_finite(
+            [
+                (format!("{prefix}beta"), o.beta),
+                (format!("{prefix}peak"), o.peak),
+                (format!("{prefix}omega_peak"), o.omega),
+                (format!("{prefix}beta_searched"), o.beta_max),
+                (format!("{prefix}peak_worst"), l.worst.peak),
+                (format!("{prefix}peak_from_rest"), l.from_rest.peak),
+                (format!("{prefix}omega_worst"), l.worst.omega),
+                (format!("{prefix}omega_from_rest"), l.from_rest.omega),
+            ]
+            .iter()
+            .map(|(k, v)| (k.as_str(), *v)),
+        )?;
+    }
+    let rl = &best.rules_largest;
+    super::finite::ensure_finite([
+        ("beta_series", rules[0]),
+        ("beta_exact", rules[1]),
+        ("peak_series", best.at_rules[0]),
+        ("peak_exact", best.at_rules[1]),
+        ("peak_series_worst", rl[0].worst.peak),
+        ("peak_series_from_rest", rl[0].from_rest.peak),
+        ("peak_exact_worst", rl[1].worst.peak),
+        ("peak_exact_from_rest", rl[1].from_rest.peak),
+    ])
 }
 
 /// `peak_{prefix}worst` and `peak_{prefix}from_rest` (and their `omega_` when `omega`).
@@ -218,54 +308,59 @@ fn print_table(
     rules: &[f64; 2],
     robust: Option<&BetaOptimum>,
     deltas: Option<&[f64]>,
-) {
+) -> Result<()> {
     let what = match objective {
         Objective::Worst => "the worst case (main branch and isolas)",
         Objective::FromRest => "the main branch's peak (from rest)",
     };
-    println!("delta = {}: beta minimising {what}", args.delta);
-    println!(
+    outln!("delta = {}: beta minimising {what}", num(args.delta))?;
+    outln!(
         "  {:<14} {:>9}  {:>14}  {:>14}",
-        "", "beta", "worst |y1|", "from rest |y1|"
-    );
+        "",
+        "beta",
+        "worst |y1|",
+        "from rest |y1|"
+    )?;
     let row = |name: &str, beta: f64, l: &Largest| {
-        println!(
+        outln!(
             "  {name:<14} {beta:>9.5}  {:>14.4}  {:>14.4}",
-            l.worst.peak, l.from_rest.peak
+            l.worst.peak,
+            l.from_rest.peak
         )
     };
-    row("optimum", best.beta, &best.largest);
-    row("eq. (37)", rules[0], &best.rules_largest[0]);
-    row("root of (36)", rules[1], &best.rules_largest[1]);
+    row("optimum", best.beta, &best.largest)?;
+    row("eq. (37)", rules[0], &best.rules_largest[0])?;
+    row("root of (36)", rules[1], &best.rules_largest[1])?;
     if best.at_bound {
-        println!(
+        outln!(
             "  (the optimum is at the end of the range searched, [0, {:.4}] after \
              {MAX_DOUBLINGS} doublings: a bound, not a minimum)",
             best.beta_max
-        );
+        )?;
     }
     if best.at_range_end {
-        println!(
+        outln!(
             "  (its largest response is at the end of --omega, Omega = {:.4}: the resonance \
              lies beyond it; widen the range)",
             best.omega
-        );
+        )?;
     }
     if let (Some(r), Some(d)) = (robust, deltas) {
-        row("one beta (*)", r.beta, &r.largest);
-        println!(
+        row("one beta (*)", r.beta, &r.largest)?;
+        outln!(
             "  (*) best over {} values of delta in {}, each figure the largest over them",
             d.len(),
             args.delta_range.as_deref().unwrap_or("")
-        );
+        )?;
         if r.at_bound {
-            println!("  (that beta is at the end of the range searched: a bound, not a minimum)");
+            outln!("  (that beta is at the end of the range searched: a bound, not a minimum)")?;
         }
         if r.at_range_end {
-            println!(
+            outln!(
                 "  (its largest response is at the end of --omega, Omega = {:.4}: widen the range)",
                 r.omega
-            );
+            )?;
         }
     }
+    Ok(())
 }

@@ -51,8 +51,8 @@ pub const DEFAULT_DELTA: f64 = 0.003;
 pub const DEFAULT_ZETA: f64 = 0.01;
 
 /// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
-/// optional so that one given with `--system` is refused, and one that the chosen
-/// controller does not use (β for `lppf`; g, μ, α and β for `none`) draws a warning.
+/// optional so that one given with `--system`, or one that the chosen controller does not
+/// use (β for `lppf`; g, μ, α and β for `none`), is refused.
 #[derive(Args, Debug, Clone, Default)]
 pub struct PpfArgs {
     /// Controller on the Duffing oscillator [default: nppf].
@@ -102,6 +102,10 @@ pub const MAX_DELTA: f64 = 1.0;
 /// The largest `--mu`, `--alpha` and `|--beta|` accepted (the paper's values are near
 /// 1, 0.14 and 0.1); beyond, the controller is detuned past any meaning.
 pub const MAX_CONTROLLER_PARAMETER: f64 = 100.0;
+/// The smallest normalised gain g that `tune`, `optimize` and `loci` accept: below, the
+/// fixed points of eq. (9)-(10) lie closer than 1e-3 and the peak bound sqrt(2/g) of
+/// eq. (15) exceeds 1400 (at g = 1e-308 it is infinite).
+pub const MIN_GAIN: f64 = 1e-6;
 /// The frequencies `parse_range` accepts: from `MIN_FREQUENCY` to `MAX_FREQUENCY`, so
 /// that Ω², (H Ω)² and the period 2π/Ω stay far inside floating point.
 pub const MIN_FREQUENCY: f64 = 1e-9;
@@ -311,6 +315,49 @@ pub fn parse_range(flag: &str, text: &str) -> Result<[f64; 2]> {
     Ok([lo, hi])
 }
 
+/// Parses a parameter range `MIN:MAX` for `flag`: two finite numbers, MIN < MAX, both in
+/// `[lo, hi]` (`(lo, hi]` when `open_lo`); `what` says what bounds them. Errors state the
+/// allowed interval.
+pub fn parse_interval(
+    flag: &str,
+    text: &str,
+    [lo, hi]: [f64; 2],
+    open_lo: bool,
+    what: &str,
+) -> Result<[f64; 2]> {
+    let (a, b) = text
+        .split_once(':')
+        .with_context(|| format!("{flag}: expected MIN:MAX, got {:?}", short_text(text)))?;
+    let parse = |s: &str| {
+        s.trim().parse::<f64>().with_context(|| {
+            format!(
+                "{flag}: {:?} is not a number (expected MIN:MAX)",
+                short_text(s)
+            )
+        })
+    };
+    let (a, b) = (parse(a)?, parse(b)?);
+    let inside = |v: f64| v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+    let interval = format!(
+        "{}{}, {}]",
+        if open_lo { "(" } else { "[" },
+        num(lo),
+        num(hi)
+    );
+    for v in [a, b] {
+        if !inside(v) {
+            bail!(
+                "{flag}: both ends must be in {interval} ({what}), got {}",
+                if v.is_finite() { num(v) } else { v.to_string() }
+            );
+        }
+    }
+    if a >= b {
+        bail!("{flag}: need MIN < MAX, got {}:{}", num(a), num(b));
+    }
+    Ok([a, b])
+}
+
 /// `text` cut to 40 characters for an error message.
 fn short_text(text: &str) -> String {
     if text.chars().count() > 40 {
@@ -355,17 +402,15 @@ pub struct SystemChoice {
 }
 
 impl SystemChoice {
-    /// The system file if `system` is given (any PPF flag is then an error), else the PPF
-    /// system, with a warning on stderr for each given flag its controller does not use.
+    /// The system file if `system` is given, else the PPF system. A PPF flag given with
+    /// `--system`, or one the chosen controller does not use (the β flags for `lppf`; g,
+    /// μ, α and β for `none`), is refused ([`super::refuse_ignored`]).
     pub fn from_args(ppf: &PpfArgs, system: Option<&PathBuf>) -> Result<Self> {
         if let Some(path) = system {
-            let given = ppf.given();
-            if !given.is_empty() {
-                bail!(
-                    "{}: not used with --system (the file defines the whole system)",
-                    given.join(", ")
-                );
-            }
+            super::refuse_ignored(
+                &ppf.given(),
+                "with --system (the file defines the whole system)",
+            )?;
             let loaded = system_file::load(path)?;
             return Ok(Self {
                 dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
@@ -374,14 +419,10 @@ impl SystemChoice {
                 analysis: loaded.analysis,
             });
         }
-        let unused = ppf.unused();
-        if !unused.is_empty() {
-            crate::output::warnln!(
-                "warning: {}: not used with --controller {} (ignored)",
-                unused.join(", "),
-                ppf.controller().name()
-            );
-        }
+        super::refuse_ignored(
+            &ppf.unused(),
+            &format!("with --controller {}", ppf.controller().name()),
+        )?;
         let p = ppf.normalised()?;
         let control = ppf.control();
         let description = match control {

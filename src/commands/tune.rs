@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
 use nppf_ppf::config;
 use nppf_ppf::model::{Setup, TABLE1_PRINTED};
@@ -16,6 +16,8 @@ use nppf_ppf::tuning::design::Design;
 use serde_json::json;
 
 use super::num;
+use super::system_args::MIN_GAIN;
+use crate::output::{out, outln};
 
 /// The H-infinity design of the LPPF and NPPF: for the test bed of Table 1, a design file
 /// (`--config`) or a normalised gain (`--g`).
@@ -24,7 +26,9 @@ pub struct TuneArgs {
     /// TOML design input (plant, controller gain g1, excitation levels); default: Table 1.
     #[arg(long, value_name = "FILE", conflicts_with = "g")]
     config: Option<PathBuf>,
-    /// A normalised gain g in (0, 1) instead of a plant (no dimensional values).
+    /// A normalised gain g in [1e-6, 1) instead of a plant (no dimensional values); below
+    /// 1e-6 the fixed points of eq. (9)-(10) are closer than 1e-3 and the peak bound
+    /// sqrt(2/g) of eq. (15) above 1400.
     #[arg(long, value_name = "G", allow_negative_numbers = true)]
     g: Option<f64>,
     /// Print one JSON object instead of the table.
@@ -35,11 +39,23 @@ pub struct TuneArgs {
 /// Runs `nppf tune`.
 pub fn run(args: &TuneArgs) -> Result<()> {
     let (design, test_bed) = match (&args.config, args.g) {
-        (_, Some(g)) => (Design::from_gain(g)?, false),
+        (_, Some(g)) => {
+            if !(MIN_GAIN..1.0).contains(&g) {
+                bail!(
+                    "--g: must be in [{}, 1) (below, the controller barely acts: the fixed \
+                     points of eq. 9-10 merge and the peak bound of eq. 15 diverges), got {}",
+                    num(MIN_GAIN),
+                    if g.is_finite() { num(g) } else { g.to_string() }
+                );
+            }
+            (Design::from_gain(g)?, false)
+        }
         (Some(path), None) => (Design::from_setup(&config::load(path)?)?, false),
         (None, None) => (Design::from_setup(&Setup::table1())?, true),
     };
     if args.json {
+        // Checked before it becomes a `Value` (where NaN would turn into null).
+        super::finite::json_text(&design)?;
         let mut out = serde_json::to_value(&design)?;
         out["table1_printed"] = if test_bed {
             let t = TABLE1_PRINTED;
@@ -48,9 +64,11 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         } else {
             serde_json::Value::Null
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", super::finite::json_text(&out)?)?;
     } else {
-        print!("{}", table(&design, test_bed));
+        // The same check as the JSON's: no non-finite number in the table either.
+        super::finite::json_text(&design)?;
+        out!("{}", table(&design, test_bed))?;
     }
     Ok(())
 }

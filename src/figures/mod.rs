@@ -221,7 +221,7 @@ pub fn check_table(file: &str, header: &[&str], rows: &[Vec<Cell>]) -> Result<()
 }
 
 /// Writes a checked table as CSV.
-fn write_table(
+pub fn write_table(
     w: &mut dyn std::io::Write,
     header: &[&str],
     rows: &[Vec<Cell>],
