@@ -60,14 +60,16 @@ fn csv_of_the_example_system_file() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines = text.lines();
+    // Read by a strict CSV reader: the header is quoted, every field a number.
+    let mut reader = csv::Reader::from_reader(&out.stdout[..]);
     assert_eq!(
-        lines.next().unwrap(),
-        "branch,omega,stable,max_q0,max_q1,h1_q0,h1_q1"
+        reader.headers().unwrap(),
+        vec!["branch", "omega", "stable", "max_q0", "max_q1", "h1_q0", "h1_q1"]
     );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("\"branch\",\"omega\","));
+    let rows: Vec<Vec<f64>> = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect())
         .collect();
     assert!(rows.len() > 20);
     // The file's range [0.3, 2.5], start and end exactly.
@@ -133,7 +135,7 @@ fn bad_input_gives_one_line_errors() {
         // The PPF flags have no meaning with a system file.
         (
             &["frf", "--system", file, "--g", "0.1"],
-            "--g: not used with --system",
+            "--g: has no effect with --system",
         ),
         (
             &[
@@ -145,15 +147,15 @@ fn bad_input_gives_one_line_errors() {
                 "--delta",
                 "0",
             ],
-            "--controller, --delta: not used with --system",
+            "--controller, --delta: have no effect with --system",
         ),
         (
             &["frf", "--system", file, "--beta-ratio", "2"],
-            "--beta-ratio: not used",
+            "--beta-ratio: has no effect",
         ),
         (
             &["simulate", "--system", file, "--zeta", "0", "--omega", "1"],
-            "--zeta: not used",
+            "--zeta: has no effect",
         ),
         (
             &["frf", "--beta-ratio", "-1"],
@@ -210,10 +212,9 @@ fn succeeds(args: &[&str]) -> String {
 }
 
 #[test]
-fn flags_the_controller_does_not_use_are_ignored_with_a_warning() {
-    // Without a controller g, mu and alpha mean nothing: g = 5 is neither refused nor
-    // used for eq. (14). The response is the bare Duffing oscillator's.
-    let err = succeeds(&[
+fn flags_the_controller_does_not_use_are_refused() {
+    // Without a controller g, mu and alpha mean nothing: --g is refused (exit 2), named.
+    let out = nppf(&[
         "frf",
         "--controller",
         "none",
@@ -222,11 +223,12 @@ fn flags_the_controller_does_not_use_are_ignored_with_a_warning() {
         "--omega",
         "0.5:0.6",
     ]);
-    assert!(
-        err.contains("warning: --g: not used with --controller none"),
-        "{err}"
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(
+        err.trim(),
+        "error: --g: has no effect with --controller none; drop it"
     );
-    assert!(!err.contains("alpha"), "{err}");
     let v = json(&[
         "frf",
         "--controller",
@@ -243,20 +245,24 @@ fn flags_the_controller_does_not_use_are_ignored_with_a_warning() {
             .len(),
         1
     );
-    // The LPPF has no beta; alone it draws no warning.
-    let err = succeeds(&[
-        "frf",
-        "--controller",
-        "lppf",
-        "--beta",
-        "0.3",
-        "--omega",
-        "0.5:0.6",
-    ]);
-    assert!(
-        err.contains("warning: --beta: not used with --controller lppf"),
-        "{err}"
-    );
+    // The LPPF has no beta.
+    for (flags, named) in [
+        (&["--beta", "0.3"][..], "--beta: has no effect"),
+        (
+            &["--beta-rule", "exact", "--beta-ratio", "2"][..],
+            "--beta-rule, --beta-ratio: have no effect",
+        ),
+    ] {
+        let args = [&["frf", "--controller", "lppf"][..], flags].concat();
+        let out = nppf(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with(&format!("error: {named}")) && err.contains("with --controller lppf"),
+            "{err}"
+        );
+    }
     // (0.5:0.6 is below the resonance: only the warning that it lies beyond the range.)
     let err = succeeds(&["frf", "--controller", "lppf", "--omega", "0.5:0.6"]);
     assert!(!err.contains("warning: --"), "{err}");

@@ -149,7 +149,10 @@ fn bad_arguments_are_refused_before_the_search() {
             &["--delta-range", "0.001:0.005", "--deltas", "1"][..],
             "--deltas",
         ),
-        (&["--deltas", "3"][..], "--deltas: only with --delta-range"),
+        (
+            &["--deltas", "3"][..],
+            "--deltas: has no effect without --delta-range",
+        ),
         (&["--objective", "best"][..], "--objective"),
     ] {
         let t = std::time::Instant::now();

@@ -228,7 +228,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
                 ),
                 Parameter::Beta => ([0.0, MAX_CONTROLLER_PARAMETER], "beta, as frf's --beta"),
                 Parameter::G => (
-                    [0.0, 1.0 - 1e-9],
+                    [0.0, 0.999999],
                     "g below 1: above, the closed loop is statically unstable, eq. 20",
                 ),
             };
