@@ -226,10 +226,10 @@ fn refused(args: &[&str], needle: &str) {
 fn flags_out_of_range_ignored_or_conflicting_are_refused_naming_the_flag() {
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/two_dof_duffing.toml");
     let cases: &[(&[&str], &str)] = &[
-        // tune: g below 1e-6 made the peak bound infinite (printed as null).
+        // tune: g = 1e-308 made the peak bound infinite (printed as null).
         (
             &["tune", "--g", "1e-308", "--json"],
-            "--g: must be in [1.00000e-6, 1)",
+            "--g: must be in [1.00000e-300, 1)",
         ),
         (&["tune", "--g", "nan"], "--g: must be in"),
         (&["tune", "--g", "1"], "--g: must be in"),

@@ -330,6 +330,23 @@ pub fn run(args: &LociArgs) -> Result<()> {
         add_loci(&mut fig, &l, CYCLE[0], "");
         crate::plots::save(&fig, path)?;
     }
+    check_points(&l.fold_locus, "fold_locus")?;
+    check_points(&l.neimark_sacker_locus, "neimark_sacker_locus")?;
+    check_points(
+        &l.critical.iter().map(|c| c.point).collect::<Vec<_>>(),
+        "critical_points",
+    )?;
+    super::finite::ensure_finite(
+        [
+            ("isola_birth", l.isola_birth),
+            ("isola_split", l.isola_split),
+            ("isola_merge", l.isola_merge),
+            ("isola_death", l.isola_death),
+            ("equal_peak_bandwidth", bandwidth),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| v.map(|v| (k, v))),
+    )?;
     let points = |v: &[FoldPoint]| -> Vec<serde_json::Value> {
         v.iter()
             .map(|f| json!({"omega": f.omega, name: f.parameter, "amplitude": f.amplitude, "curve": f.curve}))
@@ -420,6 +437,23 @@ pub fn run(args: &LociArgs) -> Result<()> {
                 c.point.amplitude
             )?;
         }
+    }
+    Ok(())
+}
+
+/// Refuses a non-finite number among `points` (of the output's `key`) before it would
+/// be printed as `null`.
+fn check_points(points: &[FoldPoint], key: &str) -> Result<()> {
+    for f in points {
+        super::finite::ensure_finite(
+            [
+                (format!("{key} omega"), f.omega),
+                (format!("{key} parameter"), f.parameter),
+                (format!("{key} amplitude"), f.amplitude),
+            ]
+            .iter()
+            .map(|(k, v)| (k.as_str(), *v)),
+        )?;
     }
     Ok(())
 }
@@ -595,6 +629,15 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
             "Neimark-Sacker loci".into(),
         );
         crate::plots::save(&fig, plot)?;
+    }
+    check_points(&folds, "fold_locus")?;
+    check_points(&ns, "neimark_sacker_locus")?;
+    for e in &extrema {
+        super::finite::ensure_finite([
+            ("critical_points omega", e.point.omega),
+            ("critical_points scale", e.point.parameter),
+            ("critical_points amplitude", amplitude(&e.point.x)),
+        ])?;
     }
     let points = |v: &[FoldPoint]| -> Vec<serde_json::Value> {
         v.iter()

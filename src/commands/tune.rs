@@ -16,8 +16,11 @@ use nppf_ppf::tuning::design::Design;
 use serde_json::json;
 
 use super::num;
-use super::system_args::MIN_GAIN;
 use crate::output::{out, outln};
+
+/// The smallest `--g`: the design is accurate down to it (the minimax peak within 1e-5 of
+/// sqrt(2/g) at g = 1e-20), but below, sqrt(2/g) of eq. (15) overflows towards infinity.
+pub const TUNE_MIN_GAIN: f64 = 1e-300;
 
 /// The H-infinity design of the LPPF and NPPF: for the test bed of Table 1, a design file
 /// (`--config`) or a normalised gain (`--g`).
@@ -26,9 +29,9 @@ pub struct TuneArgs {
     /// TOML design input (plant, controller gain g1, excitation levels); default: Table 1.
     #[arg(long, value_name = "FILE", conflicts_with = "g")]
     config: Option<PathBuf>,
-    /// A normalised gain g in [1e-6, 1) instead of a plant (no dimensional values); below
-    /// 1e-6 the fixed points of eq. (9)-(10) are closer than 1e-3 and the peak bound
-    /// sqrt(2/g) of eq. (15) above 1400.
+    /// A normalised gain g in [1e-300, 1) instead of a plant (no dimensional values); below
+    /// 1e-300 the peak bound sqrt(2/g) of eq. (15) leaves floating point (infinite at
+    /// g = 1e-308).
     #[arg(long, value_name = "G", allow_negative_numbers = true)]
     g: Option<f64>,
     /// Print one JSON object instead of the table.
@@ -40,11 +43,11 @@ pub struct TuneArgs {
 pub fn run(args: &TuneArgs) -> Result<()> {
     let (design, test_bed) = match (&args.config, args.g) {
         (_, Some(g)) => {
-            if !(MIN_GAIN..1.0).contains(&g) {
+            if !(TUNE_MIN_GAIN..1.0).contains(&g) {
                 bail!(
-                    "--g: must be in [{}, 1) (below, the controller barely acts: the fixed \
-                     points of eq. 9-10 merge and the peak bound of eq. 15 diverges), got {}",
-                    num(MIN_GAIN),
+                    "--g: must be in [{}, 1) (below, the peak bound sqrt(2/g) of eq. 15 \
+                     overflows), got {}",
+                    num(TUNE_MIN_GAIN),
                     if g.is_finite() { num(g) } else { g.to_string() }
                 );
             }
