@@ -183,13 +183,15 @@ fn a_system_file_has_its_loci_in_the_nonlinear_scale() {
 
 /// The number of isolas `nppf frf --all` finds by deflated Newton (H = 5, independent of
 /// the one-term polynomial and of the loci) for the NPPF (g = 0.05, μ = 1, α from eq. 14,
-/// ζ = 1 %) at this δ and β, written out as a system file, over Ω = 1.6 to 1.85.
+/// ζ = 1 %) at this δ and β, written out as a system file, over Ω = 1.6 to 1.85 (its
+/// stiffness is circulatory, the feedback -g y2 in the first row: hence the opt-in).
 fn isolas_by_deflation(delta: f64, beta: f64, dir: &std::path::Path) -> usize {
     let file = dir.join(format!("nppf-{beta}.toml"));
     std::fs::write(
         &file,
         format!(
-            "mass = [[1.0, 0.0], [0.0, 1.0]]\n\
+            "allow_non_symmetric = true\n\
+             mass = [[1.0, 0.0], [0.0, 1.0]]\n\
              damping = [[0.02, 0.0], [0.0, 0.2773500981126146]]\n\
              stiffness = [[1.0, -0.05], [-1.0, 1.0]]\n\
              force = [1.0, 0.0]\n\
