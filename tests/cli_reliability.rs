@@ -509,13 +509,13 @@ fn frf_json_with_out_writes_the_csv_there_and_the_json_to_stdout() {
     let mut reader = csv::Reader::from_path(&csv_path).unwrap();
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), points.len());
-    // The same points in both: omega and max |y1| agree to the last digit.
+    // The same points in both: omega and max |y1| agree (to 1e-15: serde_json's reader
+    // may round the last digit).
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * a.abs().max(b.abs());
     for (r, p) in rows.iter().zip(points) {
-        assert_eq!(r[1].parse::<f64>().unwrap(), p["omega"].as_f64().unwrap());
-        assert_eq!(
-            r[3].parse::<f64>().unwrap(),
-            p["amplitude"].as_f64().unwrap()
-        );
+        let (w, y) = (r[1].parse::<f64>().unwrap(), r[3].parse::<f64>().unwrap());
+        assert!(close(w, p["omega"].as_f64().unwrap()), "{r:?}");
+        assert!(close(y, p["amplitude"].as_f64().unwrap()), "{r:?}");
     }
     std::fs::remove_dir_all(dir).ok();
 }

@@ -110,13 +110,14 @@ pub fn run(args: &DesignArgs) -> Result<()> {
     write_csv(&performance, &args.out.join("frf.csv"))?;
     super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     if args.json {
-        outln!("{json}")?;
+        outln!("{json}").map_err(super::finite::stdout_error)?;
     } else {
-        out!("{}", table(&summary))?;
+        out!("{}", table(&summary)).map_err(super::finite::stdout_error)?;
         outln!(
             "plots, frf.csv and summary.json written to {}",
             args.out.display()
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
     }
     Ok(())
 }

@@ -35,6 +35,12 @@ pub fn ensure_finite<'a>(values: impl IntoIterator<Item = (&'a str, f64)>) -> Re
     Ok(())
 }
 
+/// A failed write to stdout, with the context that says so (a closed pipe stays a
+/// `BrokenPipe` in the chain, which `main` ends quietly).
+pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    anyhow::Error::new(e).context("cannot write to stdout")
+}
+
 /// A refused output: a failed computation (exit 1, as an `io::Error` of kind
 /// `InvalidData` in the chain), not a refused input.
 fn refused(message: String) -> anyhow::Error {

@@ -617,7 +617,8 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(&to_json(&problem, &computed))?
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
     } else if args.out.is_none() {
         write_csv(None, &problem, &computed)?;
     }

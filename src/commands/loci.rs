@@ -380,7 +380,7 @@ pub fn run(args: &LociArgs) -> Result<()> {
         out["beta"] = json!(p.beta);
     }
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&out)?)?;
+        outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {
         let show = |v: Option<f64>| v.map_or("none in the range".into(), |d| format!("{d:.6}"));
         let bandwidth = match parameter {
@@ -427,7 +427,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
             curves(&l.fold_locus),
             l.fold_locus.len(),
             curves(&l.neimark_sacker_locus)
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
         for c in &l.critical {
             outln!(
                 "  {:<12} {name} = {:.6}, Omega = {:.5}, max |y1| = {:.4}",
@@ -435,7 +436,8 @@ pub fn run(args: &LociArgs) -> Result<()> {
                 c.point.parameter,
                 c.point.omega,
                 c.point.amplitude
-            )?;
+            )
+            .map_err(super::finite::stdout_error)?;
         }
     }
     Ok(())
@@ -662,7 +664,7 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
         "skipped": loci.skipped,
     });
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&out)?)?;
+        outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {
         outln!(
             "{}: {} fold loci ({} points), {} Neimark-Sacker loci, in Omega {w0}:{w1} and scale {s0}:{s1}",
@@ -670,7 +672,7 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
             curves(&folds),
             folds.len(),
             curves(&ns)
-        )?;
+        ).map_err(super::finite::stdout_error)?;
         for e in extrema {
             outln!(
                 "  {:<9} scale = {:.6} ({}), Omega = {:.5}, max |q{dof}| = {:.4}",
@@ -679,7 +681,8 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
                 if e.maximum { "largest" } else { "smallest" },
                 e.point.omega,
                 amplitude(&e.point.x)
-            )?;
+            )
+            .map_err(super::finite::stdout_error)?;
         }
     }
     Ok(())

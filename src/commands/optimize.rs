@@ -243,7 +243,7 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
     }
     check_finite(&best, &rules, robust.as_ref())?;
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&out)?)?;
+        outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {
         print_table(
             args,
@@ -313,20 +313,23 @@ fn print_table(
         Objective::Worst => "the worst case (main branch and isolas)",
         Objective::FromRest => "the main branch's peak (from rest)",
     };
-    outln!("delta = {}: beta minimising {what}", num(args.delta))?;
+    outln!("delta = {}: beta minimising {what}", num(args.delta))
+        .map_err(super::finite::stdout_error)?;
     outln!(
         "  {:<14} {:>9}  {:>14}  {:>14}",
         "",
         "beta",
         "worst |y1|",
         "from rest |y1|"
-    )?;
+    )
+    .map_err(super::finite::stdout_error)?;
     let row = |name: &str, beta: f64, l: &Largest| {
         outln!(
             "  {name:<14} {beta:>9.5}  {:>14.4}  {:>14.4}",
             l.worst.peak,
             l.from_rest.peak
         )
+        .map_err(super::finite::stdout_error)
     };
     row("optimum", best.beta, &best.largest)?;
     row("eq. (37)", rules[0], &best.rules_largest[0])?;
@@ -336,14 +339,16 @@ fn print_table(
             "  (the optimum is at the end of the range searched, [0, {:.4}] after \
              {MAX_DOUBLINGS} doublings: a bound, not a minimum)",
             best.beta_max
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
     }
     if best.at_range_end {
         outln!(
             "  (its largest response is at the end of --omega, Omega = {:.4}: the resonance \
              lies beyond it; widen the range)",
             best.omega
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
     }
     if let (Some(r), Some(d)) = (robust, deltas) {
         row("one beta (*)", r.beta, &r.largest)?;
@@ -351,15 +356,18 @@ fn print_table(
             "  (*) best over {} values of delta in {}, each figure the largest over them",
             d.len(),
             args.delta_range.as_deref().unwrap_or("")
-        )?;
+        )
+        .map_err(super::finite::stdout_error)?;
         if r.at_bound {
-            outln!("  (that beta is at the end of the range searched: a bound, not a minimum)")?;
+            outln!("  (that beta is at the end of the range searched: a bound, not a minimum)")
+                .map_err(super::finite::stdout_error)?;
         }
         if r.at_range_end {
             outln!(
                 "  (its largest response is at the end of --omega, Omega = {:.4}: widen the range)",
                 r.omega
-            )?;
+            )
+            .map_err(super::finite::stdout_error)?;
         }
     }
     Ok(())

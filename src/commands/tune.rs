@@ -67,11 +67,11 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         } else {
             serde_json::Value::Null
         };
-        outln!("{}", super::finite::json_text(&out)?)?;
+        outln!("{}", super::finite::json_text(&out)?).map_err(super::finite::stdout_error)?;
     } else {
         // The same check as the JSON's: no non-finite number in the table either.
         super::finite::json_text(&design)?;
-        out!("{}", table(&design, test_bed))?;
+        out!("{}", table(&design, test_bed)).map_err(super::finite::stdout_error)?;
     }
     Ok(())
 }
