@@ -4,17 +4,18 @@
 //! and the errata of NOTES.md with what the program found for each.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use nppf_ppf::model::{Setup, TABLE1_PRINTED};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
 
-use crate::commands::num;
+use crate::commands::{num, write_file};
 use crate::figures::{self, Output, Section};
+use crate::output::{outln, warnln, AtomicDir};
 use crate::progress::Progress;
 
 /// Arguments of `nppf reproduce`.
@@ -78,9 +79,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .iter()
         .filter(|(id, _, _)| args.only.is_empty() || args.only.iter().any(|o| o == id))
         .collect();
-    figures::dir_exists(&args.out)?;
+    check_replaceable(&args.out)?;
+    // Built under a temporary name beside --out and renamed at the end: an interrupted
+    // or failed run leaves no folder under the final name (a previous one is untouched).
+    let folder = AtomicDir::new(&args.out)?;
     let out = Output {
-        dir: args.out.clone(),
+        dir: folder.path().to_path_buf(),
     };
     let start = Instant::now();
     let mut progress = Progress::bar("reproduce");
@@ -90,7 +94,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         progress.set_fraction(i as f64 / total as f64);
         let t = Instant::now();
         let section = job(&out).map_err(|e| e.context(format!("{name}")))?;
-        eprintln!("{name}: {:.1} s", t.elapsed().as_secs_f64());
+        warnln!("{name}: {:.1} s", t.elapsed().as_secs_f64());
         sections.push(section);
     }
     progress.set_fraction(jobs.len() as f64 / total as f64);
@@ -122,8 +126,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         "\nTotal time: {:.1} s.",
         start.elapsed().as_secs_f64()
     );
-    std::fs::write(out.path("report.md"), report)
-        .map_err(|e| anyhow::anyhow!("cannot write report.md: {e}"))?;
+    write_file(&out.path("report.md"), |w| w.write_all(report.as_bytes()))?;
+    folder.commit()?;
     let panels: usize = sections
         .iter()
         .map(|s| s.files.iter().filter(|f| f.ends_with(".svg")).count())
@@ -132,12 +136,50 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .iter()
         .map(|s| s.files.iter().filter(|f| f.ends_with(".csv")).count())
         .sum();
-    println!(
+    outln!(
         "wrote {panels} panels of {} figures (an SVG and a PNG each, {csvs} CSVs) and report.md to {} in {:.1} s",
         sections.len(),
         args.out.display(),
         start.elapsed().as_secs_f64()
-    );
+    )?;
+    Ok(())
+}
+
+/// Refuses an `--out` that `reproduce` must not replace: a file, or a folder holding
+/// anything but a previous run's output (`report.md` and the panels' files), so that no
+/// one's other files are deleted when the new folder takes its place.
+fn check_replaceable(dir: &Path) -> Result<()> {
+    let meta = match std::fs::symlink_metadata(dir) {
+        Ok(m) => m,
+        Err(_) => return Ok(()),
+    };
+    if !meta.is_dir() {
+        bail!(
+            "--out: {} exists and is not a folder; name a new folder",
+            dir.display()
+        );
+    }
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("--out: cannot read {}", dir.display()))?;
+    for entry in entries {
+        let name = entry
+            .with_context(|| format!("--out: cannot read {}", dir.display()))?
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
+        let ours = name == "report.md"
+            || name.rsplit_once('.').is_some_and(|(stem, ext)| {
+                matches!(ext, "svg" | "png" | "csv")
+                    && JOBS.iter().any(|(id, _, _)| stem.starts_with(id))
+            });
+        if !ours {
+            bail!(
+                "--out: {} holds {name:?}, which reproduce did not write; the folder is \
+                 replaced whole at the end of the run, so name a new or empty folder",
+                dir.display()
+            );
+        }
+    }
     Ok(())
 }
 

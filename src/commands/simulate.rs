@@ -11,14 +11,16 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use nppf_engine::signal::EnvelopeMethod;
+use nppf_engine::system::MechanicalSystem;
 use nppf_engine::time::{
-    linear_sweep, omega_steps, steady_state, stepped_sweep, Dop853Options, LinearSweepOptions,
-    SteadyState, SteadyStateOptions, SweepRecord,
+    estimated_steps, fastest_rate, frequency_scale, linear_sweep, omega_steps, steady_state,
+    stepped_sweep, Dop853Options, LinearSweepOptions, SteadyState, SteadyStateOptions, SweepRecord,
 };
 use serde_json::{json, Value};
 
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::{num, write_file};
+use super::{distinct_outputs, num, write_file};
+use crate::output::{outln, warnln};
 use crate::plots::{lines, pretty, save};
 use crate::progress::Progress;
 
@@ -73,47 +75,211 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
+/// The most integration steps a run may take: about a minute on the 2-core reference
+/// machine (DOP853 on the PPF system: about 0.7 million steps a second). A run estimated
+/// above it ([`estimated_steps`]) is refused with the estimate.
+pub const MAX_STEPS: f64 = 3e7;
+
+/// `--omega` must lie within this factor of the system's frequency scale (`sqrt(‖M⁻¹K‖)`,
+/// about 1 for the PPF system) either way: further below, the response is the static
+/// deflection to 1e-6; further above, the mass-line response `F / (M Ω²)`, nothing left to
+/// integrate (and the forcing period leaves the range of the integrator's time steps).
+pub const OMEGA_SPAN: f64 = 1e3;
+
+/// The most frequencies of a stepped sweep.
+pub const MAX_FREQUENCIES: usize = 100_000;
+
+/// The most recorded periods (`--periods`): 64 samples each, kept in memory.
+pub const MAX_PERIODS: usize = 10_000;
+
+/// The fewest forcing periods (of its highest frequency) a continuous sweep lasts.
+const MIN_SWEEP_PERIODS: f64 = 10.0;
+
+/// The range of `--omega` for `system`: [`OMEGA_SPAN`] either side of its frequency scale.
+fn omega_bounds(system: &MechanicalSystem) -> [f64; 2] {
+    let scale = [frequency_scale(system), fastest_rate(system), 1.0]
+        .into_iter()
+        .find(|v| *v > 0.0 && v.is_finite())
+        .unwrap_or(1.0);
+    [scale / OMEGA_SPAN, scale * OMEGA_SPAN]
+}
+
+/// Refuses a frequency of `--omega` outside `bounds`, stating them.
+fn check_omega(value: f64, bounds: [f64; 2]) -> Result<()> {
+    if !(value.is_finite() && value >= bounds[0] && value <= bounds[1]) {
+        bail!(
+            "--omega: must be from {} to {} ({} times either way the system's frequency scale \
+             sqrt(|M^-1 K|) = {}; beyond, the response is static or mass-line), got {}",
+            num(bounds[0]),
+            num(bounds[1]),
+            num(OMEGA_SPAN),
+            num(bounds[0] * OMEGA_SPAN),
+            if value.is_finite() {
+                num(value)
+            } else {
+                value.to_string()
+            }
+        );
+    }
+    Ok(())
+}
+
+/// The integrator's step limit for one call estimated at `steps`: four times the
+/// estimate, at least the default million, so that reaching it means the integration
+/// is in trouble (stiff or growing), not that the run is long.
+fn step_limit(steps: f64) -> usize {
+    (4.0 * steps).clamp(1e6, 4.0 * MAX_STEPS) as usize
+}
+
+/// Worst-case integration steps of one steady state at `omega` (every transient period
+/// run) and the forcing periods that takes.
+fn steady_work(system: &MechanicalSystem, omega: f64, o: &SteadyStateOptions) -> (f64, f64) {
+    let periods = (o.max_transient_periods + o.record_periods) as f64;
+    let duration = periods * std::f64::consts::TAU / omega;
+    (
+        estimated_steps(system, duration, omega, o.integrator.rtol),
+        periods,
+    )
+}
+
 /// Runs `nppf simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
+    distinct_outputs(&[
+        ("--out", args.out.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     let choice = SystemChoice::from_args(&args.ppf, args.system.as_ref())?;
     let dof = choice.output_dof(args.output_dof)?;
     let n = choice.system.dofs();
     let rest = vec![0.0; 2 * n];
-    let options = SteadyStateOptions {
+    let defaults = SteadyStateOptions::default();
+    let min_periods = 2 * defaults.max_subharmonic;
+    if !(min_periods..=MAX_PERIODS).contains(&args.periods) {
+        bail!(
+            "--periods: must be from {min_periods} (twice the largest subharmonic order \
+             looked for) to {MAX_PERIODS}, got {}",
+            args.periods
+        );
+    }
+    let mut options = SteadyStateOptions {
         max_transient_periods: args.max_transient,
         record_periods: args.periods,
         output_dof: dof,
-        ..Default::default()
+        ..defaults
     };
+    let bounds = omega_bounds(&choice.system);
+    let tau = std::f64::consts::TAU;
     if let Some(rate) = args.rate {
         let [from, to] = parse_range("--omega", &args.omega)?;
+        check_omega(from, bounds)?;
+        check_omega(to, bounds)?;
         if !(rate.is_finite() && rate > 0.0) {
-            bail!("--rate: must be positive and finite, got {rate}");
+            bail!(
+                "--rate: must be positive and finite, got {}",
+                if rate.is_finite() {
+                    num(rate)
+                } else {
+                    rate.to_string()
+                }
+            );
         }
-        let tau = std::f64::consts::TAU;
+        let (width, top) = ((to - from).abs(), from.max(to));
+        let fastest = width * top / (tau * MIN_SWEEP_PERIODS);
+        if rate > fastest {
+            bail!(
+                "--rate: the sweep over {} must last at least {} periods of its highest \
+                 frequency; use --rate {} or less, got {}",
+                args.omega,
+                num(MIN_SWEEP_PERIODS),
+                num(fastest),
+                num(rate)
+            );
+        }
+        let mut integrator = Dop853Options::default().with_tolerances(1e-9, 1e-12);
+        let duration = width / rate;
+        let steps = estimated_steps(&choice.system, duration, top, integrator.rtol);
+        if steps > MAX_STEPS {
+            bail!(
+                "--rate: a sweep over {} at {} lasts {} time units, about {} integration \
+                 steps, more than the limit of {} (about a minute); use --rate {} or more",
+                args.omega,
+                num(rate),
+                num(duration),
+                num(steps),
+                num(MAX_STEPS),
+                num(rate * steps / MAX_STEPS)
+            );
+        }
+        integrator.max_steps = step_limit(steps);
         let sweep = LinearSweepOptions {
             f_start: from / tau,
             f_end: to / tau,
             rate: rate / tau,
             // 40 samples per period of the highest frequency.
-            sample_rate: 40.0 * from.max(to) / tau,
+            sample_rate: 40.0 * top / tau,
             dofs: (0..n).collect(),
-            integrator: Dop853Options::default().with_tolerances(1e-9, 1e-12),
+            integrator,
             envelope: EnvelopeMethod::default(),
         };
         let mut progress = Progress::bar("sweep");
-        let record = linear_sweep(&choice.system, &rest, &sweep, |f| progress.set_fraction(f))?;
+        let record = linear_sweep(&choice.system, &rest, &sweep, |f| progress.set_fraction(f));
         progress.finish();
-        return report_linear(args, &choice, dof, &record);
+        return report_linear(args, &choice, dof, &record?);
     }
     if let Some(direction) = args.sweep {
         let [a, b] = parse_range("--omega", &args.omega)?;
+        check_omega(a, bounds)?;
+        check_omega(b, bounds)?;
         let (lo, hi) = (a.min(b), a.max(b));
-        let step = args.step.unwrap_or((hi - lo) / 50.0);
+        let width = hi - lo;
+        let step = args.step.unwrap_or(width / 50.0);
+        if !(step.is_finite() && step > 0.0 && step <= width) {
+            bail!(
+                "--step: must be positive and at most the range's width {}, got {}",
+                num(width),
+                if step.is_finite() {
+                    num(step)
+                } else {
+                    step.to_string()
+                }
+            );
+        }
+        let count = (width / step + 1e-9).floor() + 1.0;
+        // Worst case per frequency (every transient period run), the lower end dearest.
+        let (per_frequency, periods) = [lo, hi]
+            .map(|w| steady_work(&choice.system, w, &options))
+            .into_iter()
+            .fold((0.0f64, 0.0f64), |(s, p), (a, b)| (s.max(a), p.max(b)));
+        let most = (MAX_STEPS / per_frequency)
+            .floor()
+            .min(MAX_FREQUENCIES as f64);
+        if count > most {
+            let hint = if most >= 2.0 {
+                format!("use --step {} or more", num(width / (most - 1.0)))
+            } else {
+                "lower --max-transient or --periods".into()
+            };
+            bail!(
+                "--step: {} in steps of {} is {} frequencies of up to {} forcing periods each \
+                 (--max-transient {} + --periods {}), about {} integration steps; the limits \
+                 are {MAX_FREQUENCIES} frequencies and {} steps (about a minute); {hint}",
+                args.omega,
+                num(step),
+                num(count),
+                num(periods),
+                args.max_transient,
+                args.periods,
+                num(count * per_frequency),
+                num(MAX_STEPS)
+            );
+        }
         let omegas = match direction {
             Direction::Up => omega_steps(lo, hi, step)?,
             Direction::Down => omega_steps(hi, lo, step)?,
         };
+        let steps = per_frequency * omegas.len() as f64;
+        let per_call = steps / omegas.len() as f64;
+        options.integrator.max_steps = step_limit(per_call);
         let options = SteadyStateOptions {
             keep_time_series: false,
             ..options
@@ -121,8 +287,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let mut progress = Progress::bar("stepped sweep");
         let states = stepped_sweep(&choice.system, &omegas, &rest, &options, |f| {
             progress.set_fraction(f)
-        })?;
+        });
         progress.finish();
+        let states = states?;
+        for s in &states {
+            finite_state(s)?;
+        }
         return report_stepped(args, &choice, dof, &states);
     }
     if args.omega.contains(':') {
@@ -133,15 +303,42 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .trim()
         .parse()
         .with_context(|| format!("--omega: {:?} is not a number", args.omega))?;
-    if !(omega.is_finite() && omega > 0.0) {
-        bail!("--omega: must be positive and finite, got {omega}");
+    check_omega(omega, bounds)?;
+    let (steps, periods) = steady_work(&choice.system, omega, &options);
+    if steps > MAX_STEPS {
+        let per_period = steps / periods;
+        let room = (MAX_STEPS / per_period).floor() - args.periods as f64;
+        if room >= 1.0 {
+            bail!(
+                "--max-transient: up to {} forcing periods at Omega = {} are about {} \
+                 integration steps, more than the limit of {} (about a minute); use \
+                 --max-transient {} or less",
+                num(periods),
+                num(omega),
+                num(steps),
+                num(MAX_STEPS),
+                num(room)
+            );
+        }
+        bail!(
+            "--omega: {} forcing periods at Omega = {} are about {} integration steps, more \
+             than the limit of {} (about a minute); use a higher --omega or fewer --periods",
+            num(periods),
+            num(omega),
+            num(steps),
+            num(MAX_STEPS)
+        );
     }
+    // One integrator call covers at most the recorded window or a chunk of 8 periods.
+    options.integrator.max_steps = step_limit(steps * (args.periods.max(8) as f64) / periods);
     let mut progress = Progress::spinner("steady state");
-    progress.set_message(format!("Omega = {omega}"));
-    let state = steady_state(&choice.system, omega, &rest, &options)?;
+    progress.set_message(format!("Omega = {}", num(omega)));
+    let state = steady_state(&choice.system, omega, &rest, &options);
     progress.finish();
+    let state = state?;
+    finite_state(&state)?;
     if !state.stationary {
-        eprintln!(
+        warnln!(
             "warning: the Poincaré section was still drifting after {} periods (its halves differ by {}); \
              the classification may describe the transient (raise --max-transient)",
             state.transient_periods,
@@ -171,23 +368,45 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let summary = steady_json(&state, dof);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
-        println!(
-            "Omega = {omega}: {} ({}), max |{}| = {:.6}, first harmonic {:.6}",
+        outln!(
+            "Omega = {}: {} ({}), max |{}| = {:.6}, first harmonic {:.6}",
+            num(omega),
             state.classification.label(),
             settling(&state),
             choice.dof_names[dof],
             state.max_abs[dof],
             state.amplitude_h1[dof]
-        );
+        )?;
         let freqs: Vec<String> = summary["frequencies"]
             .as_array()
             .into_iter()
             .flatten()
             .map(|f| format!("{:.5}", f.as_f64().unwrap_or(f64::NAN)))
             .collect();
-        println!("dominant frequencies: {}", freqs.join(", "));
+        outln!("dominant frequencies: {}", freqs.join(", "))?;
+    }
+    Ok(())
+}
+
+/// Refuses a steady state holding a non-finite number before anything is written.
+fn finite_state(s: &SteadyState) -> Result<()> {
+    let finite = s
+        .max_abs
+        .iter()
+        .chain(&s.amplitude_h1)
+        .all(|v| v.is_finite())
+        && s.displacements.iter().flatten().all(|v| v.is_finite())
+        && s.dominant_frequencies
+            .iter()
+            .all(|p| p.angular().is_finite())
+        && [s.drift, s.evidence.spread].iter().all(|v| v.is_finite());
+    if !finite {
+        bail!(
+            "steady state at Omega = {}: the response is not finite (nothing written)",
+            num(s.omega)
+        );
     }
     Ok(())
 }
@@ -267,19 +486,19 @@ fn report_stepped(
     }
     if args.json {
         let list: Vec<Value> = states.iter().map(|s| steady_json(s, dof)).collect();
-        println!("{}", serde_json::to_string_pretty(&list)?);
+        outln!("{}", serde_json::to_string_pretty(&list)?)?;
     } else {
-        println!(
+        outln!(
             "omega        classification   max |{}|",
             choice.dof_names[dof]
-        );
+        )?;
         for s in states {
-            println!(
+            outln!(
                 "{:<12.6} {:<16} {:.6}",
                 s.omega,
                 s.classification.label(),
                 s.max_abs[dof]
-            );
+            )?;
         }
     }
     Ok(())
@@ -292,6 +511,10 @@ fn report_linear(
     r: &SweepRecord,
 ) -> Result<()> {
     let tau = std::f64::consts::TAU;
+    let finite = |x: &Vec<f64>| x.iter().all(|v| v.is_finite());
+    if r.time.is_empty() || !(r.response.iter().all(finite) && r.envelope.iter().all(finite)) {
+        bail!("continuous sweep: the response is not finite (nothing written)");
+    }
     if let Some(path) = &args.out {
         write_file(path, |w| {
             let env: Vec<String> = choice
@@ -349,9 +572,9 @@ fn report_linear(
         "envelope_max_omega": tau * r.frequency[jmax],
     });
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
-        println!(
+        outln!(
             "sweep {:.4} -> {:.4}: {} samples, envelope max |{}| = {:.6} at Omega = {:.5}",
             tau * r.frequency[0],
             tau * r.frequency[r.frequency.len() - 1],
@@ -359,7 +582,7 @@ fn report_linear(
             choice.dof_names[dof],
             emax,
             tau * r.frequency[jmax]
-        );
+        )?;
     }
     Ok(())
 }

@@ -25,7 +25,8 @@ use nppf_testbed::{
 };
 use serde_json::{json, Value};
 
-use super::{num, write_file};
+use super::{distinct_outputs, num, refuse_ignored, write_file};
+use crate::output::outln;
 use crate::progress::Progress;
 
 /// Arguments of `nppf testbed`.
@@ -76,25 +77,16 @@ pub struct BedArgs {
     /// Feedback gain g1 (default: the design's, Table 1: 39000); the tuning is redone.
     #[arg(long, allow_negative_numbers = true)]
     pub g1: Option<f64>,
-    /// alpha = R * alpha_opt (eq. 14; Figure 8: 0.01 to 100).
-    #[arg(
-        long,
-        value_name = "R",
-        default_value_t = 1.0,
-        allow_negative_numbers = true
-    )]
-    pub alpha_ratio: f64,
-    /// kappa = R * kappa_opt (eq. 4, 37; Figure 11: 0.25 to 4); NPPF only.
-    #[arg(
-        long,
-        value_name = "R",
-        default_value_t = 1.0,
-        allow_negative_numbers = true
-    )]
-    pub kappa_ratio: f64,
-    /// Which beta_opt kappa_opt comes from.
-    #[arg(long, value_enum, default_value = "series")]
-    pub beta_rule: BetaRuleArg,
+    /// alpha = R * alpha_opt (eq. 14; Figure 8: 0.01 to 100) [default: 1]; LPPF and
+    /// NPPF only.
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub alpha_ratio: Option<f64>,
+    /// kappa = R * kappa_opt (eq. 4, 37; Figure 11: 0.25 to 4) [default: 1]; NPPF only.
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub kappa_ratio: Option<f64>,
+    /// Which beta_opt kappa_opt comes from [default: series]; NPPF only.
+    #[arg(long, value_enum)]
+    pub beta_rule: Option<BetaRuleArg>,
     /// RMS of Gaussian sensor noise (m).
     #[arg(
         long,
@@ -257,9 +249,36 @@ fn check(flag: &str, value: f64, requirement: &str, ok: impl Fn(f64) -> bool) ->
         bail!("{flag}: must be a finite number, got {value}");
     }
     if !ok(value) {
-        bail!("{flag}: must be {requirement}, got {value}");
+        bail!("{flag}: must be {requirement}, got {}", num(value));
     }
     Ok(value)
+}
+
+/// Refuses a force (`--force`, `--force-rms`) outside the bed's meaningful range
+/// ([`TestBed::force_range`]), stating it.
+fn check_force(flag: &str, value: f64, bed: &TestBed) -> Result<f64> {
+    let [lo, hi] = bed.force_range();
+    check(
+        flag,
+        value,
+        &format!(
+            "from {} N (below, the motion is under any sensor and the spectra under double \
+             precision) to {} N (the linear response at the peak receptance reaches the \
+             bed's travel, {} m)",
+            num(lo),
+            num(hi),
+            num(bed.config().max_displacement)
+        ),
+        |v| (lo..=hi).contains(&v),
+    )
+}
+
+/// Refuses a non-finite number about to be written to a CSV or JSON output.
+fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<()> {
+    if values.into_iter().any(|v| !v.is_finite()) {
+        bail!("{what}: the result holds a non-finite number (nothing written)");
+    }
+    Ok(())
 }
 
 fn positive(flag: &str, value: f64) -> Result<f64> {
@@ -271,8 +290,11 @@ fn check_samples(flag: &str, seconds: f64, fs: f64) -> Result<()> {
     let samples = seconds * fs;
     if samples > MAX_SAMPLES as f64 {
         bail!(
-            "{flag}: the run would last {seconds} s ({samples:.3e} samples at {fs} Hz), \
-             more than the bed records ({MAX_SAMPLES} samples)"
+            "{flag}: the run would last {} s ({} samples at {} Hz), more than the bed \
+             records ({MAX_SAMPLES} samples)",
+            num(seconds),
+            num(samples),
+            num(fs)
         );
     }
     Ok(())
@@ -298,13 +320,43 @@ impl OutputArgs {
 }
 
 impl BedArgs {
-    /// The bed: Table 1 or the design file, the controller tuned as the flags say.
+    /// The bed: Table 1 or the design file, the controller tuned as the flags say. The
+    /// controller flags the chosen controller does not use are refused.
     fn build(&self) -> Result<TestBed> {
+        let given = |flag: &'static str, set: bool| set.then_some(flag);
+        let unused: Vec<&str> = match self.controller {
+            ControllerArg::Nppf => vec![],
+            ControllerArg::Lppf => [
+                given("--kappa-ratio", self.kappa_ratio.is_some()),
+                given("--beta-rule", self.beta_rule.is_some()),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+            ControllerArg::None => [
+                given("--g1", self.g1.is_some()),
+                given("--alpha-ratio", self.alpha_ratio.is_some()),
+                given("--kappa-ratio", self.kappa_ratio.is_some()),
+                given("--beta-rule", self.beta_rule.is_some()),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+        };
+        let name = match self.controller {
+            ControllerArg::Lppf => "lppf",
+            ControllerArg::Nppf => "nppf",
+            ControllerArg::None => "none",
+        };
+        refuse_ignored(&unused, &format!("with --controller {name}"))?;
         let g1 = self.g1.map(|g| positive("--g1", g)).transpose()?;
-        let alpha_ratio = positive("--alpha-ratio", self.alpha_ratio)?;
-        let kappa_ratio = check("--kappa-ratio", self.kappa_ratio, "non-negative", |v| {
-            v >= 0.0
-        })?;
+        let alpha_ratio = positive("--alpha-ratio", self.alpha_ratio.unwrap_or(1.0))?;
+        let kappa_ratio = check(
+            "--kappa-ratio",
+            self.kappa_ratio.unwrap_or(1.0),
+            "non-negative",
+            |v| v >= 0.0,
+        )?;
         let noise = check("--sensor-noise", self.sensor_noise, "non-negative", |v| {
             v >= 0.0
         })?;
@@ -324,7 +376,7 @@ impl BedArgs {
             g1,
             alpha_ratio,
             kappa_ratio,
-            beta: match self.beta_rule {
+            beta: match self.beta_rule.unwrap_or(BetaRuleArg::Series) {
                 BetaRuleArg::Series => BetaRule::Series,
                 BetaRuleArg::Exact => BetaRule::Exact,
             },
@@ -380,10 +432,10 @@ fn bed_json(bed: &TestBed) -> Value {
 /// Prints the JSON object, or the text lines.
 fn report(json_flag: bool, summary: &Value, text: impl FnOnce() -> Vec<String>) -> Result<()> {
     if json_flag {
-        println!("{}", serde_json::to_string_pretty(summary)?);
+        outln!("{}", serde_json::to_string_pretty(summary)?)?;
     } else {
         for line in text() {
-            println!("{line}");
+            outln!("{line}")?;
         }
     }
     Ok(())
@@ -430,9 +482,14 @@ fn write_signals(
 /// Runs `nppf testbed white-noise`.
 fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     a.output.check()?;
+    distinct_outputs(&[
+        ("--out", a.output.out.as_deref()),
+        ("--plot", a.output.plot.as_deref()),
+        ("--signals", a.signals.as_deref()),
+    ])?;
     let duration = positive("--duration", a.duration)?;
-    let force_rms = positive("--force-rms", a.force_rms)?;
     let bed = a.bed.build()?;
+    let force_rms = check_force("--force-rms", a.force_rms, &bed)?;
     let fs = bed.config().sample_rate;
     check_samples("--duration", duration, fs)?;
     let defaults = WhiteNoiseOptions::default();
@@ -442,7 +499,7 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
             if lo >= hi || hi >= 0.5 * fs {
                 bail!(
                     "--band: need LO < HI < half the loop rate ({} Hz), got {text}",
-                    0.5 * fs
+                    num(0.5 * fs)
                 );
             }
             ([lo, hi], [lo, hi])
@@ -452,18 +509,36 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     if band_hz[1] >= 0.5 * fs {
         bail!(
             "--sample-rate: must be above twice the noise band's upper corner ({} Hz)",
-            band_hz[1]
+            num(band_hz[1])
         );
     }
+    // The Welch resolution 1/segment must be finer than the peaks' separation.
+    let shortest = 1.0 / defaults.peak_separation_hz;
     let segment = match a.segment {
         Some(s) => check(
             "--segment",
             s,
-            &format!("positive and at most --duration ({duration} s)"),
-            |v| v > 0.0 && v <= duration,
+            &format!(
+                "from {} s (a resolution 1/segment finer than the {} Hz the reported peaks \
+                 lie apart) to --duration ({} s)",
+                num(shortest),
+                num(defaults.peak_separation_hz),
+                num(duration)
+            ),
+            |v| v >= shortest && v <= duration,
         )?,
         None => defaults.segment_duration.min(0.5 * duration),
     };
+    if segment < shortest {
+        bail!(
+            "--duration: must be at least {} s (two Welch segments of {} s, the shortest \
+             that resolves peaks {} Hz apart), got {}",
+            num(2.0 * shortest),
+            num(shortest),
+            num(defaults.peak_separation_hz),
+            num(duration)
+        );
+    }
     let options = WhiteNoiseOptions {
         duration,
         force_rms,
@@ -476,6 +551,16 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     };
     let r = with_progress("white noise", |p| bed.white_noise(&options, p))?;
     let closed = |f: f64| bed.linear_receptance(f);
+    finite(
+        "white noise",
+        r.frf
+            .h
+            .iter()
+            .flat_map(|h| [h.re, h.im])
+            .chain(r.frf.coherence.iter().copied())
+            .chain(r.signals.displacement.iter().copied())
+            .chain(r.signals.control_force.iter().copied()),
+    )?;
     if let Some(path) = &a.output.out {
         write_file(path, |w| {
             writeln!(
@@ -642,18 +727,23 @@ pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f6
 /// Runs `nppf testbed sweep`.
 fn sweep(a: &SweepArgs) -> Result<()> {
     a.output.check()?;
-    let force = positive("--force", a.force)?;
+    distinct_outputs(&[
+        ("--out", a.output.out.as_deref()),
+        ("--plot", a.output.plot.as_deref()),
+    ])?;
     let from = positive("--from", a.from)?;
     let to = check("--to", a.to, &format!("above --from ({from} Hz)"), |v| {
         v > from
     })?;
     let rate = positive("--rate", a.rate)?;
     let bed = a.bed.build()?;
+    let force = check_force("--force", a.force, &bed)?;
     let fs = bed.config().sample_rate;
     if to >= 0.5 * fs {
         bail!(
-            "--to: must be below half the loop rate ({} Hz), got {to}",
-            0.5 * fs
+            "--to: must be below half the loop rate ({} Hz), got {}",
+            num(0.5 * fs),
+            num(to)
         );
     }
     check_samples("--rate", (to - from) / rate, fs)?;
@@ -667,6 +757,14 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     };
     let r = with_progress("sweep", |p| bed.sweep(&options, p))?;
     let n = r.signals.len();
+    finite(
+        "sweep",
+        r.envelope
+            .iter()
+            .chain(&r.signals.displacement)
+            .chain(&r.signals.control_force)
+            .copied(),
+    )?;
     if let Some(path) = &a.output.out {
         write_file(path, |w| {
             write_signals(
@@ -747,23 +845,34 @@ fn sweep(a: &SweepArgs) -> Result<()> {
 /// Runs `nppf testbed sine`.
 fn sine(a: &SineArgs) -> Result<()> {
     a.output.check()?;
-    let force = positive("--force", a.force)?;
-    let frequency = positive("--frequency", a.frequency)?;
+    distinct_outputs(&[
+        ("--out", a.output.out.as_deref()),
+        ("--plot", a.output.plot.as_deref()),
+    ])?;
     let duration = positive("--duration", a.duration)?;
     let settle = check(
         "--settle",
         a.settle,
-        &format!("non-negative and below --duration ({duration} s)"),
+        &format!("non-negative and below --duration ({} s)", num(duration)),
         |v| (0.0..duration).contains(&v),
     )?;
     let bed = a.bed.build()?;
+    let force = check_force("--force", a.force, &bed)?;
     let fs = bed.config().sample_rate;
-    if frequency >= 0.5 * fs {
-        bail!(
-            "--frequency: must be below half the loop rate ({} Hz), got {frequency}",
-            0.5 * fs
-        );
-    }
+    // At least 4 cycles in the analysed record; below half the loop rate (Nyquist).
+    let lowest = 4.0 / (duration - settle);
+    let frequency = check(
+        "--frequency",
+        a.frequency,
+        &format!(
+            "from {} Hz (4 cycles in the {} s analysed after --settle) to below {} Hz \
+             (half --sample-rate)",
+            num(lowest),
+            num(duration - settle),
+            num(0.5 * fs)
+        ),
+        |f| f >= lowest && f < 0.5 * fs,
+    )?;
     check_samples("--duration", duration, fs)?;
     let options = SineOptions {
         force,
@@ -773,6 +882,17 @@ fn sine(a: &SineArgs) -> Result<()> {
         ..SineOptions::default()
     };
     let r = with_progress("sine", |p| bed.sine(&options, p))?;
+    finite(
+        "sine",
+        r.signals
+            .displacement
+            .iter()
+            .chain(&r.signals.control_force)
+            .chain(&r.summary.amplitudes)
+            .chain(&r.summary.frequencies_hz)
+            .copied()
+            .chain([r.summary.max_displacement, r.summary.max_normalised]),
+    )?;
     if let Some(path) = &a.output.out {
         write_file(path, |w| {
             write_signals(w, &r.signals, a.output.every, "", |_| String::new())

@@ -24,7 +24,7 @@ pub mod fig13;
 mod tests;
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Result;
 use nppf_engine::continuation::ContinuationOptions;
@@ -87,7 +87,8 @@ impl Section {
     }
 }
 
-/// Where the panels go.
+/// Where the panels go: the temporary folder of `reproduce`'s
+/// [`AtomicDir`](crate::output::AtomicDir), renamed to `--out` when every panel is written.
 pub struct Output {
     pub dir: PathBuf,
 }
@@ -390,9 +391,4 @@ pub fn peak_gap(r: &Response) -> Option<f64> {
     let mut v: Vec<f64> = r.peaks.iter().map(|p| p.amplitude).collect();
     v.sort_by(|a, b| b.total_cmp(a));
     (v.len() >= 2).then(|| (v[0] - v[1]) / v[1])
-}
-
-pub fn dir_exists(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))
 }

@@ -150,6 +150,42 @@ impl TestBed {
         &self.config
     }
 
+    /// The largest `|x / F_d|` of the linear loop ([`Self::linear_receptance`]) from 0.1 Hz
+    /// to half the loop rate (at most 100 Hz, the model being the beam's first mode), on a
+    /// 1 mHz grid (m/N).
+    pub fn peak_linear_receptance(&self) -> f64 {
+        let top = (0.5 * self.config.sample_rate).min(100.0);
+        let steps = ((top - 0.1) / 1e-3) as usize;
+        (0..=steps)
+            .map(|k| self.linear_receptance(0.1 + k as f64 * 1e-3).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// The forces (N, amplitude or RMS) for which a test means something:
+    /// [`MIN_FORCE`] up to the force whose linear response at the peak receptance reaches
+    /// `max_displacement` (the bed's travel, beyond which a run stops as unstable).
+    pub fn force_range(&self) -> [f64; 2] {
+        [
+            MIN_FORCE,
+            self.config.max_displacement / self.peak_linear_receptance(),
+        ]
+    }
+
+    /// Refuses a force outside [`Self::force_range`], naming `field`.
+    pub(crate) fn check_force(&self, field: &str, force: f64) -> Result<f64, TestbedError> {
+        let [lo, hi] = self.force_range();
+        TestbedError::check(
+            field,
+            force,
+            &format!(
+                "from {lo:e} N to {hi:.4e} N (the linear response at the peak receptance \
+                 reaches max_displacement = {} m there)",
+                self.config.max_displacement
+            ),
+            |f| (lo..=hi).contains(&f),
+        )
+    }
+
     /// A run of `samples` loop samples from rest with the disturbance `disturbance(n)` at
     /// `t_n` (N), all branches as configured. `progress` gets the fraction done.
     pub fn simulate<D: FnMut(usize) -> f64, P: FnMut(f64)>(
@@ -268,6 +304,12 @@ impl TestBed {
         filter / (plant * filter - p.g1)
     }
 }
+
+/// The smallest force (N) a test accepts: below a nanonewton the beam moves less than
+/// 1e-10 m, under any sensor, and the signals' products in the spectra (which scale as
+/// the force squared) head for the end of double precision (a force of 1e-200 N gives a
+/// receptance of 0).
+pub const MIN_FORCE: f64 = 1e-9;
 
 /// The sensor of [`crate::config::Sensor`] with its noise generator.
 struct SensorModel {

@@ -63,7 +63,7 @@ pub mod sine;
 pub mod sweep;
 pub mod white_noise;
 
-pub use bed::{Signals, TestBed, MAX_SAMPLES};
+pub use bed::{Signals, TestBed, MAX_SAMPLES, MIN_FORCE};
 pub use config::{BedConfig, BetaRule, Branches, ControllerConfig, ControllerKind, Tuning};
 pub use error::TestbedError;
 pub use peaks::Peak;

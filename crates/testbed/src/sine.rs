@@ -96,6 +96,15 @@ impl TestBed {
             "in [0, 1]",
             |t| (0.0..=1.0).contains(&t),
         )?;
+        self.check_force("force", options.force)?;
+        // At least 4 cycles in the analysed record, for its spectral lines to mean anything.
+        let lowest = 4.0 / (options.duration - options.settle);
+        TestbedError::check(
+            "frequency_hz",
+            options.frequency_hz,
+            &format!("at least {lowest:.4e} Hz (4 cycles after settle)"),
+            |f| f >= lowest,
+        )?;
         if options.max_frequencies == 0 {
             return Err(TestbedError::OutOfRange {
                 field: "max_frequencies".into(),

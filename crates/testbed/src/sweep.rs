@@ -148,6 +148,7 @@ impl TestBed {
     ) -> Result<SweepResult, TestbedError> {
         let fs = self.config().sample_rate;
         options.validate(fs)?;
+        self.check_force("force", options.force)?;
         let span = options.to_hz - options.from_hz;
         let rate = options.rate_hz_per_s.copysign(span);
         let duration = span / rate;

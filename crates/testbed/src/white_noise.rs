@@ -103,6 +103,20 @@ impl WhiteNoiseOptions {
             &format!("positive and at most the duration ({} s)", self.duration),
             |d| d > 0.0 && d <= self.duration,
         )?;
+        let shortest = if self.peak_separation_hz > 0.0 {
+            1.0 / self.peak_separation_hz
+        } else {
+            0.0
+        };
+        TestbedError::check(
+            "segment_duration",
+            self.segment_duration,
+            &format!(
+                "at least 1/peak_separation_hz = {shortest:.4} s (a resolution finer than \
+                 the peaks' separation)"
+            ),
+            |d| d >= shortest,
+        )?;
         TestbedError::check("overlap", self.overlap, "in [0, 1)", |o| {
             (0.0..1.0).contains(&o)
         })?;
@@ -127,6 +141,7 @@ impl TestBed {
     ) -> Result<WhiteNoiseResult, TestbedError> {
         let fs = self.config().sample_rate;
         options.validate(fs)?;
+        self.check_force("force_rms", options.force_rms)?;
         let samples = (options.duration * fs).round() as usize;
         let segment = (options.segment_duration * fs).round() as usize;
         let noise = band_limited_noise(samples, fs, options);

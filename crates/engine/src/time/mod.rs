@@ -3,13 +3,14 @@
 //! ([`ForcedOde`], [`HarmonicOde`]), and the monodromy matrix and Floquet multipliers of a
 //! periodic response ([`monodromy()`]); on top of these, steady states with their
 //! classification ([`steady_state`]) and frequency sweeps ([`stepped_sweep`],
-//! [`linear_sweep`]).
+//! [`linear_sweep`]), and what an integration will cost ([`estimated_steps`]).
 
 mod dop853;
 mod mechanical;
 mod monodromy;
 mod steady;
 mod sweep;
+mod work;
 
 pub use dop853::{Dop853, Dop853Options, Dop853Stats, OutputTimes};
 pub use mechanical::{ForcedOde, Forcing, Harmonic, HarmonicOde};
@@ -19,6 +20,9 @@ pub use steady::{
     SteadyStateOptions,
 };
 pub use sweep::{linear_sweep, omega_steps, stepped_sweep, LinearSweepOptions, SweepRecord};
+pub use work::{
+    estimated_steps, fastest_rate, frequency_scale, steps_per_cycle, STEPS_PER_CYCLE_AT_1E_9,
+};
 
 /// A first-order system `y' = f(t, y)`.
 pub trait OdeSystem {

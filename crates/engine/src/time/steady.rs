@@ -374,6 +374,12 @@ pub fn steady_state(
         other => other,
     };
     let period = TAU / omega;
+    let t_last = (options.max_transient_periods + options.record_periods) as f64 * period;
+    if !(t_last.is_finite() && period / options.samples_per_period as f64 > 0.0) {
+        return Err(EngineError::InvalidInput(format!(
+            "omega: the forcing period 2π/Ω over the run's periods is not representable, got Ω = {omega:e}"
+        )));
+    }
     let mut solver = Dop853::new(dim, options.integrator)?;
     let mut ode = HarmonicOde::new(system, Harmonic { omega });
     let mut stats = Dop853Stats::default();
