@@ -85,3 +85,68 @@ fn reproduce_writes_the_panels_well_formed_csvs_and_the_report() {
     assert!(err.contains("--only") && err.contains("fig05b"), "{err}");
     assert!(!dir.exists());
 }
+
+#[test]
+fn reproduce_replaces_only_its_own_folder_and_whole() {
+    let dir = std::env::temp_dir().join(format!("nppf-reproduce-own-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // A folder holding someone else's file is refused (it would be replaced whole).
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let out = common::nppf(&[
+        "reproduce",
+        "--only",
+        "fig02",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: --out:") && err.contains("notes.txt"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // A file is refused too.
+    let file = dir.join("notes.txt");
+    let out = common::nppf(&[
+        "reproduce",
+        "--only",
+        "fig02",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    // A previous run's folder is replaced by the new run's whole output.
+    let paper = dir.join("paper");
+    for only in ["fig02", "fig03"] {
+        let out = common::nppf(&[
+            "reproduce",
+            "--only",
+            only,
+            "--out",
+            paper.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&paper)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["fig03.csv", "fig03.png", "fig03.svg", "report.md"]);
+    let mut siblings: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    siblings.sort();
+    assert_eq!(siblings, ["notes.txt", "paper"], "temporaries left behind");
+    std::fs::remove_dir_all(&dir).ok();
+}

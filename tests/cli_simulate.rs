@@ -196,3 +196,99 @@ fn bad_simulate_input_is_refused() {
         );
     }
 }
+
+/// Runs `nppf ARGS`, which must be refused with exit code 2 and one line on stderr that
+/// starts with `error: FLAG` and contains each of `needles`.
+fn refused(args: &[&str], flag: &str, needles: &[&str]) {
+    let out = nppf(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(
+        err.starts_with(&format!("error: {flag}")),
+        "{args:?}: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err} lacks {n}");
+    }
+    assert!(!err.contains("NaN") && !err.contains("t_end"), "{err}");
+    // Numbers short: no run of more than eight digits.
+    assert!(
+        !err.as_bytes()
+            .windows(9)
+            .any(|w| w.iter().all(u8::is_ascii_digit)),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn meaningless_or_unbounded_simulations_are_refused_with_the_range() {
+    // The PPF system's frequency scale sqrt(|M^-1 K|_inf) = sqrt(1 + g + ...) about 1.41;
+    // --omega within 1e3 of it either way.
+    for w in ["1e308", "1e-308", "1e-4", "3000"] {
+        refused(
+            &["simulate", "--omega", w],
+            "--omega",
+            &["must be from", "to 1414"],
+        );
+    }
+    refused(
+        &["simulate", "--sweep", "up", "--omega", "1e-9:1.1"],
+        "--omega",
+        &["must be from"],
+    );
+    refused(
+        &[
+            "simulate", "--sweep", "up", "--omega", "1.0:1.1", "--step", "1e308",
+        ],
+        "--step",
+        &["at most the range's width 0.1"],
+    );
+    refused(
+        &[
+            "simulate", "--sweep", "up", "--omega", "1.0:1.1", "--step", "1e-6",
+        ],
+        "--step",
+        &["frequencies", "integration steps", "use --step"],
+    );
+    refused(
+        &["simulate", "--omega", "1.2", "--max-transient", "100000000"],
+        "--max-transient",
+        &["integration steps", "use --max-transient"],
+    );
+    // A sweep at 1e-9 over 0.1 lasts 1e8 time units (about 1.6e7 cycles): refused for its
+    // length, naming --rate and the bound, not "diverged".
+    refused(
+        &["simulate", "--rate", "1e-9", "--omega", "1.0:1.1"],
+        "--rate",
+        &["lasts", "more than the limit", "use --rate"],
+    );
+    refused(
+        &["simulate", "--rate", "10", "--omega", "1.0:1.1"],
+        "--rate",
+        &["at least 10 periods"],
+    );
+    refused(
+        &["simulate", "--omega", "1.2", "--periods", "3"],
+        "--periods",
+        &["16"],
+    );
+    refused(
+        &[
+            "simulate", "--omega", "1.2", "--out", "x.csv", "--plot", "x.csv",
+        ],
+        "--plot",
+        &["same file as --out"],
+    );
+}
+
+#[test]
+fn a_slow_continuous_sweep_within_the_bound_runs() {
+    // dOmega/dt = 2e-5 over 1.0:1.01 lasts 500 time units: well within the bound; the
+    // default step limit of the integrator is not what stops a long sweep any more.
+    let v = common::json(&[
+        "simulate", "--rate", "2e-5", "--omega", "1.0:1.01", "--json",
+    ]);
+    assert!(v["envelope_max"].as_f64().unwrap().is_finite());
+}

@@ -213,13 +213,13 @@ fn white_noise_signals_file() {
     let r = json(&[
         "white-noise",
         "--duration",
-        "4",
+        "8",
         "--signals",
         s(&sig),
         "--every",
         "5",
     ]);
-    assert_eq!(r["segment_duration"], 2.0);
+    assert_eq!(r["segment_duration"], 4.0);
     let (header, rows) = csv(&sig);
     assert_eq!(
         header,
@@ -230,7 +230,7 @@ fn white_noise_signals_file() {
             "control_force_n"
         ]
     );
-    assert_eq!(rows.len(), 8000);
+    assert_eq!(rows.len(), 16000);
     assert!((rows[1][0] - 5e-4).abs() < 1e-12);
     // 5 mN RMS of force by default.
     let rms = (rows.iter().map(|r| r[1] * r[1]).sum::<f64>() / rows.len() as f64).sqrt();
@@ -499,7 +499,10 @@ fn bad_input_is_a_one_line_error_naming_the_flag() {
     fn sweep<'a>(extra: &[&'a str]) -> Vec<&'a str> {
         [&["sweep", "--force", "0.01"], extra].concat()
     }
-    fails(&["sweep", "--force", "-0.01"], "--force: must be positive");
+    fails(
+        &["sweep", "--force", "-0.01"],
+        "--force: must be from 1.00000e-9 N",
+    );
     fails(&["sweep", "--force", "NaN"], "--force: must be a finite");
     fails(&["sweep", "--force", "0"], "--force");
     fails(
@@ -514,7 +517,7 @@ fn bad_input_is_a_one_line_error_naming_the_flag() {
     fails(&sweep(&["--plot", "x.jpg"]), "--plot");
     fails(
         &["sine", "--force", "0.01", "--frequency", "0"],
-        "--frequency: must be positive",
+        "--frequency: must be from 0.0666667 Hz",
     );
     fails(
         &["sine", "--force", "0.01", "--frequency", "-2"],
@@ -582,4 +585,126 @@ fn a_config_file_of_table_1_is_the_built_in_bed() {
     let alpha = (3.0 * g / (4.0 * (2.0 - g))).sqrt();
     assert!((f(&r["bed"]["alpha"]) / alpha - 1.0).abs() < 1e-9);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Runs `nppf testbed ARGS`: refused with exit code 2, one line starting `error: FLAG`
+/// and holding each of `needles`.
+fn refused(args: &[&str], flag: &str, needles: &[&str]) {
+    let out = nppf().arg("testbed").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(
+        err.starts_with(&format!("error: {flag}")),
+        "{args:?}: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err} lacks {n}");
+    }
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn meaningless_values_and_ignored_flags_are_refused_with_the_range() {
+    // The largest force: the bed's 0.1 m of travel over the peak of the linear
+    // receptance, which the closed form of eq. (7) puts near 0.0215 m/N (NPPF tuning).
+    let peak = (400..1500)
+        .map(|k| closed_form(k as f64 * 0.01, true))
+        .fold(0.0, f64::max);
+    let top = 0.1 / peak;
+    let out = nppf()
+        .args(["testbed", "white-noise", "--force-rms", "1e-200"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let hi: f64 = err
+        .split(" N ")
+        .nth(1)
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!((hi / top - 1.0).abs() < 0.02, "{hi} vs {top}: {err}");
+    refused(
+        &["white-noise", "--force-rms", "1e-200"],
+        "--force-rms",
+        &["from 1.00000e-9 N"],
+    );
+    refused(
+        &["sweep", "--force", "100"],
+        "--force",
+        &["the bed's travel"],
+    );
+    refused(
+        &["sine", "--force", "0.01", "--frequency", "1e-308"],
+        "--frequency",
+        &["from 0.0666667 Hz", "below 5000 Hz"],
+    );
+    refused(
+        &["sine", "--force", "0.01", "--frequency", "6000"],
+        "--frequency",
+        &["half --sample-rate"],
+    );
+    refused(
+        &["white-noise", "--segment", "0.001"],
+        "--segment",
+        &["from 3.33333 s", "to --duration (200 s)"],
+    );
+    refused(
+        &["white-noise", "--duration", "4"],
+        "--duration",
+        &["6.66667"],
+    );
+    refused(
+        &[
+            "sweep",
+            "--force",
+            "0.01",
+            "--controller",
+            "none",
+            "--kappa-ratio",
+            "2",
+        ],
+        "--kappa-ratio",
+        &["no effect with --controller none"],
+    );
+    refused(
+        &[
+            "sweep",
+            "--force",
+            "0.01",
+            "--controller",
+            "none",
+            "--g1",
+            "30000",
+            "--alpha-ratio",
+            "2",
+        ],
+        "--g1, --alpha-ratio",
+        &["no effect with --controller none"],
+    );
+    refused(
+        &[
+            "sweep",
+            "--force",
+            "0.01",
+            "--controller",
+            "lppf",
+            "--beta-rule",
+            "exact",
+        ],
+        "--beta-rule",
+        &["no effect with --controller lppf"],
+    );
+    refused(
+        &["white-noise", "--signals", "x.csv", "--out", "x.csv"],
+        "--signals",
+        &["same file as --out"],
+    );
+    refused(
+        &[
+            "sweep", "--force", "0.01", "--out", "y.svg", "--plot", "y.svg",
+        ],
+        "--plot",
+        &["same file as --out"],
+    );
 }
