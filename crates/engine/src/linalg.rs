@@ -797,6 +797,23 @@ mod tests {
     }
 
     #[test]
+    fn eigenvalues_of_cyclic_permutations_need_and_get_exceptional_shifts() {
+        // The cyclic shift e_i -> e_{i+1 mod n} is Hessenberg and orthogonal, and the
+        // Francis shifts (both zero) make the QR step map it to itself: only the
+        // exceptional shifts move it. Eigenvalues: the n-th roots of unity.
+        for n in [3, 4, 5, 8, 13] {
+            let mut a = DMatrix::zeros(n, n);
+            for i in 0..n {
+                a[((i + 1) % n, i)] = 1.0;
+            }
+            let expected: Vec<_> = (0..n)
+                .map(|k| Complex::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 / n as f64))
+                .collect();
+            assert_spectrum(&eigenvalues(a).unwrap(), &expected, 1e-12);
+        }
+    }
+
+    #[test]
     fn eigenvalues_of_badly_scaled_hill_like_matrices_end_within_the_bound() {
         // D B D⁻¹ with D spanning 10^-4.5..10^4.5: entries from about 1e-9 to 1e9, the same
         // spectrum as B. The iteration must end within its bound with a backward-stable
