@@ -192,30 +192,18 @@ fn francis_step(h: &mut DMatrix<f64>, lo: usize, hi: usize, sum: f64, product: f
     let mut y = h21 * (h11 + h22 - sum);
     let mut z = h21 * h32;
     for top in lo..hi - 1 {
-        // The reflector acts on rows and columns top, top + 1, top + 2.
-        if let Some(reflector) = Reflector::new(&[x, y, z]) {
-            // From the left on rows top..top + 2 (columns from the bulge's column on);
-            // then from the right on columns top..top + 2 (rows down to the new bulge).
+        // The reflector acts on rows and columns top, top + 1, top + 2: from the left on
+        // the columns from the bulge's on, then from the right on the rows down to the
+        // new bulge (one row lower).
+        if let Some(reflector) = Reflector::new([x, y, z]) {
             let first_column = if top > lo { top - 1 } else { lo };
-            for col in first_column..=hi {
-                let mut v = [h[(top, col)], h[(top + 1, col)], h[(top + 2, col)]];
-                reflector.apply(&mut v);
-                h[(top, col)] = v[0];
-                h[(top + 1, col)] = v[1];
-                h[(top + 2, col)] = v[2];
-            }
+            reflector.apply_from_left(h, top, first_column, hi);
             if top > lo {
                 // The reflector was built to zero these: make it exact.
                 h[(top + 1, top - 1)] = 0.0;
                 h[(top + 2, top - 1)] = 0.0;
             }
-            for row in lo..=(top + 3).min(hi) {
-                let mut v = [h[(row, top)], h[(row, top + 1)], h[(row, top + 2)]];
-                reflector.apply(&mut v);
-                h[(row, top)] = v[0];
-                h[(row, top + 1)] = v[1];
-                h[(row, top + 2)] = v[2];
-            }
+            reflector.apply_from_right(h, top, lo, (top + 3).min(hi));
         }
         x = h[(top + 1, top)];
         y = h[(top + 2, top)];
@@ -226,21 +214,10 @@ fn francis_step(h: &mut DMatrix<f64>, lo: usize, hi: usize, sum: f64, product: f
         };
     }
     // The last bulge entry, h[hi][hi - 2], goes with a 2-element reflector (z = 0 above).
-    if let Some(reflector) = Reflector::new(&[x, y, 0.0]) {
-        let top = hi - 1;
-        for col in top - 1..=hi {
-            let mut v = [h[(top, col)], h[(top + 1, col)], 0.0];
-            reflector.apply(&mut v);
-            h[(top, col)] = v[0];
-            h[(top + 1, col)] = v[1];
-        }
+    if let Some(reflector) = Reflector::new([x, y, 0.0]) {
+        reflector.apply_from_left(h, hi - 1, hi - 2, hi);
         h[(hi, hi - 2)] = 0.0;
-        for row in lo..=hi {
-            let mut v = [h[(row, top)], h[(row, top + 1)], 0.0];
-            reflector.apply(&mut v);
-            h[(row, top)] = v[0];
-            h[(row, top + 1)] = v[1];
-        }
+        reflector.apply_from_right(h, hi - 1, lo, hi);
     }
 }
 
@@ -252,6 +229,8 @@ struct Reflector {
     tau: f64,
     w1: f64,
     w2: f64,
+    /// 2 or 3: the rows or columns it acts on.
+    order: usize,
 }
 
 impl Reflector {
@@ -259,7 +238,7 @@ impl Reflector {
     /// forming `w` cancels nothing; `None` when `u` is zero (nothing to do). `u` is first
     /// divided by its 1-norm, so that squaring its components neither overflows nor
     /// underflows to a meaningless norm.
-    fn new(u: &[f64; 3]) -> Option<Self> {
+    fn new(u: [f64; 3]) -> Option<Self> {
         let size = u[0].abs() + u[1].abs() + u[2].abs();
         if size == 0.0 || !size.is_finite() {
             return None;
@@ -277,15 +256,57 @@ impl Reflector {
             tau: head.abs() / length,
             w1: b / head,
             w2: c / head,
+            order: if c == 0.0 { 2 } else { 3 },
         })
     }
 
-    /// `v ← P v`.
-    fn apply(&self, v: &mut [f64; 3]) {
-        let along = self.tau * (v[0] + self.w1 * v[1] + self.w2 * v[2]);
-        v[0] -= along;
-        v[1] -= along * self.w1;
-        v[2] -= along * self.w2;
+    /// `h ← P h` on rows `top..top + order`, columns `first..=last`. Column-major
+    /// storage: each column's affected entries are contiguous.
+    fn apply_from_left(&self, h: &mut DMatrix<f64>, top: usize, first: usize, last: usize) {
+        let n = h.nrows();
+        let (tau, w1, w2) = (self.tau, self.w1, self.w2);
+        for column in h.as_mut_slice()[first * n..(last + 1) * n].chunks_exact_mut(n) {
+            if self.order == 3 {
+                let v = &mut column[top..top + 3];
+                let along = tau * (v[0] + w1 * v[1] + w2 * v[2]);
+                v[0] -= along;
+                v[1] -= along * w1;
+                v[2] -= along * w2;
+            } else {
+                let v = &mut column[top..top + 2];
+                let along = tau * (v[0] + w1 * v[1]);
+                v[0] -= along;
+                v[1] -= along * w1;
+            }
+        }
+    }
+
+    /// `h ← h P` on columns `top..top + order`, rows `first..=last`.
+    fn apply_from_right(&self, h: &mut DMatrix<f64>, top: usize, first: usize, last: usize) {
+        let n = h.nrows();
+        let (tau, w1, w2) = (self.tau, self.w1, self.w2);
+        let columns = &mut h.as_mut_slice()[top * n..(top + self.order) * n];
+        let (c0, rest) = columns.split_at_mut(n);
+        let rows = first..last + 1;
+        if self.order == 3 {
+            let (c1, c2) = rest.split_at_mut(n);
+            for ((a, b), c) in c0[rows.clone()]
+                .iter_mut()
+                .zip(&mut c1[rows.clone()])
+                .zip(&mut c2[rows])
+            {
+                let along = tau * (*a + w1 * *b + w2 * *c);
+                *a -= along;
+                *b -= along * w1;
+                *c -= along * w2;
+            }
+        } else {
+            for (a, b) in c0[rows.clone()].iter_mut().zip(&mut rest[rows]) {
+                let along = tau * (*a + w1 * *b);
+                *a -= along;
+                *b -= along * w1;
+            }
+        }
     }
 }
 
