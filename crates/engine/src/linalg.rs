@@ -55,8 +55,9 @@ pub fn eigenvalues(a: DMatrix<f64>) -> Result<Vec<Complex<f64>>, EngineError> {
 const EXCEPTIONAL_SHIFT_PERIOD: usize = 10;
 
 /// Eigenvalues of the upper Hessenberg matrix `h` (overwritten; entries below the
-/// subdiagonal are ignored) into `values`, by the deflation loop of Golub & Van Loan
-/// §7.5.5 (Algorithm 7.5.2) around Francis double-shift steps (Algorithm 7.5.1).
+/// subdiagonal are taken as zero and set so) into `values`, by the deflation loop of
+/// Golub & Van Loan §7.5 (Algorithm 7.5.2) around Francis double-shift steps
+/// (Algorithm 7.5.1).
 ///
 /// The active window is the unreduced block `h[lo..=hi, lo..=hi]`: everything below
 /// `hi` has deflated into 1 × 1 and 2 × 2 blocks whose eigenvalues are already in
@@ -69,8 +70,12 @@ fn hessenberg_eigenvalues(
     // Fallback scale of the deflation test where both neighbouring diagonal entries vanish.
     let mut norm = 0.0f64;
     for col in 0..n {
-        for row in 0..=(col + 1).min(n - 1) {
-            norm = norm.max(h[(row, col)].abs());
+        for row in 0..n {
+            if row <= col + 1 {
+                norm = norm.max(h[(row, col)].abs());
+            } else {
+                h[(row, col)] = 0.0;
+            }
         }
     }
     if norm == 0.0 {
@@ -133,7 +138,7 @@ fn hessenberg_eigenvalues(
 
 /// The first row `lo <= hi` of the active window ending at `hi`: the last `k <= hi` whose
 /// subdiagonal entry is negligible, `|h[k][k-1]| <= eps (|h[k-1][k-1]| + |h[k][k]|)`
-/// (Golub & Van Loan §7.5.1), with `norm` for the sum when both diagonal entries are zero.
+/// (Golub & Van Loan §7.5), with `norm` for the sum when both diagonal entries are zero.
 /// The negligible entry is set to zero, decoupling the window from the rows above.
 fn window_start(h: &mut DMatrix<f64>, hi: usize, norm: f64) -> usize {
     let mut lo = hi;
@@ -223,7 +228,7 @@ fn francis_step(h: &mut DMatrix<f64>, lo: usize, hi: usize, sum: f64, product: f
 
 /// A Householder reflector `P = I - τ w wᵀ` of order 3 (a 2-element one when the third
 /// component of its vector is zero), with `w = (1, w₁, w₂)`, mapping a given vector onto
-/// a multiple of the first unit vector (Golub & Van Loan §5.1.2–5.1.3). Symmetric and
+/// a multiple of the first unit vector (Golub & Van Loan §5.1). Symmetric and
 /// orthogonal, so it is its own transpose and inverse.
 struct Reflector {
     tau: f64,
