@@ -11,9 +11,74 @@
 //! the branch with a report, never a loop. Folds are passed in both directions because
 //! the constraint fixes the arclength, not Ω.
 
+use std::marker::PhantomData;
+
 use crate::hb::HarmonicBalance;
 use crate::linalg::LuWorkspace;
 use crate::EngineError;
+
+/// A residual `R(X, Ω) = 0` that can be continued in Ω: the full harmonic balance
+/// ([`HarmonicBalance`]) or the condensed one ([`crate::condensed::CondensedBalance`]),
+/// whose unknowns are the harmonics of the DOFs with a nonlinear element only.
+pub trait Balance {
+    /// Number of unknowns.
+    fn len(&self) -> usize;
+    /// The residual's natural scale (the largest forcing amplitude; 1 without forcing):
+    /// Newton converges when `‖R‖∞ ≤ tolerance · scale`.
+    fn residual_scale(&self) -> f64;
+    /// `R(X, Ω)` into `r`.
+    fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]);
+    /// `R`, `∂R/∂X` (row-major `len × len`) and `∂R/∂Ω`.
+    fn residual_jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        r: &mut [f64],
+        jx: &mut [f64],
+        jo: &mut [f64],
+    );
+    /// Multiplies every nonlinear force by `scale` (the homotopy of the first point).
+    fn set_nonlinear_scale(&mut self, scale: f64);
+    /// The solution without nonlinear forces at `Ω` (the start of a branch).
+    fn linear_solution(&mut self, omega: f64) -> Result<Vec<f64>, EngineError>;
+}
+
+impl Balance for HarmonicBalance<'_> {
+    fn len(&self) -> usize {
+        HarmonicBalance::len(self)
+    }
+    fn residual_scale(&self) -> f64 {
+        let force = self
+            .system()
+            .forcing()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        if force > 0.0 {
+            force
+        } else {
+            1.0
+        }
+    }
+    fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
+        HarmonicBalance::residual(self, x, omega, r)
+    }
+    fn residual_jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        r: &mut [f64],
+        jx: &mut [f64],
+        jo: &mut [f64],
+    ) {
+        HarmonicBalance::residual_jacobian(self, x, omega, r, jx, jo)
+    }
+    fn set_nonlinear_scale(&mut self, scale: f64) {
+        HarmonicBalance::set_nonlinear_scale(self, scale)
+    }
+    fn linear_solution(&mut self, omega: f64) -> Result<Vec<f64>, EngineError> {
+        HarmonicBalance::linear_solution(self, omega)
+    }
+}
 
 /// Options of a continuation run (typed, with defaults suited to normalised systems).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,8 +204,12 @@ pub struct Branch {
 /// `[∂R/∂X σ_X/ρ  ∂R/∂Ω σ_Ω/ρ; τ]` with `τ` a unit vector of the scaled space, so its
 /// entries are of order one whatever the units of the system (a response of 1e-8 m is
 /// treated like one of 1).
-pub struct Corrector<'h, 'a> {
-    hb: &'h mut HarmonicBalance<'a>,
+///
+/// Generic over the [`Balance`] it corrects; `Corrector<'_, '_>` is the full harmonic
+/// balance's.
+pub struct Corrector<'h, 'a, B: Balance = HarmonicBalance<'a>> {
+    hb: &'h mut B,
+    _system: PhantomData<&'a ()>,
     options: ContinuationOptions,
     len: usize,
     r: Vec<f64>,
@@ -154,20 +223,14 @@ pub struct Corrector<'h, 'a> {
     omega_scale: f64,
 }
 
-impl<'h, 'a> Corrector<'h, 'a> {
-    pub fn new(
-        hb: &'h mut HarmonicBalance<'a>,
-        options: ContinuationOptions,
-    ) -> Result<Self, EngineError> {
+impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
+    pub fn new(hb: &'h mut B, options: ContinuationOptions) -> Result<Self, EngineError> {
         options.validate()?;
         let len = hb.len();
-        let force = hb
-            .system()
-            .forcing()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let residual_scale = hb.residual_scale();
         Ok(Self {
             hb,
+            _system: PhantomData,
             options,
             len,
             r: vec![0.0; len],
@@ -177,12 +240,12 @@ impl<'h, 'a> Corrector<'h, 'a> {
             row: vec![0.0; len + 1],
             rhs: vec![0.0; len + 1],
             dz: vec![0.0; len + 1],
-            residual_scale: if force > 0.0 { force } else { 1.0 },
+            residual_scale,
             omega_scale: (options.omega_end - options.omega_start).abs(),
         })
     }
 
-    pub fn hb(&mut self) -> &mut HarmonicBalance<'a> {
+    pub fn hb(&mut self) -> &mut B {
         self.hb
     }
 
@@ -413,7 +476,11 @@ const START_ITERATIONS: usize = 50;
 /// The periodic solution at `omega` from the linear one in `x`: damped Newton, and if that
 /// fails a homotopy that scales the nonlinear forces from 0 to 1 in adaptive increments,
 /// each stage corrected by Newton from the previous one.
-fn start(corrector: &mut Corrector<'_, '_>, x: &mut [f64], omega: f64) -> Result<(), EngineError> {
+fn start<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    x: &mut [f64],
+    omega: f64,
+) -> Result<(), EngineError> {
     let linear = x.to_vec();
     if corrector
         .solve_fixed_omega(x, omega, START_ITERATIONS)
@@ -454,8 +521,8 @@ fn start(corrector: &mut Corrector<'_, '_>, x: &mut [f64], omega: f64) -> Result
 
 /// Follows the branch that starts from the linear solution at `omega_start` (corrected by
 /// Newton) to `omega_end`. `on_point` sees each accepted point (for progress reports).
-pub fn trace_branch(
-    hb: &mut HarmonicBalance<'_>,
+pub fn trace_branch<B: Balance>(
+    hb: &mut B,
     options: ContinuationOptions,
     mut on_point: impl FnMut(&BranchPoint),
 ) -> Result<Branch, EngineError> {
@@ -473,8 +540,8 @@ pub fn trace_branch(
 
 /// Follows a branch from a converged point `(x, Ω)` with unit tangent `t` until it leaves
 /// the frequency range, fails, or reaches `max_points`.
-pub fn trace_from(
-    corrector: &mut Corrector<'_, '_>,
+pub fn trace_from<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
     x: Vec<f64>,
     omega: f64,
     t: Vec<f64>,

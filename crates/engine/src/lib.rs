@@ -7,7 +7,10 @@
 //! |---|---|
 //! | [`system`] | the N-DOF second-order system and its nonlinear elements, shared by every solver |
 //! | [`hb`] | multi-harmonic balance: Fourier layout, AFT, residual and analytic Jacobian |
-//! | [`continuation`] | pseudo-arclength continuation in Ω |
+//! | [`continuation`] | pseudo-arclength continuation in Ω (of any [`continuation::Balance`]) |
+//! | [`condensed`] | condensed harmonic balance of a sparse system: the linear DOFs eliminated exactly per harmonic |
+//! | [`sparse`] | sparse matrices and the sparse system with local nonlinearities |
+//! | [`matrix_market`] | Matrix Market coordinate files |
 //! | [`stability`] | Hill's method: Floquet exponents and multipliers |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
@@ -20,6 +23,7 @@
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
 
 pub mod bifurcation;
+pub mod condensed;
 pub mod continuation;
 pub mod deflation;
 pub mod error;
@@ -28,8 +32,10 @@ pub mod hb;
 pub mod isola;
 pub mod linalg;
 pub mod locus;
+pub mod matrix_market;
 pub mod poly;
 pub mod signal;
+pub mod sparse;
 pub mod stability;
 pub mod system;
 pub mod time;

@@ -272,6 +272,12 @@ impl<'a> HarmonicBalance<'a> {
     pub fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
         r.fill(0.0);
         self.add_linear(x, omega, r);
+        self.add_nonlinear(x, omega, r);
+    }
+
+    /// Adds the Fourier coefficients of `f_nl(q(t), q'(t))` (times the nonlinear scale)
+    /// alone into `r`: the nonlinear part of [`Self::residual`].
+    pub fn add_nonlinear(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
         if !self.system.is_linear() {
             self.synthesise(x, omega);
             self.nonlinear_samples(false);
@@ -335,11 +341,24 @@ impl<'a> HarmonicBalance<'a> {
         jx: &mut [f64],
         jo: &mut [f64],
     ) {
-        let n = self.system.dofs();
-        let len = self.len();
         r.fill(0.0);
         self.add_linear(x, omega, r);
         self.linear_jacobian(omega, jx, jo, x);
+        self.add_nonlinear_jacobian(x, omega, r, jx, jo);
+    }
+
+    /// Adds the nonlinear part alone of [`Self::residual_jacobian`] (the coefficients of
+    /// `f_nl` into `r`, their Galerkin derivatives into `jx` and `jo`).
+    pub fn add_nonlinear_jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        r: &mut [f64],
+        jx: &mut [f64],
+        jo: &mut [f64],
+    ) {
+        let n = self.system.dofs();
+        let len = self.len();
         if self.system.is_linear() {
             return;
         }

@@ -1,0 +1,692 @@
+//! Condensed harmonic balance: the linear DOFs of a [`SparseSystem`] are eliminated
+//! exactly, harmonic by harmonic, so the Newton unknowns are the harmonics of the `m`
+//! DOFs that carry a nonlinear element only.
+//!
+//! Harmonic `k` of the linear part is the dynamic stiffness
+//! `D_k(Ω) = K − (kΩ)² M + i kΩ C` acting on the complex amplitude `a_k − i b_k` (the
+//! layout of [`crate::hb`]); `H_k = D_k⁻¹` is the receptance. With `n` the nonlinear DOFs,
+//! `S_k = (H_k)_nn⁻¹` (the Schur complement of the linear DOFs in `D_k`) and
+//! `L = (H_1 f)_n` the linear response there, the residual is
+//!
+//! `R_k(X_n, Ω) = S_k (X_{n,k} − L δ_{k1}) + F_nl,k(X_n)`,
+//!
+//! exactly the full balance's rows at the nonlinear DOFs once every linear DOF satisfies
+//! its own rows, in force units like the full residual. The Ω-derivative is analytic:
+//! `∂H_nn/∂Ω = −(H D' H)_nn` with `D'_k = −2k²Ω M + i k C`, so `∂S/∂Ω = −S ∂H_nn S`, and
+//! `∂L/∂Ω = −(H D' H f)_n`. Each Ω needs one sparse complex LU of `D_k` per harmonic
+//! (`faer`, its symbolic analysis done once for the union pattern of `M`, `C`, `K`), `m`
+//! solves for the columns of `H` (and `m` transposed ones when a matrix is not
+//! symmetric) and one for the forcing; they are cached for the last Ω, so the residuals
+//! of a Newton solve at fixed Ω cost only the AFT. The response of any other DOF is
+//! recovered from `X_n` by one solve per harmonic ([`CondensedBalance::recover`]).
+
+use faer::linalg::solvers::SolveCore;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut};
+use nalgebra::DMatrix;
+use num_complex::Complex;
+
+use crate::bifurcation::{detect_and_locate, Bifurcation};
+use crate::continuation::{trace_branch, Balance, Branch, BranchPoint, Corrector};
+use crate::frf::{FrfOptions, Peak};
+use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
+use crate::sparse::{SparseMatrix, SparseSystem};
+use crate::stability::{hill, Floquet};
+use crate::EngineError;
+
+type C64 = Complex<f64>;
+
+/// The receptance data of one harmonic at the cached Ω.
+struct Harmonic {
+    /// `S_k = (H_k)_nn⁻¹`.
+    s: DMatrix<C64>,
+    /// `∂S_k/∂Ω`.
+    ds: DMatrix<C64>,
+    lu: Lu<usize, C64>,
+}
+
+/// Everything that depends on Ω alone.
+struct Receptance {
+    omega: f64,
+    harmonics: Vec<Harmonic>,
+    /// Linear response `L` at the nonlinear DOFs (harmonic 1) and `∂L/∂Ω`.
+    l: Vec<C64>,
+    dl: Vec<C64>,
+}
+
+/// The condensed harmonic-balance residual of a [`SparseSystem`] (see the module doc),
+/// with its analytic Jacobian. Unknowns: harmonic-major like [`HarmonicBalance`], over the
+/// nonlinear DOFs only: slot `c` of nonlinear DOF `a` (the `a`-th of
+/// [`SparseSystem::nonlinear_dofs`]) at `c m + a`.
+pub struct CondensedBalance<'a> {
+    system: &'a SparseSystem,
+    aft: HarmonicBalance<'a>,
+    h: usize,
+    m: usize,
+    pattern: SymbolicSparseColMat<usize>,
+    lu_symbolic: SymbolicLu<usize>,
+    /// `K`, `M`, `C` on the union pattern.
+    kv: Vec<f64>,
+    mv: Vec<f64>,
+    cv: Vec<f64>,
+    symmetric: bool,
+    cache: Option<Receptance>,
+    values: Vec<C64>,
+}
+
+/// Positions of `a`'s entries in the union `pattern` (same dimension, sorted columns).
+fn scatter(a: &SparseMatrix, pattern: &SparseMatrix) -> Vec<f64> {
+    let mut v = vec![0.0; pattern.nnz()];
+    let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+    for (i, j, x) in a.triplets() {
+        let col = &ri[cp[j]..cp[j + 1]];
+        let p = col.binary_search(&i).expect("the union holds every entry");
+        v[cp[j] + p] += x;
+    }
+    v
+}
+
+impl<'a> CondensedBalance<'a> {
+    /// Prepares the condensed balance of `system` (at least one nonlinear element) with
+    /// `options.harmonics` harmonics; the AFT uses as many samples as the full balance.
+    pub fn new(system: &'a SparseSystem, options: HbOptions) -> Result<Self, EngineError> {
+        let m = system.nonlinear_dofs().len();
+        if m == 0 {
+            return Err(EngineError::InvalidInput(
+                "the condensed balance needs at least one nonlinear element (the system is linear)"
+                    .into(),
+            ));
+        }
+        let aft = HarmonicBalance::new(system.nonlinear_part(), options)?;
+        let n = system.dofs();
+        let entries: Vec<(usize, usize, f64)> =
+            [system.mass(), system.damping(), system.stiffness()]
+                .iter()
+                .flat_map(|a| a.triplets().map(|(i, j, _)| (i, j, 0.0)))
+                .chain((0..n).map(|i| (i, i, 0.0)))
+                .collect();
+        let union = SparseMatrix::from_triplets(n, &entries)?;
+        let pattern = SymbolicSparseColMat::<usize>::new_checked(
+            n,
+            n,
+            union.col_ptr().to_vec(),
+            None,
+            union.row_idx().to_vec(),
+        );
+        let lu_symbolic = SymbolicLu::try_new(pattern.as_ref())
+            .map_err(|e| EngineError::InvalidInput(format!("sparse LU analysis failed: {e:?}")))?;
+        let symmetric = system.mass().is_symmetric()
+            && system.damping().is_symmetric()
+            && system.stiffness().is_symmetric();
+        Ok(Self {
+            system,
+            aft,
+            h: options.harmonics,
+            m,
+            kv: scatter(system.stiffness(), &union),
+            mv: scatter(system.mass(), &union),
+            cv: scatter(system.damping(), &union),
+            values: vec![C64::new(0.0, 0.0); union.nnz()],
+            pattern,
+            lu_symbolic,
+            symmetric,
+            cache: None,
+        })
+    }
+
+    pub fn system(&self) -> &SparseSystem {
+        self.system
+    }
+    /// Highest harmonic `H`.
+    pub fn harmonics(&self) -> usize {
+        self.h
+    }
+    /// Number of nonlinear DOFs `m`.
+    pub fn nonlinear_dofs(&self) -> usize {
+        self.m
+    }
+
+    /// `y = A x` for a matrix with values `vals` on the union pattern.
+    fn pattern_mul(&self, vals: &[C64], x: &[C64], y: &mut [C64]) {
+        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        y.fill(C64::new(0.0, 0.0));
+        for j in 0..self.system.dofs() {
+            let xj = x[j];
+            if xj == C64::new(0.0, 0.0) {
+                continue;
+            }
+            for p in cp[j]..cp[j + 1] {
+                y[ri[p]] += vals[p] * xj;
+            }
+        }
+    }
+
+    /// Factors `D_k(Ω)` for every harmonic and computes `S_k`, `∂S_k/∂Ω`, `L`, `∂L/∂Ω`
+    /// (skipped when Ω is the cached one).
+    fn prepare(&mut self, omega: f64) -> Result<(), EngineError> {
+        if self.cache.as_ref().is_some_and(|c| c.omega == omega) {
+            return Ok(());
+        }
+        self.cache = None;
+        let n = self.system.dofs();
+        let m = self.m;
+        let nl = self.system.nonlinear_dofs().to_vec();
+        let zero = C64::new(0.0, 0.0);
+        let mut harmonics = Vec::with_capacity(self.h + 1);
+        let (mut l, mut dl) = (vec![zero; m], vec![zero; m]);
+        let singular = |k: usize| {
+            EngineError::Singular(format!(
+                "the dynamic stiffness K - (k Omega)^2 M + i k Omega C is singular at Omega = \
+                 {omega:e}, harmonic k = {k} (an undamped resonance, or a free structure at k = 0)"
+            ))
+        };
+        let mut dvals = vec![zero; self.values.len()];
+        for k in 0..=self.h {
+            let kf = k as f64;
+            let w = kf * omega;
+            for p in 0..self.values.len() {
+                self.values[p] = C64::new(self.kv[p] - w * w * self.mv[p], w * self.cv[p]);
+                dvals[p] = C64::new(-2.0 * kf * w * self.mv[p], kf * self.cv[p]);
+            }
+            let lu = Lu::try_new_with_symbolic(
+                self.lu_symbolic.clone(),
+                SparseColMatRef::new(self.pattern.as_ref(), &self.values),
+            )
+            .map_err(|_| singular(k))?;
+            // U = H E_n, and the forced response u_f = H f for k = 1, in one solve.
+            let cols = m + usize::from(k == 1);
+            let mut u = vec![zero; n * cols];
+            for (a, &d) in nl.iter().enumerate() {
+                u[a * n + d] = C64::new(1.0, 0.0);
+            }
+            if k == 1 {
+                for (i, f) in self.system.forcing().iter().enumerate() {
+                    u[m * n + i] = C64::new(*f, 0.0);
+                }
+            }
+            lu.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut u, n, cols),
+            );
+            if u.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+                return Err(singular(k));
+            }
+            // V = H^T E_n (rows of H): U itself when D_k is (complex) symmetric.
+            let v = if self.symmetric {
+                u[..n * m].to_vec()
+            } else {
+                let mut v = vec![zero; n * m];
+                for (a, &d) in nl.iter().enumerate() {
+                    v[a * n + d] = C64::new(1.0, 0.0);
+                }
+                lu.solve_transpose_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(&mut v, n, m),
+                );
+                v
+            };
+            let hnn = DMatrix::from_fn(m, m, |a, b| u[b * n + nl[a]]);
+            let s = hnn.try_inverse().ok_or_else(|| {
+                EngineError::Singular(format!(
+                    "the receptance at the nonlinear DOFs is singular at Omega = {omega:e}, \
+                     harmonic k = {k}"
+                ))
+            })?;
+            if s.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+                return Err(singular(k));
+            }
+            let mut wcol = vec![zero; n];
+            let vt_times =
+                |vec: &[C64], a: usize| -> C64 { (0..n).map(|i| v[a * n + i] * vec[i]).sum() };
+            // ∂H_nn/∂Ω = −Vᵀ D' U.
+            let mut dh = DMatrix::from_element(m, m, zero);
+            if k > 0 {
+                for b in 0..m {
+                    self.pattern_mul(&dvals, &u[b * n..(b + 1) * n], &mut wcol);
+                    for a in 0..m {
+                        dh[(a, b)] = -vt_times(&wcol, a);
+                    }
+                }
+            }
+            let ds = -(&s * dh * &s);
+            if k == 1 {
+                let uf = &u[m * n..(m + 1) * n];
+                self.pattern_mul(&dvals, uf, &mut wcol);
+                for a in 0..m {
+                    l[a] = uf[nl[a]];
+                    dl[a] = -vt_times(&wcol, a);
+                }
+            }
+            harmonics.push(Harmonic { s, ds, lu });
+        }
+        self.cache = Some(Receptance {
+            omega,
+            harmonics,
+            l,
+            dl,
+        });
+        Ok(())
+    }
+
+    /// Adds the linear part `S_k (X_k − L δ_k1)` into `r` and, when given, its
+    /// derivatives into `jx` (overwritten) and `jo` (overwritten).
+    fn linear_part(&self, x: &[f64], r: &mut [f64], mut jac: Option<(&mut [f64], &mut [f64])>) {
+        let m = self.m;
+        let len = Balance::len(self);
+        let rec = self.cache.as_ref().expect("prepared");
+        if let Some((jx, jo)) = jac.as_mut() {
+            jx.fill(0.0);
+            jo.fill(0.0);
+        }
+        let s0 = &rec.harmonics[0].s;
+        for a in 0..m {
+            for b in 0..m {
+                r[a] += s0[(a, b)].re * x[b];
+            }
+            if let Some((jx, _)) = jac.as_mut() {
+                for b in 0..m {
+                    jx[a * len + b] = s0[(a, b)].re;
+                }
+            }
+        }
+        let mut y = vec![C64::new(0.0, 0.0); m];
+        for k in 1..=self.h {
+            let hk = &rec.harmonics[k];
+            let (ca, sb) = (cos_slot(k) * m, sin_slot(k) * m);
+            for b in 0..m {
+                y[b] = C64::new(x[ca + b], -x[sb + b]);
+                if k == 1 {
+                    y[b] -= rec.l[b];
+                }
+            }
+            for a in 0..m {
+                let mut z = C64::new(0.0, 0.0);
+                for b in 0..m {
+                    z += hk.s[(a, b)] * y[b];
+                }
+                r[ca + a] += z.re;
+                r[sb + a] -= z.im;
+                if let Some((jx, jo)) = jac.as_mut() {
+                    let mut dz = C64::new(0.0, 0.0);
+                    for b in 0..m {
+                        let sab = hk.s[(a, b)];
+                        dz += hk.ds[(a, b)] * y[b];
+                        if k == 1 {
+                            dz -= sab * rec.dl[b];
+                        }
+                        jx[(ca + a) * len + ca + b] = sab.re;
+                        jx[(ca + a) * len + sb + b] = sab.im;
+                        jx[(sb + a) * len + sb + b] = sab.re;
+                        jx[(sb + a) * len + ca + b] = -sab.im;
+                    }
+                    jo[ca + a] += dz.re;
+                    jo[sb + a] -= dz.im;
+                }
+            }
+        }
+    }
+
+    /// The harmonic coefficients of the DOFs `dofs` (any of the system's, in the order
+    /// given; harmonic-major over `dofs.len()` DOFs) at `(X_n, Ω)`: every linear DOF
+    /// solved from its own rows, `X_k = H_k (f δ_k1 + E_n S_k (X_{n,k} − L δ_k1))`
+    /// (at a solution `S_k (X_{n,k} − L δ_k1) = −F_nl,k`); the nonlinear DOFs keep `X_n`.
+    pub fn recover(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        dofs: &[usize],
+    ) -> Result<Vec<f64>, EngineError> {
+        let n = self.system.dofs();
+        if let Some(&d) = dofs.iter().find(|&&d| d >= n) {
+            return Err(EngineError::InvalidInput(format!(
+                "output DOF {d} is out of range (the system has {n} DOFs, counted from 0)"
+            )));
+        }
+        self.prepare(omega)?;
+        let m = self.m;
+        let nd = dofs.len();
+        let mut out = vec![0.0; nd * (2 * self.h + 1)];
+        let nl = self.system.nonlinear_dofs();
+        let rec = self.cache.as_ref().expect("prepared");
+        let zero = C64::new(0.0, 0.0);
+        let mut rhs = vec![zero; n];
+        let mut y = vec![zero; m];
+        for k in 0..=self.h {
+            rhs.fill(zero);
+            if k == 1 {
+                for (i, f) in self.system.forcing().iter().enumerate() {
+                    rhs[i] = C64::new(*f, 0.0);
+                }
+            }
+            for (b, yb) in y.iter_mut().enumerate() {
+                *yb = if k == 0 {
+                    C64::new(x[b], 0.0)
+                } else {
+                    C64::new(x[cos_slot(k) * m + b], -x[sin_slot(k) * m + b])
+                };
+                if k == 1 {
+                    *yb -= rec.l[b];
+                }
+            }
+            let s = &rec.harmonics[k].s;
+            for a in 0..m {
+                rhs[nl[a]] += (0..m).map(|b| s[(a, b)] * y[b]).sum::<C64>();
+            }
+            rec.harmonics[k].lu.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut rhs, n, 1),
+            );
+            for (t, &d) in dofs.iter().enumerate() {
+                if k == 0 {
+                    out[t] = rhs[d].re;
+                } else {
+                    out[cos_slot(k) * nd + t] = rhs[d].re;
+                    out[sin_slot(k) * nd + t] = -rhs[d].im;
+                }
+            }
+        }
+        // The nonlinear DOFs exactly as given (the solve reproduces them to rounding).
+        for (t, &d) in dofs.iter().enumerate() {
+            if let Ok(a) = nl.binary_search(&d) {
+                for c in 0..2 * self.h + 1 {
+                    out[c * nd + t] = x[c * m + a];
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Largest relative difference between the analytic Jacobian and central finite
+    /// differences at `(X, Ω)`: `max |J − J_fd| / max(1, max |J|)`.
+    pub fn check_jacobian(&mut self, x: &[f64], omega: f64) -> f64 {
+        let len = Balance::len(self);
+        let (mut r, mut jx, mut jo) = (vec![0.0; len], vec![0.0; len * len], vec![0.0; len]);
+        self.residual_jacobian(x, omega, &mut r, &mut jx, &mut jo);
+        let scale = jx.iter().chain(&jo).fold(1.0f64, |m, v| m.max(v.abs()));
+        let (mut rp, mut rm) = (vec![0.0; len], vec![0.0; len]);
+        let mut xp = x.to_vec();
+        let mut worst = 0.0f64;
+        for col in 0..=len {
+            let h;
+            if col < len {
+                h = 1e-6 * x[col].abs().max(1e-3);
+                xp[col] = x[col] + h;
+                self.residual(&xp, omega, &mut rp);
+                xp[col] = x[col] - h;
+                self.residual(&xp, omega, &mut rm);
+                xp[col] = x[col];
+            } else {
+                h = 1e-6 * omega.abs().max(1e-3);
+                self.residual(x, omega + h, &mut rp);
+                self.residual(x, omega - h, &mut rm);
+            }
+            for row in 0..len {
+                let fd = (rp[row] - rm[row]) / (2.0 * h);
+                let an = if col < len {
+                    jx[row * len + col]
+                } else {
+                    jo[row]
+                };
+                worst = worst.max((fd - an).abs() / scale);
+            }
+        }
+        worst
+    }
+}
+
+impl Balance for CondensedBalance<'_> {
+    fn len(&self) -> usize {
+        self.m * (2 * self.h + 1)
+    }
+    fn residual_scale(&self) -> f64 {
+        let force = self
+            .system
+            .forcing()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        if force > 0.0 {
+            force
+        } else {
+            1.0
+        }
+    }
+    /// A singular dynamic stiffness at Ω gives a residual of NaN (Newton then fails).
+    fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
+        r.fill(0.0);
+        if self.prepare(omega).is_err() {
+            r.fill(f64::NAN);
+            return;
+        }
+        self.linear_part(x, r, None);
+        self.aft.add_nonlinear(x, omega, r);
+    }
+    fn residual_jacobian(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        r: &mut [f64],
+        jx: &mut [f64],
+        jo: &mut [f64],
+    ) {
+        r.fill(0.0);
+        if self.prepare(omega).is_err() {
+            r.fill(f64::NAN);
+            jx.fill(f64::NAN);
+            jo.fill(f64::NAN);
+            return;
+        }
+        self.linear_part(x, r, Some((&mut *jx, &mut *jo)));
+        self.aft.add_nonlinear_jacobian(x, omega, r, jx, jo);
+    }
+    fn set_nonlinear_scale(&mut self, scale: f64) {
+        self.aft.set_nonlinear_scale(scale);
+    }
+    fn linear_solution(&mut self, omega: f64) -> Result<Vec<f64>, EngineError> {
+        self.prepare(omega)?;
+        let m = self.m;
+        let mut x = vec![0.0; Balance::len(self)];
+        let rec = self.cache.as_ref().expect("prepared");
+        for a in 0..m {
+            x[cos_slot(1) * m + a] = rec.l[a].re;
+            x[sin_slot(1) * m + a] = -rec.l[a].im;
+        }
+        Ok(x)
+    }
+}
+
+/// Largest full size `N (2H + 1)` for which the condensed response's stability is
+/// computed by Hill's method on the full system (dense, `O((N(2H+1))³)` per point).
+pub const FULL_STABILITY_LIMIT: usize = 400;
+
+/// Stability of a condensed response computed on the full system.
+#[derive(Debug, Clone)]
+pub struct FullStability {
+    /// Floquet data per branch point.
+    pub floquet: Vec<Floquet>,
+    /// Located bifurcations; their `x` holds the full coefficients (all `N` DOFs).
+    pub bifurcations: Vec<Bifurcation>,
+}
+
+/// A condensed frequency response.
+#[derive(Debug, Clone)]
+pub struct CondensedResponse {
+    pub harmonics: usize,
+    /// The branch; each point's `x` holds the nonlinear DOFs' coefficients.
+    pub branch: Branch,
+    /// `None` when skipped or when the full system is above [`FULL_STABILITY_LIMIT`].
+    pub stability: Option<FullStability>,
+}
+
+impl CondensedResponse {
+    pub fn points(&self) -> &[BranchPoint] {
+        &self.branch.points
+    }
+    /// Stability of point `i`, if computed.
+    pub fn stable(&self, i: usize) -> Option<bool> {
+        self.stability
+            .as_ref()
+            .and_then(|s| s.floquet.get(i))
+            .map(|f| f.stable)
+    }
+}
+
+/// The frequency response of `system` by the condensed balance and pseudo-arclength
+/// continuation; unless `options.skip_stability`, Hill stability and located bifurcations
+/// on the full system at the recovered coefficients when `N (2H + 1) ≤`
+/// [`FULL_STABILITY_LIMIT`] (otherwise `stability` is `None`).
+pub fn frequency_response(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    on_point: impl FnMut(&BranchPoint),
+) -> Result<CondensedResponse, EngineError> {
+    let mut balance = CondensedBalance::new(system, options.hb)?;
+    let branch = trace_branch(&mut balance, options.continuation, on_point)?;
+    let full_size = system.dofs() * (2 * options.hb.harmonics + 1);
+    let stability = if options.skip_stability || full_size > FULL_STABILITY_LIMIT {
+        None
+    } else {
+        Some(full_stability(&mut balance, options, &branch)?)
+    };
+    Ok(CondensedResponse {
+        harmonics: options.hb.harmonics,
+        branch,
+        stability,
+    })
+}
+
+/// Hill's method and bifurcation location on the full system along a condensed branch.
+fn full_stability(
+    balance: &mut CondensedBalance<'_>,
+    options: &FrfOptions,
+    branch: &Branch,
+) -> Result<FullStability, EngineError> {
+    let system = balance.system();
+    let n = system.dofs();
+    let all: Vec<usize> = (0..n).collect();
+    let nl = system.nonlinear_dofs().to_vec();
+    let m = nl.len();
+    let full = system.to_dense()?;
+    let mut hb = HarmonicBalance::new(&full, options.hb)?;
+    let slots = 2 * options.hb.harmonics + 1;
+    let xs = branch
+        .points
+        .iter()
+        .map(|p| balance.recover(&p.x, p.omega, &all))
+        .collect::<Result<Vec<_>, _>>()?;
+    let floquet = branch
+        .points
+        .iter()
+        .zip(&xs)
+        .map(|(p, x)| hill(&mut hb, x, p.omega))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    let mut points = Vec::with_capacity(xs.len());
+    for (p, x) in branch.points.iter().zip(xs) {
+        // The full tangent projects onto the condensed one, so the condensed tangent
+        // embedded (linear DOFs zero) orients it.
+        let mut seed = vec![0.0; n * slots + 1];
+        for c in 0..slots {
+            for a in 0..m {
+                seed[c * n + nl[a]] = p.tangent[c * m + a];
+            }
+        }
+        seed[n * slots] = p.omega_slope();
+        let tangent = corrector.tangent(&x, p.omega, &seed)?;
+        points.push(BranchPoint {
+            omega: p.omega,
+            x,
+            tangent,
+            step: p.step,
+        });
+    }
+    let bifurcations = detect_and_locate(&mut corrector, &points, &floquet);
+    Ok(FullStability {
+        floquet,
+        bifurcations,
+    })
+}
+
+/// `max_t |q_dof(t)|` at a condensed solution (recovered when `dof` carries no nonlinear
+/// element).
+pub fn dof_amplitude(
+    balance: &mut CondensedBalance<'_>,
+    x: &[f64],
+    omega: f64,
+    dof: usize,
+) -> Result<f64, EngineError> {
+    let h = balance.harmonics();
+    match balance.system().nonlinear_dofs().binary_search(&dof) {
+        Ok(a) => Ok(max_abs(x, balance.nonlinear_dofs(), h, a)),
+        Err(_) => Ok(max_abs(&balance.recover(x, omega, &[dof])?, 1, h, 0)),
+    }
+}
+
+/// The local maxima of `max |q_dof|` along a condensed branch, each refined by a
+/// golden-section search on the arclength between its neighbouring points (as
+/// [`crate::frf::peaks`]); `x` of a peak holds the nonlinear DOFs' coefficients.
+pub fn peaks(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    branch: &Branch,
+    dof: usize,
+) -> Result<Vec<Peak>, EngineError> {
+    let mut balance = CondensedBalance::new(system, options.hb)?;
+    let pts = &branch.points;
+    let values = pts
+        .iter()
+        .map(|p| dof_amplitude(&mut balance, &p.x, p.omega, dof))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut corrector = Corrector::new(&mut balance, options.continuation)?;
+    let mut found = Vec::new();
+    for i in 1..pts.len().saturating_sub(1) {
+        if !(values[i] > values[i - 1] && values[i] >= values[i + 1]) {
+            continue;
+        }
+        let from = &pts[i - 1];
+        let (mut lo, mut hi) = (0.0, pts[i].step + pts[i + 1].step);
+        let mut best = Peak {
+            omega: pts[i].omega,
+            amplitude: values[i],
+            x: pts[i].x.clone(),
+            near_point: i,
+        };
+        let mut eval = |s: f64, best: &mut Peak| -> f64 {
+            match corrector.step(&from.x, from.omega, &from.tangent, s) {
+                Ok((x, omega, _)) => match dof_amplitude(corrector.hb(), &x, omega, dof) {
+                    Ok(v) => {
+                        if v > best.amplitude {
+                            *best = Peak {
+                                omega,
+                                amplitude: v,
+                                x,
+                                near_point: i,
+                            };
+                        }
+                        v
+                    }
+                    Err(_) => f64::NEG_INFINITY,
+                },
+                Err(_) => f64::NEG_INFINITY,
+            }
+        };
+        const GOLD: f64 = 0.618_033_988_749_894_8;
+        let (mut a, mut b) = (hi - GOLD * (hi - lo), lo + GOLD * (hi - lo));
+        let (mut fa, mut fb) = (eval(a, &mut best), eval(b, &mut best));
+        for _ in 0..30 {
+            if fa > fb {
+                hi = b;
+                (b, fb) = (a, fa);
+                a = hi - GOLD * (hi - lo);
+                fa = eval(a, &mut best);
+            } else {
+                lo = a;
+                (a, fa) = (b, fb);
+                b = lo + GOLD * (hi - lo);
+                fb = eval(b, &mut best);
+            }
+        }
+        found.push(best);
+    }
+    Ok(found)
+}
