@@ -244,7 +244,10 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let e = |t: &str| parse(t).err().expect(t).to_string();
+        let e = |t: &str| match parse(t) {
+            Err(EngineError::InvalidInput(m)) => m,
+            other => panic!("{t}: {other:?}"),
+        };
         let h = "%%MatrixMarket matrix coordinate real general\n";
         assert!(e("").contains("line 1"));
         assert!(e("%%MatrixMarket matrix array real general\n2 2\n").contains("coordinate"));
