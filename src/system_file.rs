@@ -45,6 +45,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use nppf_engine::nalgebra::DMatrix;
+use nppf_engine::sparse::{modal_damping, SparseMatrix, SparseSystem};
 use nppf_engine::system::{MechanicalSystem, NonlinearElement, MAX_EXPONENT};
 use nppf_engine::EngineError;
 use serde::Deserialize;
@@ -52,9 +53,9 @@ use serde::Deserialize;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SystemFile {
-    mass: Vec<Vec<f64>>,
-    damping: Vec<Vec<f64>>,
-    stiffness: Vec<Vec<f64>>,
+    mass: toml::Value,
+    damping: toml::Value,
+    stiffness: toml::Value,
     force: Vec<f64>,
     #[serde(default)]
     cubic: Vec<Spring>,
@@ -210,19 +211,131 @@ fn engine_message(e: EngineError) -> anyhow::Error {
     }
 }
 
-/// Parses and checks a system file's text.
-pub fn parse(text: &str) -> Result<LoadedSystem> {
+/// A matrix key as written: rows, or the path of a Matrix Market file (relative to the
+/// system file's folder, `base`).
+fn matrix_value(name: &str, value: &toml::Value, base: &Path) -> Result<(SparseMatrix, bool)> {
+    match value {
+        toml::Value::String(file) => {
+            let path = base.join(file);
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("{name}: cannot read the Matrix Market file {file}"))?;
+            let m = nppf_engine::matrix_market::parse(&text)
+                .and_then(|c| c.to_matrix())
+                .map_err(|e| anyhow::anyhow!("{name}: {file}: {}", engine_message(e)))?;
+            Ok((m, true))
+        }
+        toml::Value::Array(rows) => {
+            let mut out = Vec::with_capacity(rows.len());
+            for (i, r) in rows.iter().enumerate() {
+                let toml::Value::Array(r) = r else {
+                    bail!("{name}[{i}]: expected a row (a list of numbers)");
+                };
+                let mut row = Vec::with_capacity(r.len());
+                for (j, v) in r.iter().enumerate() {
+                    row.push(match v {
+                        toml::Value::Float(x) => *x,
+                        toml::Value::Integer(k) => *k as f64,
+                        _ => bail!("{name}[{i}][{j}]: expected a number"),
+                    });
+                }
+                out.push(row);
+            }
+            Ok((
+                SparseMatrix::from_dense(&matrix(name, &out)?).map_err(engine_message)?,
+                false,
+            ))
+        }
+        _ => bail!(
+            "{name}: expected the rows [[...], ...] or the path of a Matrix Market file (a string)"
+        ),
+    }
+}
+
+/// A finite number from TOML, naming `key`.
+fn number(key: &str, v: &toml::Value) -> Result<f64> {
+    let x = match v {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(k) => *k as f64,
+        _ => bail!("{key}: expected a number"),
+    };
+    if !x.is_finite() {
+        bail!("{key}: must be a finite number, got {x}");
+    }
+    Ok(x)
+}
+
+/// The damping key: rows, a Matrix Market file, `{ rayleigh = [a, b] }` (C = aM + bK) or
+/// `{ modal = ζ }` / `{ modal = [ζ1, ζ2, ...] }` (every mode, or one ratio per mode).
+fn damping_value(
+    value: &toml::Value,
+    mass: &SparseMatrix,
+    stiffness: &SparseMatrix,
+    base: &Path,
+) -> Result<(SparseMatrix, bool)> {
+    let toml::Value::Table(t) = value else {
+        return matrix_value("damping", value, base);
+    };
+    let n = mass.dim();
+    if stiffness.dim() != n {
+        bail!(
+            "stiffness: the matrix is {0} x {0}, but mass is {n} x {n}",
+            stiffness.dim()
+        );
+    }
+    let keys: Vec<&String> = t.keys().collect();
+    match (keys.as_slice(), t.get("rayleigh"), t.get("modal")) {
+        ([_], Some(toml::Value::Array(ab)), None) if ab.len() == 2 => {
+            let a = number("damping.rayleigh[0]", &ab[0])?;
+            let b = number("damping.rayleigh[1]", &ab[1])?;
+            let c = SparseMatrix::combination(a, mass, b, stiffness).map_err(engine_message)?;
+            Ok((c, false))
+        }
+        ([_], Some(_), None) => bail!("damping.rayleigh: expected [a, b] (C = a M + b K)"),
+        ([_], None, Some(z)) => {
+            let zetas = match z {
+                toml::Value::Array(list) => list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| number(&format!("damping.modal[{i}]"), v))
+                    .collect::<Result<Vec<_>>>()?,
+                other => vec![number("damping.modal", other)?],
+            };
+            let c = modal_damping(mass, stiffness, &zetas)
+                .map_err(|e| anyhow::anyhow!("damping.modal: {}", engine_message(e)))?;
+            Ok((c, false))
+        }
+        _ => bail!(
+            "damping: a table must be {{ rayleigh = [a, b] }} or {{ modal = zeta }} (one key), got {}",
+            keys.iter().map(|k| k.as_str()).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// A system file parsed and checked except for the physical checks.
+struct Parsed {
+    mass: SparseMatrix,
+    damping: SparseMatrix,
+    stiffness: SparseMatrix,
+    force: Vec<f64>,
+    elements: Vec<NonlinearElement>,
+    allow_non_symmetric: bool,
+    analysis: Analysis,
+    from_files: bool,
+}
+
+/// Parses a system file's text; Matrix Market paths are relative to `base`.
+fn parse_parts(text: &str, base: &Path) -> Result<Parsed> {
     let file: SystemFile = toml::from_str(text)
         .map_err(|e| anyhow::anyhow!(nppf_ppf::config::toml_error_message(text, &e)))?;
-    let mass = matrix("mass", &file.mass)?;
-    let damping = matrix("damping", &file.damping)?;
-    let stiffness = matrix("stiffness", &file.stiffness)?;
-    let n = mass.nrows();
+    let (mass, mass_file) = matrix_value("mass", &file.mass, base)?;
+    let (stiffness, stiffness_file) = matrix_value("stiffness", &file.stiffness, base)?;
+    let (damping, damping_file) = damping_value(&file.damping, &mass, &stiffness, base)?;
+    let n = mass.dim();
     for (name, m) in [("damping", &damping), ("stiffness", &stiffness)] {
-        if m.nrows() != n {
+        if m.dim() != n {
             bail!(
                 "{name}: the matrix is {0} x {0}, but mass is {n} x {n}",
-                m.nrows()
+                m.dim()
             );
         }
     }
@@ -263,20 +376,122 @@ pub fn parse(text: &str) -> Result<LoadedSystem> {
                 }),
         )
         .collect();
-    let system = MechanicalSystem::new(mass, damping, stiffness, file.force, elements)
-        .map_err(engine_message)?;
+    let analysis = file.analysis.check(n)?;
+    Ok(Parsed {
+        mass,
+        damping,
+        stiffness,
+        force: file.force,
+        elements,
+        allow_non_symmetric: file.allow_non_symmetric,
+        analysis,
+        from_files: mass_file || stiffness_file || damping_file,
+    })
+}
+
+/// The dense system with the physical checks ([`MechanicalSystem::check_passive`]).
+fn dense(p: &Parsed) -> Result<MechanicalSystem> {
+    let system = MechanicalSystem::new(
+        p.mass.to_dense(),
+        p.damping.to_dense(),
+        p.stiffness.to_dense(),
+        p.force.clone(),
+        p.elements.clone(),
+    )
+    .map_err(engine_message)?;
     system
-        .check_passive(file.allow_non_symmetric)
+        .check_passive(p.allow_non_symmetric)
         .map_err(engine_message)?;
-    let analysis = file.analysis.check(system.dofs())?;
-    Ok(LoadedSystem { system, analysis })
+    Ok(system)
+}
+
+/// Parses and checks a system file's text (Matrix Market paths relative to the current
+/// folder).
+#[cfg(test)]
+pub fn parse(text: &str) -> Result<LoadedSystem> {
+    parse_in(text, Path::new("."))
+}
+
+/// Parses and checks a system file's text, Matrix Market paths relative to `base`.
+fn parse_in(text: &str, base: &Path) -> Result<LoadedSystem> {
+    let p = parse_parts(text, base)?;
+    let system = dense(&p)?;
+    Ok(LoadedSystem {
+        system,
+        analysis: p.analysis,
+    })
 }
 
 /// Reads and checks a system file.
 pub fn load(path: &Path) -> Result<LoadedSystem> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    parse(&text).with_context(|| format!("in {}", path.display()))
+    parse_in(&text, path.parent().unwrap_or(Path::new(".")))
+        .with_context(|| format!("in {}", path.display()))
+}
+
+/// Largest system whose physical checks (definiteness by dense eigenvalues) are done in
+/// full when read sparse; above it only symmetry and the signs of the diagonals are
+/// checked (necessary conditions), since a dense eigenproblem would cost `O(N³)`.
+pub const DENSE_CHECK_DOFS: usize = 200;
+
+/// A system read from a file, kept sparse, with its analysis settings.
+pub struct LoadedSparse {
+    pub system: SparseSystem,
+    pub analysis: Analysis,
+    /// Some matrix came from a Matrix Market file.
+    pub from_files: bool,
+}
+
+/// Reads and checks a system file, keeping its matrices sparse.
+pub fn load_sparse(path: &Path) -> Result<LoadedSparse> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let inner = || -> Result<LoadedSparse> {
+        let p = parse_parts(&text, path.parent().unwrap_or(Path::new(".")))?;
+        let n = p.mass.dim();
+        if n <= DENSE_CHECK_DOFS {
+            dense(&p)?;
+        } else {
+            for (name, m, may_skew) in [
+                ("mass", &p.mass, false),
+                ("damping", &p.damping, p.allow_non_symmetric),
+                ("stiffness", &p.stiffness, p.allow_non_symmetric),
+            ] {
+                if !may_skew && !m.is_symmetric() {
+                    let hint = if name == "mass" {
+                        ""
+                    } else {
+                        " (set allow_non_symmetric = true for gyroscopic or circulatory terms)"
+                    };
+                    bail!("{name}: must be symmetric{hint}");
+                }
+                let positive = name == "mass";
+                if let Some(i) = (0..n).find(|&i| {
+                    let d = m.get(i, i);
+                    if positive {
+                        d <= 0.0
+                    } else {
+                        d < 0.0
+                    }
+                }) {
+                    bail!(
+                        "{name}[{i}][{i}]: a diagonal entry must be {}, got {}",
+                        if positive { "positive" } else { "non-negative" },
+                        num(m.get(i, i))
+                    );
+                }
+            }
+        }
+        let system = SparseSystem::new(p.mass, p.damping, p.stiffness, p.force, p.elements)
+            .map_err(engine_message)?;
+        Ok(LoadedSparse {
+            system,
+            analysis: p.analysis,
+            from_files: p.from_files,
+        })
+    };
+    inner().with_context(|| format!("in {}", path.display()))
 }
 
 #[cfg(test)]

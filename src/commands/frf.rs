@@ -60,6 +60,11 @@ pub struct FrfArgs {
     /// the solutions those starts reach; an isola between two probes is missed either way.
     #[arg(long)]
     pub all: bool,
+    /// Harmonic balance for --system: full (every DOF's harmonics are unknowns), condensed
+    /// (only the DOFs with a nonlinear element; the linear ones solved exactly per
+    /// harmonic, sparse), or auto: condensed above 8 DOFs or with Matrix Market matrices.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub solver: super::frf_condensed::Solver,
     /// Also draw the response to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
@@ -117,6 +122,11 @@ impl Problem {
     }
 
     pub fn frf_options(&self, max_step: f64) -> Result<FrfOptions> {
+        Self::options(self.harmonics, self.omega, max_step)
+    }
+
+    /// The analysis options for `harmonics`, the range `omega` and `--max-step`.
+    pub fn options(harmonics: usize, omega: [f64; 2], max_step: f64) -> Result<FrfOptions> {
         let defaults = ContinuationOptions::default();
         if !(max_step >= defaults.min_step && max_step <= 1.0) {
             bail!(
@@ -127,12 +137,12 @@ impl Problem {
         }
         Ok(FrfOptions {
             hb: HbOptions {
-                harmonics: self.harmonics,
+                harmonics,
                 time_samples: None,
             },
             continuation: ContinuationOptions {
-                omega_start: self.omega[0],
-                omega_end: self.omega[1],
+                omega_start: omega[0],
+                omega_end: omega[1],
                 max_step,
                 initial_step: defaults.initial_step.min(max_step),
                 ..defaults
@@ -213,7 +223,7 @@ pub fn compute(
 }
 
 /// An engine error as one line, its long numbers shortened.
-fn engine_error(e: impl std::fmt::Display) -> anyhow::Error {
+pub(crate) fn engine_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!(short_numbers(&e.to_string()))
 }
 
@@ -239,7 +249,7 @@ fn short_numbers(text: &str) -> String {
     out
 }
 
-fn termination(t: &Termination) -> String {
+pub(crate) fn termination(t: &Termination) -> String {
     match t {
         Termination::Completed => "completed".into(),
         Termination::LeftRange { omega } => format!("left the range at Omega = {}", num(*omega)),
@@ -394,6 +404,11 @@ pub fn figure(problem: &Problem, branches: &[Computed]) -> nppf_plot::Figure {
 
 /// Runs `nppf frf`.
 pub fn run(args: &FrfArgs) -> Result<()> {
+    if let Some(path) = &args.system {
+        if super::frf_condensed::run_if_condensed(args, path)? {
+            return Ok(());
+        }
+    }
     let problem = Problem::from_args(
         &args.ppf,
         args.system.as_ref(),

@@ -2,6 +2,7 @@
 
 pub mod design;
 pub mod frf;
+pub mod frf_condensed;
 pub mod loci;
 pub mod optimize;
 pub mod reproduce;

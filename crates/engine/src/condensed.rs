@@ -28,7 +28,9 @@ use nalgebra::DMatrix;
 use num_complex::Complex;
 
 use crate::bifurcation::{detect_and_locate, Bifurcation};
-use crate::continuation::{trace_branch, Balance, Branch, BranchPoint, Corrector};
+use crate::continuation::{
+    trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
+};
 use crate::frf::{FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
@@ -44,6 +46,8 @@ struct Harmonic {
     /// `∂S_k/∂Ω`.
     ds: DMatrix<C64>,
     lu: Lu<usize, C64>,
+    /// `D_k`'s values on the union pattern.
+    values: Vec<C64>,
 }
 
 /// Everything that depends on Ω alone.
@@ -162,6 +166,51 @@ impl<'a> CondensedBalance<'a> {
         }
     }
 
+    /// Solves `D x = b` in place for the `cols` columns of `b` (column-major, `N` rows)
+    /// with `D`'s values `vals` and LU `lu`, plus one step of iterative refinement
+    /// (`x += D⁻¹ (b − D x)`): the forward error of the plain solve grows with the
+    /// condition number of `D` (about `N²` for a rod), which would otherwise put noise of
+    /// the order of the Newton tolerance into `S` and `L` at `N` ~ 1000.
+    fn solve_refined(
+        &self,
+        lu: &Lu<usize, C64>,
+        vals: &[C64],
+        b: &mut [C64],
+        cols: usize,
+        transpose: bool,
+    ) {
+        let n = self.system.dofs();
+        let rhs = b.to_vec();
+        let solve = |v: &mut [C64]| {
+            let mat = MatMut::from_column_major_slice_mut(v, n, cols);
+            if transpose {
+                lu.solve_transpose_in_place_with_conj(Conj::No, mat);
+            } else {
+                lu.solve_in_place_with_conj(Conj::No, mat);
+            }
+        };
+        solve(b);
+        let mut r = vec![C64::new(0.0, 0.0); n * cols];
+        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        for c in 0..cols {
+            let (x, res) = (&b[c * n..(c + 1) * n], &mut r[c * n..(c + 1) * n]);
+            res.copy_from_slice(&rhs[c * n..(c + 1) * n]);
+            for j in 0..n {
+                for p in cp[j]..cp[j + 1] {
+                    if transpose {
+                        res[j] -= vals[p] * x[ri[p]];
+                    } else {
+                        res[ri[p]] -= vals[p] * x[j];
+                    }
+                }
+            }
+        }
+        solve(&mut r);
+        for (x, d) in b.iter_mut().zip(&r) {
+            *x += d;
+        }
+    }
+
     /// Factors `D_k(Ω)` for every harmonic and computes `S_k`, `∂S_k/∂Ω`, `L`, `∂L/∂Ω`
     /// (skipped when Ω is the cached one).
     fn prepare(&mut self, omega: f64) -> Result<(), EngineError> {
@@ -220,10 +269,7 @@ impl<'a> CondensedBalance<'a> {
                 for (a, &d) in nl.iter().enumerate() {
                     v[a * n + d] = C64::new(1.0, 0.0);
                 }
-                lu.solve_transpose_in_place_with_conj(
-                    Conj::No,
-                    MatMut::from_column_major_slice_mut(&mut v, n, m),
-                );
+                self.solve_refined(&lu, &self.values, &mut v, m, true);
                 v
             };
             let hnn = DMatrix::from_fn(m, m, |a, b| u[b * n + nl[a]]);
@@ -258,7 +304,12 @@ impl<'a> CondensedBalance<'a> {
                     dl[a] = -vt_times(&wcol, a);
                 }
             }
-            harmonics.push(Harmonic { s, ds, lu });
+            harmonics.push(Harmonic {
+                s,
+                ds,
+                lu,
+                values: self.values.clone(),
+            });
         }
         self.cache = Some(Receptance {
             omega,
@@ -373,10 +424,8 @@ impl<'a> CondensedBalance<'a> {
             for a in 0..m {
                 rhs[nl[a]] += (0..m).map(|b| s[(a, b)] * y[b]).sum::<C64>();
             }
-            rec.harmonics[k].lu.solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut rhs, n, 1),
-            );
+            let hk = &rec.harmonics[k];
+            self.solve_refined(&hk.lu, &hk.values, &mut rhs, 1, false);
             for (t, &d) in dofs.iter().enumerate() {
                 if k == 0 {
                     out[t] = rhs[d].re;
@@ -432,6 +481,56 @@ impl<'a> CondensedBalance<'a> {
             }
         }
         worst
+    }
+}
+
+impl CondensedBalance<'_> {
+    /// An estimate of the condition number of the linear part: `‖K‖∞ / min M_ii` over the
+    /// smallest eigenvalue of `K q = λ M q` (30 steps of inverse iteration with the
+    /// factor of `D_0 = K`). The condensed solution is determined by the rounded matrices
+    /// only to a relative `ε κ` (so is the full one, whose residual does not show it), so
+    /// [`frequency_response`] never asks for a Newton tolerance below `10 ε κ`.
+    pub fn condition_estimate(&mut self) -> Result<f64, EngineError> {
+        let n = self.system.dofs();
+        let omega = self.cache.as_ref().map_or(1.0, |c| c.omega);
+        self.prepare(omega)?;
+        let rec = self.cache.as_ref().expect("prepared");
+        let (m, k) = (self.system.mass(), self.system.stiffness());
+        let mut x = vec![C64::new(1.0, 0.0); n];
+        let mut mx = vec![0.0; n];
+        let mut kx = vec![0.0; n];
+        let mut lambda = f64::INFINITY;
+        let h0 = &rec.harmonics[0];
+        for _ in 0..30 {
+            let re: Vec<f64> = x.iter().map(|v| v.re).collect();
+            m.mul_vec(&re, &mut mx);
+            let mut y: Vec<C64> = mx.iter().map(|&v| C64::new(v, 0.0)).collect();
+            self.solve_refined(&h0.lu, &h0.values, &mut y, 1, false);
+            let norm = y.iter().map(|v| v.re * v.re).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            x = y.iter().map(|v| C64::new(v.re / norm, 0.0)).collect();
+            let re: Vec<f64> = x.iter().map(|v| v.re).collect();
+            k.mul_vec(&re, &mut kx);
+            m.mul_vec(&re, &mut mx);
+            let (a, b): (f64, f64) = re
+                .iter()
+                .zip(kx.iter().zip(&mx))
+                .fold((0.0, 0.0), |(a, b), (r, (kv, mv))| (a + r * kv, b + r * mv));
+            lambda = a / b;
+        }
+        let row_sum = |a: &SparseMatrix| {
+            let mut s = vec![0.0f64; n];
+            for (i, _, v) in a.triplets() {
+                s[i] += v.abs();
+            }
+            s.into_iter().fold(0.0f64, f64::max)
+        };
+        let min_mass = (0..n)
+            .map(|i| m.get(i, i).abs())
+            .fold(f64::INFINITY, f64::min);
+        Ok(row_sum(k) / min_mass.max(f64::MIN_POSITIVE) / lambda.abs().max(f64::MIN_POSITIVE))
     }
 }
 
@@ -516,6 +615,9 @@ pub struct CondensedResponse {
     pub branch: Branch,
     /// `None` when skipped or when the full system is above [`FULL_STABILITY_LIMIT`].
     pub stability: Option<FullStability>,
+    /// The Newton tolerance used: the requested one, or `10 ε κ` when larger
+    /// ([`CondensedBalance::condition_estimate`]).
+    pub tolerance: f64,
 }
 
 impl CondensedResponse {
@@ -541,7 +643,8 @@ pub fn frequency_response(
     on_point: impl FnMut(&BranchPoint),
 ) -> Result<CondensedResponse, EngineError> {
     let mut balance = CondensedBalance::new(system, options.hb)?;
-    let branch = trace_branch(&mut balance, options.continuation, on_point)?;
+    let continuation = attainable(&mut balance, options.continuation);
+    let branch = trace_branch(&mut balance, continuation, on_point)?;
     let full_size = system.dofs() * (2 * options.hb.harmonics + 1);
     let stability = if options.skip_stability || full_size > FULL_STABILITY_LIMIT {
         None
@@ -552,7 +655,20 @@ pub fn frequency_response(
         harmonics: options.hb.harmonics,
         branch,
         stability,
+        tolerance: continuation.tolerance,
     })
+}
+
+/// `options` with the tolerance raised to `10 ε κ` when that is larger (at most 1e-6).
+fn attainable(
+    balance: &mut CondensedBalance<'_>,
+    mut options: ContinuationOptions,
+) -> ContinuationOptions {
+    let kappa = balance.condition_estimate().unwrap_or(1.0);
+    options.tolerance = options
+        .tolerance
+        .max((10.0 * f64::EPSILON * kappa).min(1e-6));
+    options
 }
 
 /// Hill's method and bifurcation location on the full system along a condensed branch.
@@ -637,7 +753,8 @@ pub fn peaks(
         .iter()
         .map(|p| dof_amplitude(&mut balance, &p.x, p.omega, dof))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut corrector = Corrector::new(&mut balance, options.continuation)?;
+    let continuation = attainable(&mut balance, options.continuation);
+    let mut corrector = Corrector::new(&mut balance, continuation)?;
     let mut found = Vec::new();
     for i in 1..pts.len().saturating_sub(1) {
         if !(values[i] > values[i - 1] && values[i] >= values[i + 1]) {
