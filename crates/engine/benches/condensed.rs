@@ -1,1 +1,64 @@
-fn main() {}
+//! Condensed harmonic balance: one residual + Jacobian of issue 13's rod (N unit masses,
+//! a cubic spring at the free end, H = 5) at a new Ω (sparse LU of every harmonic's
+//! dynamic stiffness included) and at the cached Ω (the AFT and the small dense part).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nppf_engine::condensed::CondensedBalance;
+use nppf_engine::continuation::Balance;
+use nppf_engine::hb::HbOptions;
+use nppf_engine::sparse::{SparseMatrix, SparseSystem};
+use nppf_engine::system::NonlinearElement;
+use std::hint::black_box;
+
+fn rod(n: usize) -> SparseSystem {
+    let s = (std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
+    let k = 1.0 / (4.0 * s * s);
+    let mut e = Vec::new();
+    for i in 0..n {
+        e.push((i, i, if i == 0 { k } else { 2.0 * k }));
+        if i + 1 < n {
+            e.push((i, i + 1, -k));
+            e.push((i + 1, i, -k));
+        }
+    }
+    let stiffness = SparseMatrix::from_triplets(n, &e).unwrap();
+    let mass = SparseMatrix::identity(n);
+    let damping = SparseMatrix::combination(0.02, &mass, 0.01, &stiffness).unwrap();
+    let mut f = vec![0.0; n];
+    f[0] = 0.1;
+    SparseSystem::new(
+        mass,
+        damping,
+        stiffness,
+        f,
+        vec![NonlinearElement::cubic(0, None, 1.0)],
+    )
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    for n in [20, 1000, 10000] {
+        let sys = rod(n);
+        let mut cb = CondensedBalance::new(&sys, HbOptions::default()).unwrap();
+        let x = cb.linear_solution(1.0).unwrap();
+        let len = cb.len();
+        let (mut r, mut jx, mut jo) = (vec![0.0; len], vec![0.0; len * len], vec![0.0; len]);
+        let mut omega = 1.0;
+        c.bench_function(
+            &format!("condensed_residual_jacobian_new_omega_n{n}"),
+            |b| {
+                b.iter(|| {
+                    omega += 1e-9;
+                    cb.residual_jacobian(black_box(&x), omega, &mut r, &mut jx, &mut jo)
+                })
+            },
+        );
+        c.bench_function(
+            &format!("condensed_residual_jacobian_cached_omega_n{n}"),
+            |b| b.iter(|| cb.residual_jacobian(black_box(&x), omega, &mut r, &mut jx, &mut jo)),
+        );
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
