@@ -709,11 +709,24 @@ fn full_stability(
         }
         seed[n * slots] = p.omega_slope();
         let tangent = corrector.tangent(&x, p.omega, &seed)?;
+        // The pseudo-arclength step from the previous point in the full balance's scaled
+        // variables (bifurcation location brackets by it): the scaled change projected
+        // on the previous unit tangent.
+        let step = points.last().map_or(0.0, |q: &BranchPoint| {
+            let (sx, so) = corrector.scales(&q.x);
+            let dx: f64 =
+                q.x.iter()
+                    .zip(&x)
+                    .zip(&q.tangent)
+                    .map(|((a, b), t)| t * (b - a) / (sx * sx))
+                    .sum();
+            dx + q.omega_slope() * (p.omega - q.omega) / (so * so)
+        });
         points.push(BranchPoint {
             omega: p.omega,
             x,
             tangent,
-            step: p.step,
+            step,
         });
     }
     let bifurcations = detect_and_locate(&mut corrector, &points, &floquet);

@@ -255,23 +255,26 @@ fn chain_of_20_matches_the_full_balance() {
 
 #[test]
 fn stability_and_bifurcations_match_the_full_balance() {
-    let full = chain(3, 1.0, 0.03);
-    let sparse = SparseSystem::from_dense(&full).unwrap();
-    let options = frf_options(false);
-    let reference = frf::frequency_response(&full, &options, |_| {}).unwrap();
-    let response = condensed::frequency_response(&sparse, &options, |_| {}).unwrap();
-    let stability = response
-        .stability
-        .as_ref()
-        .expect("small enough for the full Hill");
-    assert_eq!(stability.floquet.len(), response.points().len());
-    let (a, b) = (&reference.bifurcations, &stability.bifurcations);
-    assert!(!a.is_empty());
-    assert_eq!(a.len(), b.len(), "{a:?}\n{b:?}");
-    for (p, q) in a.iter().zip(b) {
-        assert_eq!(p.kind, q.kind);
-        assert!(p.located && q.located);
-        assert!((p.omega - q.omega).abs() < 1e-6, "{} {}", p.omega, q.omega);
+    // The second case folds sharply at the resonance tip (Ω = 1.408).
+    for (n, force) in [(3, 0.03), (2, 0.1)] {
+        let full = chain(n, 1.0, force);
+        let sparse = SparseSystem::from_dense(&full).unwrap();
+        let options = frf_options(false);
+        let reference = frf::frequency_response(&full, &options, |_| {}).unwrap();
+        let response = condensed::frequency_response(&sparse, &options, |_| {}).unwrap();
+        let stability = response
+            .stability
+            .as_ref()
+            .expect("small enough for the full Hill");
+        assert_eq!(stability.floquet.len(), response.points().len());
+        let (a, b) = (&reference.bifurcations, &stability.bifurcations);
+        assert!(!a.is_empty());
+        assert_eq!(a.len(), b.len(), "{a:?}\n{b:?}");
+        for (p, q) in a.iter().zip(b) {
+            assert_eq!(p.kind, q.kind);
+            assert!(p.located && q.located, "N = {n}: {} {}", p.omega, q.omega);
+            assert!((p.omega - q.omega).abs() < 1e-6, "{} {}", p.omega, q.omega);
+        }
     }
     // Above the limit stability is not computed.
     let big = SparseSystem::from_dense(&chain(40, 1.0, 0.03)).unwrap();
