@@ -66,7 +66,7 @@ fn temp(name: &str) -> std::path::PathBuf {
 fn condensed_and_full_agree_on_a_rod_from_matrix_market_files() {
     let dir = temp("rod");
     let file = rod(&dir, 6, 0.1);
-    for dof in ["0", "7"] {
+    for dof in ["0", "4"] {
         let c = json(&["frf", "--system", &file, "--json", "--output-dof", dof]);
         assert_eq!(c["solver"], "condensed");
         let f = json(&[
