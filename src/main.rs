@@ -7,12 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod commands;
-mod figures;
-mod output;
-mod plots;
-mod progress;
-mod system_file;
+use nppf::{commands, output};
 
 #[derive(Parser)]
 #[command(name = "nppf", version, about, long_about = None)]
@@ -68,12 +63,43 @@ fn main() -> ExitCode {
             // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
             Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
             Err(e) => {
-                output::warnln!("error: {e:#}");
-                ExitCode::FAILURE
+                output::warn(&format!("error: {e:#}"));
+                exit_code(&e)
             }
         }
     });
     code
+}
+
+/// 1 when the computation or a file operation failed (a singular or diverging solve, no
+/// convergence, an unstable simulated loop, a file that could not be read or written); 2
+/// when the input was refused (a flag, a key or a file's content out of its range).
+fn exit_code(e: &anyhow::Error) -> ExitCode {
+    use nppf_engine::EngineError;
+    use nppf_ppf::PpfError;
+    use nppf_testbed::TestbedError;
+    let engine_failure = |e: &EngineError| !matches!(e, EngineError::InvalidInput(_));
+    let failed = e.chain().any(|c| {
+        c.is::<std::io::Error>()
+            || c.is::<nppf_plot::Error>()
+            || c.downcast_ref::<EngineError>().is_some_and(engine_failure)
+            || match c.downcast_ref::<PpfError>() {
+                Some(PpfError::NoConvergence { .. }) => true,
+                Some(PpfError::Engine(e)) => engine_failure(e),
+                _ => false,
+            }
+            || match c.downcast_ref::<TestbedError>() {
+                Some(TestbedError::Unstable { .. }) => true,
+                Some(TestbedError::Signal(e)) => engine_failure(e),
+                Some(TestbedError::Design(PpfError::NoConvergence { .. })) => true,
+                _ => false,
+            }
+    });
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::from(2)
+    }
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -105,7 +131,7 @@ fn output_guard(run: impl FnOnce() -> ExitCode) -> ExitCode {
             Some(message) if message.ends_with(&broken_pipe_text()) => ExitCode::SUCCESS,
             Some(message) => {
                 let message = message.replacen("failed printing to", "cannot write to", 1);
-                output::warnln!("error: {message}");
+                output::warn(&format!("error: {message}"));
                 ExitCode::FAILURE
             }
             None => std::panic::resume_unwind(payload),

@@ -97,14 +97,12 @@ pub fn atomic_write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 /// aside (`.NAME.old-PID-N`), the new one renamed in, then the old one deleted, so the
 /// final name holds one run's whole output at every instant except between the two
 /// renames.
-#[allow(dead_code)] // for `reproduce`, whose owner converts to it
 pub struct AtomicDir {
     target: PathBuf,
     tmp: PathBuf,
     committed: bool,
 }
 
-#[allow(dead_code)]
 impl AtomicDir {
     /// Creates the temporary folder for `target` (the parent folders as needed).
     pub fn new(target: &Path) -> Result<Self> {
@@ -208,6 +206,12 @@ macro_rules! warnln {
 
 #[allow(unused_imports)]
 pub(crate) use {out, outln, warnln};
+
+/// [`warnln!`] for callers outside this crate (the binary): one line on stderr, dropped
+/// when stderr cannot take it.
+pub fn warn(line: &str) {
+    warnln!("{line}");
+}
 
 #[cfg(test)]
 mod tests {

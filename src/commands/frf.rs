@@ -6,7 +6,6 @@
 //! amplitude per DOF) on stdout or `--out FILE`; or `--json`, one object with `branches`,
 //! `bifurcations` and `peaks`.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
@@ -15,15 +14,18 @@ use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::deflation::IsolaSearchOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
+use nppf_engine::isola::DetachedKind;
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use serde_json::{json, Value};
 
+use crate::figures::Cell;
+use crate::output::{outln, warnln};
 use crate::progress::Progress;
 
+use super::num;
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::{num, write_file};
 use crate::system_file::MAX_HARMONICS;
 
 /// Arguments of `nppf frf`.
@@ -47,10 +49,11 @@ pub struct FrfArgs {
     /// Largest continuation step (scaled arclength), from 1e-7 (the smallest step) to 1.
     #[arg(long, default_value_t = 0.1)]
     pub max_step: f64,
-    /// Write the CSV here instead of stdout.
+    /// Write the CSV here instead of stdout (with --json too: the CSV to this file, the
+    /// JSON to stdout).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// Print one JSON object instead of CSV.
+    /// Print one JSON object instead of CSV on stdout.
     #[arg(long)]
     pub json: bool,
     /// Also search for isolas (closed branches the main branch never reaches) at 60 probe
@@ -152,18 +155,81 @@ impl Problem {
     }
 }
 
+/// What a computed branch is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BranchKind {
+    /// Continued from the linear solution at the start of the range.
+    Main,
+    /// A closed branch the main branch never reaches.
+    Isola,
+    /// A branch the main branch never reaches that leaves the range; `start` is how its
+    /// first point ended (its last point's is the branch's termination).
+    Open { start: Termination, complete: bool },
+}
+
+impl BranchKind {
+    /// `main`, `isola` or `detached`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Main => "main",
+            Self::Isola => "isola",
+            Self::Open { .. } => "detached",
+        }
+    }
+}
+
 /// One computed branch with its refined peaks.
 pub struct Computed {
+    pub kind: BranchKind,
     pub response: FrequencyResponse,
     pub peaks: Vec<nppf_engine::frf::Peak>,
 }
 
 impl Computed {
-    fn new(problem: &Problem, options: &FrfOptions, response: FrequencyResponse) -> Result<Self> {
+    fn new(
+        problem: &Problem,
+        options: &FrfOptions,
+        kind: BranchKind,
+        response: FrequencyResponse,
+    ) -> Result<Self> {
         let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
         let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
             .map_err(engine_error)?;
-        Ok(Self { response, peaks })
+        Ok(Self {
+            kind,
+            response,
+            peaks,
+        })
+    }
+
+    /// Whether the whole branch inside the range was traced.
+    fn complete(&self) -> bool {
+        match &self.kind {
+            BranchKind::Open { complete, .. } => *complete,
+            _ => self.response.branch.termination.is_complete(),
+        }
+    }
+
+    /// Why the branch ended, in words (both ends for a detached branch that leaves the range).
+    fn termination(&self) -> String {
+        let last = &self.response.branch.termination;
+        match &self.kind {
+            BranchKind::Open { start, .. } => {
+                let points = self.response.points();
+                let end = |t: &Termination, omega: f64| match t {
+                    Termination::Completed | Termination::LeftRange { .. } => {
+                        format!("leaves the range at Omega = {}", num(omega))
+                    }
+                    other => termination(other),
+                };
+                format!(
+                    "open: one end {}, the other {}",
+                    end(start, points[0].omega),
+                    end(last, points[points.len() - 1].omega)
+                )
+            }
+            _ => termination(last),
+        }
     }
 }
 
@@ -171,9 +237,9 @@ impl Computed {
 #[derive(Debug, Clone, Copy)]
 pub enum IsolaSearch {
     /// The PPF system: every solution of the one-term polynomial
-    /// ([`nppf_ppf::isola::isolas`]).
+    /// ([`nppf_ppf::isola::detached`]).
     Ppf(Normalised, Control),
-    /// Any system: deflated Newton ([`nppf_engine::deflation::isolas`]).
+    /// Any system: deflated Newton ([`nppf_engine::deflation::detached`]).
     General,
 }
 
@@ -181,7 +247,8 @@ pub enum IsolaSearch {
 const ISOLA_PROBES: usize = 60;
 
 /// The main branch from the start of the range (with a spinner on stderr), then, with
-/// `isolas`, the isolas found by that search at [`ISOLA_PROBES`] probe frequencies.
+/// `isolas`, the detached branches (isolas and branches leaving the range) found by that
+/// search at [`ISOLA_PROBES`] probe frequencies.
 pub fn compute(
     problem: &Problem,
     options: &FrfOptions,
@@ -195,12 +262,15 @@ pub fn compute(
     progress.finish();
     let mut detached = match isolas {
         Some(IsolaSearch::Ppf(p, control)) => {
-            nppf_ppf::isola::isolas(&p, control, options, &response, ISOLA_PROBES)
-                .map_err(engine_error)?
+            let progress = Progress::spinner("isola search (one-term balance)");
+            let found = nppf_ppf::isola::detached(&p, control, options, &response, ISOLA_PROBES)
+                .map_err(engine_error)?;
+            progress.finish();
+            found
         }
         Some(IsolaSearch::General) => {
             let progress = Progress::spinner("isola search (deflated Newton)");
-            let found = nppf_engine::deflation::isolas(
+            let found = nppf_engine::deflation::detached(
                 &problem.system,
                 options,
                 &response,
@@ -215,9 +285,16 @@ pub fn compute(
         }
         None => Vec::new(),
     };
-    let mut all = vec![Computed::new(problem, options, response)?];
-    for r in detached.drain(..) {
-        all.push(Computed::new(problem, options, r)?);
+    let mut all = vec![Computed::new(problem, options, BranchKind::Main, response)?];
+    for d in detached.drain(..) {
+        let kind = match d.kind {
+            DetachedKind::Isola => BranchKind::Isola,
+            DetachedKind::Open => BranchKind::Open {
+                complete: d.is_complete(),
+                start: d.start,
+            },
+        };
+        all.push(Computed::new(problem, options, kind, d.response)?);
     }
     Ok(all)
 }
@@ -263,7 +340,8 @@ pub(crate) fn termination(t: &Termination) -> String {
     }
 }
 
-/// The JSON object of `nppf frf --json`: branch 0 is the main branch, the others isolas.
+/// The JSON object of `nppf frf --json`: branch 0 is the main branch, the others detached
+/// branches (`kind`: `isola` when closed, `detached` when it leaves the range).
 pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let branch = |id: usize, c: &Computed| {
@@ -284,9 +362,10 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
             .collect();
         json!({
             "id": id,
-            "isola": id > 0,
-            "complete": r.branch.termination.is_complete(),
-            "termination": termination(&r.branch.termination),
+            "kind": c.kind.name(),
+            "isola": c.kind == BranchKind::Isola,
+            "complete": c.complete(),
+            "termination": c.termination(),
             "points": points,
         })
     };
@@ -322,13 +401,29 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
         "branches": branches.iter().enumerate().map(|(id, c)| branch(id, c)).collect::<Vec<_>>(),
         "bifurcations": bifurcations,
         "peaks": peaks,
-        "maximum": maximum(problem, branches),
+        "maximum": maximum(problem, branches).to_json(),
     })
+}
+
+/// The largest response over the range on any branch.
+#[derive(Debug, Clone, Copy)]
+pub struct Maximum {
+    pub omega: f64,
+    pub amplitude: f64,
+    /// At an end of the range, the response still rising towards it: a resonance lies
+    /// beyond the range.
+    pub at_range_end: bool,
+}
+
+impl Maximum {
+    fn to_json(self) -> Value {
+        json!({ "omega": self.omega, "amplitude": self.amplitude, "at_range_end": self.at_range_end })
+    }
 }
 
 /// The largest response over the range on any branch: the highest peak, or a range end
 /// when the response is still rising there (a resonance beyond the range).
-fn maximum(problem: &Problem, branches: &[Computed]) -> Value {
+pub fn maximum(problem: &Problem, branches: &[Computed]) -> Maximum {
     let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
     let (omega, amplitude, at_end) = branches
         .iter()
@@ -351,15 +446,48 @@ fn maximum(problem: &Problem, branches: &[Computed]) -> Value {
             }
         });
     let at_range_end = at_end && problem.omega.iter().any(|&w| (w - omega).abs() < 1e-12);
-    json!({ "omega": omega, "amplitude": amplitude, "at_range_end": at_range_end })
+    Maximum {
+        omega,
+        amplitude,
+        at_range_end,
+    }
 }
 
-/// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...`.
+/// The stderr warning for a response still rising at an end of the range: where, and an
+/// `--omega` twice as wide on that side.
+fn beyond_range_warning(problem: &Problem, m: &Maximum) -> Option<String> {
+    if !m.at_range_end {
+        return None;
+    }
+    let [a, b] = problem.omega;
+    let (lo, hi) = (a.min(b), a.max(b));
+    // Twice as wide on the side of the maximum (and still above 0 from a positive start).
+    let (lo, hi) = if (m.omega - hi).abs() <= (m.omega - lo).abs() {
+        (lo, hi + (hi - lo))
+    } else if lo > 0.0 {
+        ((lo - (hi - lo)).max(0.5 * lo), hi)
+    } else {
+        (lo - (hi - lo), hi)
+    };
+    let wider = if a <= b { [lo, hi] } else { [hi, lo] };
+    Some(format!(
+        "warning: the largest response ({}) is at the range's end, Omega = {}, still rising: a \
+         resonance lies beyond the range; widen --omega (e.g. --omega {}:{})",
+        num(m.amplitude),
+        num(m.omega),
+        num(wider[0]),
+        num(wider[1])
+    ))
+}
+
+/// The CSV of `nppf frf`: `branch,omega,stable,max_<dof>...,h1_<dof>...` (`stable`
+/// 1 or 0, empty where not computed), written by the `csv` crate to `path` or stdout; a
+/// non-finite number is refused before anything is written.
 pub fn write_csv(
-    w: &mut dyn Write,
+    path: Option<&std::path::Path>,
     problem: &Problem,
     branches: &[Computed],
-) -> std::io::Result<()> {
+) -> Result<()> {
     let (n, h) = (problem.system.dofs(), problem.harmonics);
     let names = &problem.dof_names;
     let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -367,19 +495,56 @@ pub fn write_csv(
         .chain(names.iter().map(|s| format!("max_{s}")))
         .chain(names.iter().map(|s| format!("h1_{s}")))
         .collect();
-    writeln!(w, "{}", header.join(","))?;
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut rows = Vec::new();
     for (id, c) in branches.iter().enumerate() {
         let r = &c.response;
         for (i, p) in r.points().iter().enumerate() {
-            let stable = r.stable(i).map_or("", |s| if s { "1" } else { "0" });
-            let maxes = (0..n).map(|k| format!("{:.10e}", max_abs(&p.x, n, h, k)));
-            let h1s = (0..n).map(|k| format!("{:.10e}", amplitude_h1(&p.x, n, k)));
-            let row: Vec<String> = [id.to_string(), format!("{:.10}", p.omega), stable.into()]
+            let stable = r.stable(i).map_or(Cell::Empty, Cell::Flag);
+            let row: Vec<Cell> = [Cell::Number(id as f64), Cell::Number(p.omega), stable]
                 .into_iter()
-                .chain(maxes)
-                .chain(h1s)
+                .chain((0..n).map(|k| Cell::Number(max_abs(&p.x, n, h, k))))
+                .chain((0..n).map(|k| Cell::Number(amplitude_h1(&p.x, n, k))))
                 .collect();
-            writeln!(w, "{}", row.join(","))?;
+            rows.push(row);
+        }
+    }
+    super::finite::write_csv(path, &header, &rows)
+}
+
+/// Refuses a non-finite number anywhere in the JSON of [`to_json`] before it is built
+/// (`serde_json` would print it as `null`).
+fn check_finite(problem: &Problem, branches: &[Computed]) -> Result<()> {
+    let (n, h) = (problem.system.dofs(), problem.harmonics);
+    for c in branches {
+        for p in c.response.points() {
+            super::finite::ensure_finite(std::iter::once(("omega of a point", p.omega)).chain(
+                (0..n).flat_map(|k| {
+                    [
+                        ("amplitude of a point", max_abs(&p.x, n, h, k)),
+                        ("amplitude_h1 of a point", amplitude_h1(&p.x, n, k)),
+                    ]
+                }),
+            ))?;
+        }
+        for b in &c.response.bifurcations {
+            super::finite::ensure_finite(
+                [("omega of a bifurcation", b.omega)]
+                    .into_iter()
+                    .chain((0..n).map(|k| ("amplitude of a bifurcation", max_abs(&b.x, n, h, k))))
+                    .chain(b.critical_multipliers.iter().flat_map(|m| {
+                        [
+                            ("critical_multipliers", m.re),
+                            ("critical_multipliers", m.im),
+                        ]
+                    })),
+            )?;
+        }
+        for p in &c.peaks {
+            super::finite::ensure_finite([
+                ("omega of a peak", p.omega),
+                ("amplitude of a peak", p.amplitude),
+            ])?;
         }
     }
     Ok(())
@@ -392,10 +557,10 @@ pub fn figure(problem: &Problem, branches: &[Computed]) -> nppf_plot::Figure {
     let mut plot =
         crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(name)));
     for (id, c) in branches.iter().enumerate() {
-        let label = if id == 0 {
-            format!("H = {h}")
-        } else {
-            format!("isola {id}")
+        let label = match c.kind {
+            BranchKind::Main => format!("H = {h}"),
+            BranchKind::Isola => format!("isola {id}"),
+            BranchKind::Open { .. } => format!("detached branch {id}"),
         };
         plot.add_response(&c.response, |x| max_abs(x, n, h, d), &label);
     }
@@ -417,6 +582,10 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.output_dof,
     )?;
     let options = problem.frf_options(args.max_step)?;
+    super::distinct_outputs(&[
+        ("--out", args.out.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     if args.all {
         super::warn_isola_resolution(
             [
@@ -434,23 +603,39 @@ pub fn run(args: &FrfArgs) -> Result<()> {
     let computed = compute(&problem, &options, isolas)?;
     let main = &computed[0].response.branch.termination;
     if !main.is_complete() {
-        eprintln!(
+        warnln!(
             "warning: the branch is incomplete ({}); the output holds what was computed",
             termination(main)
         );
     }
+    for c in &computed[1..] {
+        if !c.complete() {
+            warnln!(
+                "warning: a detached branch is incomplete ({}); the output holds what was computed",
+                c.termination()
+            );
+        }
+    }
+    if let Some(w) = beyond_range_warning(&problem, &maximum(&problem, &computed)) {
+        warnln!("{w}");
+    }
+    check_finite(&problem, &computed)?;
     if let Some(path) = &args.plot {
         crate::plots::save(&figure(&problem, &computed), path)?;
     }
+    // --out is the CSV file, --json what stdout holds: with both, the CSV goes to the
+    // file and the JSON to stdout.
+    if let Some(path) = &args.out {
+        write_csv(Some(path), &problem, &computed)?;
+    }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&to_json(&problem, &computed))?
-        );
-    } else if let Some(path) = &args.out {
-        write_file(path, |w| write_csv(w, &problem, &computed))?;
-    } else {
-        write_csv(&mut std::io::stdout().lock(), &problem, &computed)?;
+        )
+        .map_err(super::finite::stdout_error)?;
+    } else if args.out.is_none() {
+        write_csv(None, &problem, &computed)?;
     }
     Ok(())
 }
