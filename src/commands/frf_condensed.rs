@@ -44,12 +44,9 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     if args.solver == Solver::Full {
         return Ok(false);
     }
-    let given = args.ppf.given();
-    if !given.is_empty() {
-        bail!(
-            "{}: not used with --system (the file defines the whole system)",
-            given.join(", ")
-        );
+    if !args.ppf.given().is_empty() {
+        // The full path refuses the PPF flags with its message.
+        return Ok(false);
     }
     let loaded = system_file::load_sparse(path)?;
     let sys = &loaded.system;
