@@ -407,7 +407,6 @@ fn dense(p: &Parsed) -> Result<MechanicalSystem> {
 
 /// Parses and checks a system file's text (Matrix Market paths relative to the current
 /// folder).
-#[cfg(test)]
 pub fn parse(text: &str) -> Result<LoadedSystem> {
     parse_in(text, Path::new("."))
 }
