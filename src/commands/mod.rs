@@ -3,6 +3,7 @@
 pub mod design;
 pub mod finite;
 pub mod frf;
+pub mod frf_condensed;
 pub mod loci;
 pub mod optimize;
 pub mod reproduce;
