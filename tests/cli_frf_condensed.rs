@@ -105,7 +105,7 @@ fn condensed_and_full_agree_on_a_rod_from_matrix_market_files() {
     assert!(csv.status.success());
     let text = String::from_utf8(csv.stdout).unwrap();
     assert!(
-        text.starts_with("branch,omega,stable,max_q0,max_q1,"),
+        text.starts_with("\"branch\",\"omega\",\"stable\",\"max_q0\",\"max_q1\","),
         "{}",
         &text[..80]
     );

@@ -2,7 +2,6 @@
 //! ([`nppf_engine::condensed`]): the choice of solver (`--solver`) and the output, in the
 //! CSV and JSON layouts of [`super::frf`].
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{bail, Result};
@@ -14,8 +13,9 @@ use nppf_engine::sparse::SparseSystem;
 use serde_json::{json, Value};
 
 use super::frf::{engine_error, termination, FrfArgs, Problem};
+use super::num;
 use super::system_args::parse_range;
-use super::{num, write_file};
+use crate::figures::Cell;
 use crate::progress::Progress;
 use crate::system_file::{self, MAX_HARMONICS};
 
@@ -126,12 +126,27 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
         path,
         omega,
     )?;
+    super::finite::ensure_finite(
+        out.response
+            .points()
+            .iter()
+            .map(|p| ("omega of a point", p.omega))
+            .chain(
+                out.recovered
+                    .iter()
+                    .flatten()
+                    .map(|&v| ("a harmonic coefficient", v)),
+            ),
+    )?;
+    // As the full path: --out is the CSV file, --json what stdout holds.
+    if let Some(file) = &args.out {
+        out.csv(Some(file))?;
+    }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out.json())?);
-    } else if let Some(file) = &args.out {
-        write_file(file, |w| out.csv(w))?;
-    } else {
-        out.csv(&mut std::io::stdout().lock())?;
+        crate::output::outln!("{}", serde_json::to_string_pretty(&out.json())?)
+            .map_err(super::finite::stdout_error)?;
+    } else if args.out.is_none() {
+        out.csv(None)?;
     }
     Ok(true)
 }
@@ -275,8 +290,9 @@ impl Output {
         json!({ "omega": omega, "amplitude": amplitude, "at_range_end": at_range_end })
     }
 
-    /// `branch,omega,stable,max_<dof>...,h1_<dof>...` over the reported DOFs.
-    fn csv(&self, w: &mut dyn Write) -> std::io::Result<()> {
+    /// `branch,omega,stable,max_<dof>...,h1_<dof>...` over the reported DOFs, to `path`
+    /// or stdout, through the checked writer (finite numbers only).
+    fn csv(&self, path: Option<&std::path::Path>) -> Result<()> {
         let (nr, h) = (self.reported.len(), self.h);
         let names: Vec<String> = self.reported.iter().map(|k| format!("q{k}")).collect();
         let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -284,26 +300,21 @@ impl Output {
             .chain(names.iter().map(|s| format!("max_{s}")))
             .chain(names.iter().map(|s| format!("h1_{s}")))
             .collect();
-        writeln!(w, "{}", header.join(","))?;
-        for (i, (x, p)) in self
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        let rows: Vec<Vec<Cell>> = self
             .recovered
             .iter()
             .zip(self.response.points())
             .enumerate()
-        {
-            let stable = self
-                .response
-                .stable(i)
-                .map_or("", |s| if s { "1" } else { "0" });
-            let maxes = (0..nr).map(|k| format!("{:.10e}", max_abs(x, nr, h, k)));
-            let h1s = (0..nr).map(|k| format!("{:.10e}", amplitude_h1(x, nr, k)));
-            let row: Vec<String> = ["0".to_string(), format!("{:.10}", p.omega), stable.into()]
-                .into_iter()
-                .chain(maxes)
-                .chain(h1s)
-                .collect();
-            writeln!(w, "{}", row.join(","))?;
-        }
-        Ok(())
+            .map(|(i, (x, p))| {
+                let stable = self.response.stable(i).map_or(Cell::Empty, Cell::Flag);
+                [Cell::Number(0.0), Cell::Number(p.omega), stable]
+                    .into_iter()
+                    .chain((0..nr).map(|k| Cell::Number(max_abs(x, nr, h, k))))
+                    .chain((0..nr).map(|k| Cell::Number(amplitude_h1(x, nr, k))))
+                    .collect()
+            })
+            .collect();
+        super::finite::write_csv(path, &header, &rows)
     }
 }
