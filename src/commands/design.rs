@@ -300,8 +300,8 @@ fn table(s: &Summary) -> String {
         )
     };
     for lv in &s.levels {
-        t.push_str(&format!(
-            "  {:<7} {:<8} {:<10} | {} | {:<8} {}\n",
+        let row = format!(
+            "  {:<7} {:<8} {:<10} | {} | {:<8} {}",
             num(lv.force_n * 1e3),
             format!("{:.5}", lv.delta),
             format!(
@@ -312,7 +312,9 @@ fn table(s: &Summary) -> String {
             cols(&lv.lppf, lv.none.at_range_end),
             format!("{:.4}", lv.nppf.beta.unwrap_or(f64::NAN)),
             cols(&lv.nppf, lv.none.at_range_end),
-        ));
+        );
+        t.push_str(row.trim_end());
+        t.push('\n');
     }
     let largest = |v: Option<f64>| v.map_or("none".into(), |x| format!("{} mN", num(x * 1e3)));
     t.push_str(&format!(
