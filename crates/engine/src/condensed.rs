@@ -31,7 +31,7 @@ use crate::bifurcation::{detect_and_locate, Bifurcation};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
-use crate::frf::{FrfOptions, Peak};
+use crate::frf::{refine_peaks, FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
 use crate::stability::{hill, Floquet};
@@ -768,55 +768,7 @@ pub fn peaks(
         .collect::<Result<Vec<_>, _>>()?;
     let continuation = attainable(&mut balance, options.continuation);
     let mut corrector = Corrector::new(&mut balance, continuation)?;
-    let mut found = Vec::new();
-    for i in 1..pts.len().saturating_sub(1) {
-        if !(values[i] > values[i - 1] && values[i] >= values[i + 1]) {
-            continue;
-        }
-        let from = &pts[i - 1];
-        let (mut lo, mut hi) = (0.0, pts[i].step + pts[i + 1].step);
-        let mut best = Peak {
-            omega: pts[i].omega,
-            amplitude: values[i],
-            x: pts[i].x.clone(),
-            near_point: i,
-        };
-        let mut eval = |s: f64, best: &mut Peak| -> f64 {
-            match corrector.step(&from.x, from.omega, &from.tangent, s) {
-                Ok((x, omega, _)) => match dof_amplitude(corrector.hb(), &x, omega, dof) {
-                    Ok(v) => {
-                        if v > best.amplitude {
-                            *best = Peak {
-                                omega,
-                                amplitude: v,
-                                x,
-                                near_point: i,
-                            };
-                        }
-                        v
-                    }
-                    Err(_) => f64::NEG_INFINITY,
-                },
-                Err(_) => f64::NEG_INFINITY,
-            }
-        };
-        const GOLD: f64 = 0.618_033_988_749_894_8;
-        let (mut a, mut b) = (hi - GOLD * (hi - lo), lo + GOLD * (hi - lo));
-        let (mut fa, mut fb) = (eval(a, &mut best), eval(b, &mut best));
-        for _ in 0..30 {
-            if fa > fb {
-                hi = b;
-                (b, fb) = (a, fa);
-                a = hi - GOLD * (hi - lo);
-                fa = eval(a, &mut best);
-            } else {
-                lo = a;
-                (a, fa) = (b, fb);
-                b = lo + GOLD * (hi - lo);
-                fb = eval(b, &mut best);
-            }
-        }
-        found.push(best);
-    }
-    Ok(found)
+    Ok(refine_peaks(&mut corrector, pts, &values, |b, x, omega| {
+        dof_amplitude(b, x, omega, dof).ok()
+    }))
 }

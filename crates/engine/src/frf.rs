@@ -2,7 +2,9 @@
 //! located bifurcations.
 
 use crate::bifurcation::{detect_and_locate, Bifurcation};
-use crate::continuation::{trace_branch, Branch, BranchPoint, ContinuationOptions, Corrector};
+use crate::continuation::{
+    trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
+};
 use crate::hb::{HarmonicBalance, HbOptions};
 use crate::stability::{hill, Floquet};
 use crate::system::MechanicalSystem;
@@ -104,6 +106,22 @@ pub fn peaks(
     let values: Vec<f64> = pts.iter().map(|p| measure(&p.x)).collect();
     let mut hb = HarmonicBalance::new(system, options.hb)?;
     let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+    Ok(refine_peaks(&mut corrector, pts, &values, |_, x, _| {
+        Some(measure(x))
+    }))
+}
+
+/// The local maxima of `values` (a measure at each of `points`, a continued branch), each
+/// refined by a golden-section search on the arclength between its two neighbouring
+/// points, every trial point corrected to the branch by `corrector`;
+/// `measure(balance, x, Ω)` is the measure of a trial point (`None`: not evaluable).
+pub fn refine_peaks<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    points: &[BranchPoint],
+    values: &[f64],
+    mut measure: impl FnMut(&mut B, &[f64], f64) -> Option<f64>,
+) -> Vec<Peak> {
+    let pts = points;
     let mut found = Vec::new();
     for i in 1..pts.len().saturating_sub(1) {
         if !(values[i] > values[i - 1] && values[i] >= values[i + 1]) {
@@ -118,21 +136,21 @@ pub fn peaks(
             near_point: i,
         };
         let mut eval = |s: f64, best: &mut Peak| -> f64 {
-            match corrector.step(&from.x, from.omega, &from.tangent, s) {
-                Ok((x, omega, _)) => {
-                    let v = measure(&x);
-                    if v > best.amplitude {
-                        *best = Peak {
-                            omega,
-                            amplitude: v,
-                            x,
-                            near_point: i,
-                        };
-                    }
-                    v
-                }
-                Err(_) => f64::NEG_INFINITY,
+            let Ok((x, omega, _)) = corrector.step(&from.x, from.omega, &from.tangent, s) else {
+                return f64::NEG_INFINITY;
+            };
+            let Some(v) = measure(corrector.hb(), &x, omega) else {
+                return f64::NEG_INFINITY;
+            };
+            if v > best.amplitude {
+                *best = Peak {
+                    omega,
+                    amplitude: v,
+                    x,
+                    near_point: i,
+                };
             }
+            v
         };
         const GOLD: f64 = 0.618_033_988_749_894_8;
         let (mut a, mut b) = (hi - GOLD * (hi - lo), lo + GOLD * (hi - lo));
@@ -152,5 +170,5 @@ pub fn peaks(
         }
         found.push(best);
     }
-    Ok(found)
+    found
 }
