@@ -445,43 +445,6 @@ impl<'a> CondensedBalance<'a> {
         }
         Ok(out)
     }
-
-    /// Largest relative difference between the analytic Jacobian and central finite
-    /// differences at `(X, Ω)`: `max |J − J_fd| / max(1, max |J|)`.
-    pub fn check_jacobian(&mut self, x: &[f64], omega: f64) -> f64 {
-        let len = Balance::len(self);
-        let (mut r, mut jx, mut jo) = (vec![0.0; len], vec![0.0; len * len], vec![0.0; len]);
-        self.residual_jacobian(x, omega, &mut r, &mut jx, &mut jo);
-        let scale = jx.iter().chain(&jo).fold(1.0f64, |m, v| m.max(v.abs()));
-        let (mut rp, mut rm) = (vec![0.0; len], vec![0.0; len]);
-        let mut xp = x.to_vec();
-        let mut worst = 0.0f64;
-        for col in 0..=len {
-            let h;
-            if col < len {
-                h = 1e-6 * x[col].abs().max(1e-3);
-                xp[col] = x[col] + h;
-                self.residual(&xp, omega, &mut rp);
-                xp[col] = x[col] - h;
-                self.residual(&xp, omega, &mut rm);
-                xp[col] = x[col];
-            } else {
-                h = 1e-6 * omega.abs().max(1e-3);
-                self.residual(x, omega + h, &mut rp);
-                self.residual(x, omega - h, &mut rm);
-            }
-            for row in 0..len {
-                let fd = (rp[row] - rm[row]) / (2.0 * h);
-                let an = if col < len {
-                    jx[row * len + col]
-                } else {
-                    jo[row]
-                };
-                worst = worst.max((fd - an).abs() / scale);
-            }
-        }
-        worst
-    }
 }
 
 impl CondensedBalance<'_> {
