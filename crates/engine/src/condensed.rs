@@ -502,16 +502,7 @@ impl Balance for CondensedBalance<'_> {
         self.m * (2 * self.h + 1)
     }
     fn residual_scale(&self) -> f64 {
-        let force = self
-            .system
-            .forcing()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        if force > 0.0 {
-            force
-        } else {
-            1.0
-        }
+        crate::continuation::forcing_scale(self.system.forcing())
     }
     /// A singular dynamic stiffness at Ω gives a residual of NaN (Newton then fails).
     fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {

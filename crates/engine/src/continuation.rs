@@ -80,21 +80,23 @@ pub trait Balance {
     }
 }
 
+/// [`Balance::residual_scale`] of a system forced by `forcing`: its largest amplitude, or 1
+/// without forcing.
+pub fn forcing_scale(forcing: &[f64]) -> f64 {
+    let force = forcing.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if force > 0.0 {
+        force
+    } else {
+        1.0
+    }
+}
+
 impl Balance for HarmonicBalance<'_> {
     fn len(&self) -> usize {
         HarmonicBalance::len(self)
     }
     fn residual_scale(&self) -> f64 {
-        let force = self
-            .system()
-            .forcing()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        if force > 0.0 {
-            force
-        } else {
-            1.0
-        }
+        forcing_scale(self.system().forcing())
     }
     fn residual(&mut self, x: &[f64], omega: f64, r: &mut [f64]) {
         HarmonicBalance::residual(self, x, omega, r)
