@@ -11,7 +11,7 @@
 //! | [`condensed`] | condensed harmonic balance of a sparse system: the linear DOFs eliminated exactly per harmonic |
 //! | [`sparse`] | sparse matrices and the sparse system with local nonlinearities |
 //! | [`matrix_market`] | Matrix Market coordinate files |
-//! | [`stability`] | Hill's method: Floquet exponents and multipliers |
+//! | [`stability`] | Floquet exponents and multipliers (Hill's method) |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
 //! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and a parameter the system is affine in) |

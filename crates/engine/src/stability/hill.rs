@@ -19,31 +19,9 @@
 use nalgebra::DMatrix;
 use num_complex::Complex;
 
+use super::{Floquet, STABILITY_TOLERANCE};
 use crate::hb::HarmonicBalance;
 use crate::EngineError;
-
-/// Floquet exponents and multipliers of one periodic solution.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Floquet {
-    /// The `2N` selected exponents, sorted by decreasing real part.
-    pub exponents: Vec<Complex<f64>>,
-    /// `e^{λT}` for each exponent, same order.
-    pub multipliers: Vec<Complex<f64>>,
-    /// All exponents have a real part below `tolerance · Ω`.
-    pub stable: bool,
-}
-
-impl Floquet {
-    /// The largest real part of the exponents (positive when unstable).
-    pub fn max_real(&self) -> f64 {
-        self.exponents.first().map_or(f64::NEG_INFINITY, |l| l.re)
-    }
-}
-
-/// Real parts below `STABILITY_TOLERANCE · Ω` count as stable: Hill exponents are accurate
-/// to roughly the truncation error, and exactly neutral modes (undamped systems) should not
-/// flicker between stable and unstable.
-pub const STABILITY_TOLERANCE: f64 = 1e-9;
 
 /// Floquet exponents of the periodic solution `X` at `Ω` by Hill's method.
 pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floquet, EngineError> {
