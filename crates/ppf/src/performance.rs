@@ -21,13 +21,16 @@ use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions,
 use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
 use nppf_engine::isola::DetachedKind;
 use nppf_engine::stability::hill;
+use std::sync::Mutex;
+
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::PpfError;
 use crate::isola::detached;
 use crate::model::{Normalised, Setup};
 use crate::system::{normalised_system, Control};
-use crate::tuning::design::Design;
+use crate::tuning::design::{Design, Level};
 use crate::tuning::forcing::{optimal_beta_search, robust_beta_search, Objective};
 
 /// Two peaks count as equal within this relative difference.
@@ -307,7 +310,7 @@ pub fn predict_one(
 pub fn predict(
     setup: &Setup,
     options: &PredictionOptions,
-    mut progress: impl FnMut(f64),
+    progress: impl FnMut(f64) + Send,
 ) -> Result<Performance, PpfError> {
     if setup.excitation.levels.is_empty() {
         return Err(PpfError::Config(
@@ -338,11 +341,12 @@ pub fn predict(
     let rules = [n.beta_opt_series, n.beta_opt_exact];
     let beta_max = 4.0 * rules[0].max(rules[1]);
     // Progress in units of one response: three per level, and about thirty for each
-    // level's share of a β search.
+    // level's share of a β search. Slot 0 is the robust search, slots `1 + 4 i ..` level
+    // `i`'s search and its three responses.
     const SEARCH: f64 = 30.0;
     let search = matches!(options.beta, BetaRule::Optimal | BetaRule::Robust);
     let total = levels.len() as f64 * if search { 3.0 + SEARCH } else { 3.0 };
-    let mut done = 0.0;
+    let tally = Tally::new(1 + 4 * levels.len(), total, progress);
     let robust = if options.beta == BetaRule::Robust {
         let deltas: Vec<f64> = levels.iter().map(|l| l.delta).collect();
         let share = SEARCH * levels.len() as f64;
@@ -353,53 +357,85 @@ pub fn predict(
             beta_max,
             &rules,
             Objective::Worst,
-            |step| progress(step.fraction() * share / total),
+            |step| tally.set(0, step.fraction() * share),
         )?;
-        done += share;
         Some(r.beta)
     } else {
         None
     };
-    let mut out = Vec::with_capacity(levels.len());
-    for level in &levels {
+    // Levels, and the three controls of a level, are independent: they run in parallel
+    // and are collected in order, so the result is the serial one bit for bit.
+    let level = |i: usize, level: &Level| -> Result<LevelPrediction, PpfError> {
+        let slot = 1 + 4 * i;
         let beta = match options.beta {
             BetaRule::Series => rules[0],
             BetaRule::Exact => rules[1],
             BetaRule::Robust => robust.expect("searched above"),
             BetaRule::Optimal => {
-                let b = optimal_beta_search(
+                optimal_beta_search(
                     &params(level.delta, Control::Nppf, 0.0),
                     &frf,
                     beta_max,
                     &rules,
                     Objective::Worst,
-                    |step| progress((done + step.fraction() * SEARCH) / total),
+                    |step| tally.set(slot, step.fraction() * SEARCH),
                 )?
-                .beta;
-                done += SEARCH;
-                b
+                .beta
             }
         };
-        let mut one = |control| {
+        let one = |k: usize, control| {
             let r = predict_one(&params(level.delta, control, beta), control, options);
-            done += 1.0;
-            progress(done / total);
+            tally.set(slot + k, 1.0);
             r
         };
-        out.push(LevelPrediction {
+        let (none, (lppf, nppf)) = rayon::join(
+            || one(1, Control::None),
+            || rayon::join(|| one(2, Control::Lppf), || one(3, Control::Nppf)),
+        );
+        Ok(LevelPrediction {
             force: level.force,
             delta: level.delta,
-            none: one(Control::None)?,
-            lppf: one(Control::Lppf)?,
-            nppf: one(Control::Nppf)?,
-        });
-    }
+            none: none?,
+            lppf: lppf?,
+            nppf: nppf?,
+        })
+    };
+    let results: Vec<_> = levels
+        .par_iter()
+        .enumerate()
+        .map(|(i, l)| level(i, l))
+        .collect();
+    let out = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Performance {
         setup: setup.clone(),
         design,
         options: *options,
         levels: out,
     })
+}
+
+/// One progress callback shared by parallel tasks: each task sets the units it has done in
+/// its own slot, and the callback sees the sum over `total`.
+struct Tally<F> {
+    state: Mutex<(Vec<f64>, F)>,
+    total: f64,
+}
+
+impl<F: FnMut(f64)> Tally<F> {
+    fn new(slots: usize, total: f64, progress: F) -> Self {
+        Self {
+            state: Mutex::new((vec![0.0; slots], progress)),
+            total,
+        }
+    }
+
+    fn set(&self, slot: usize, units: f64) {
+        // A panic elsewhere poisons the lock; progress is cosmetic, so carry on.
+        let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        state.0[slot] = units;
+        let done: f64 = state.0.iter().sum();
+        (state.1)(done / self.total);
+    }
 }
 
 /// `20 log10(reference / value)`: the reduction in dB of an amplitude.

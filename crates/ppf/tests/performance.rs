@@ -144,3 +144,25 @@ fn an_isola_above_equal_main_peaks_is_not_equal_peaks() {
     assert!(!p.equal_peaks());
     assert!(!perf.summary().levels[0].nppf.equal_peaks);
 }
+
+/// Levels and controls run in parallel (rayon); the result is the serial one bit for bit
+/// (`{:?}` prints every float exactly), and progress ends at 1.
+#[test]
+fn the_parallel_prediction_is_the_serial_one() {
+    let setup = table1_at(&[0.004, 0.0165, 0.020]);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut last = 0.0;
+        let perf = pool
+            .install(|| predict(&setup, &PredictionOptions::default(), |f| last = f))
+            .unwrap();
+        (format!("{:?}", perf.levels), last)
+    };
+    let (serial, serial_end) = run(1);
+    let (parallel, parallel_end) = run(3);
+    assert_eq!(serial, parallel);
+    assert!((serial_end - 1.0).abs() < 1e-12 && (parallel_end - 1.0).abs() < 1e-12);
+}
