@@ -150,3 +150,42 @@ fn reproduce_replaces_only_its_own_folder_and_whole() {
     assert_eq!(siblings, ["notes.txt", "paper"], "temporaries left behind");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The figures run in parallel (rayon): the files of a run on one thread and on three are
+/// the same bytes. fig09's three white-noise estimates run in parallel inside the figure.
+#[test]
+fn a_parallel_reproduction_is_the_serial_one_byte_for_byte() {
+    let only = "fig02,fig04b,fig05c,fig09";
+    let run = |threads: &str| {
+        let dir = std::env::temp_dir().join(format!(
+            "nppf-reproduce-{}-threads-{threads}",
+            std::process::id()
+        ));
+        let out = assert_cmd::Command::cargo_bin("nppf")
+            .unwrap()
+            .env("RAYON_NUM_THREADS", threads)
+            .args(["reproduce", "--out", dir.to_str().unwrap(), "--only", only])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        dir
+    };
+    let (serial, parallel) = (run("1"), run("3"));
+    let mut compared = 0;
+    for panel in only.split(',') {
+        for ext in ["csv", "svg", "png"] {
+            let name = format!("{panel}.{ext}");
+            let a = std::fs::read(serial.join(&name)).unwrap();
+            let b = std::fs::read(parallel.join(&name)).unwrap();
+            assert!(a == b, "{name} differs between one thread and three");
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 12);
+    std::fs::remove_dir_all(&serial).ok();
+    std::fs::remove_dir_all(&parallel).ok();
+}

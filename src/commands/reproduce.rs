@@ -5,6 +5,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
@@ -12,6 +13,7 @@ use clap::Args;
 use nppf_ppf::model::{Setup, TABLE1_PRINTED};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
+use rayon::prelude::*;
 
 use crate::commands::{num, write_file};
 use crate::figures::{self, Output, Section};
@@ -87,18 +89,29 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         dir: folder.path().to_path_buf(),
     };
     let start = Instant::now();
-    let mut progress = Progress::bar("reproduce");
+    // The figures are independent: they run in parallel (rayon), each into its own files,
+    // and their sections are collected in the paper's order.
+    let progress = Mutex::new((Progress::bar("reproduce"), 0usize));
     let total = jobs.len() + 1;
-    let mut sections = Vec::new();
-    for (i, (_, name, job)) in jobs.iter().enumerate() {
-        progress.set_fraction(i as f64 / total as f64);
-        let t = Instant::now();
-        let section = job(&out).map_err(|e| e.context(format!("{name}")))?;
-        warnln!("{name}: {:.1} s", t.elapsed().as_secs_f64());
-        sections.push(section);
-    }
-    progress.set_fraction(jobs.len() as f64 / total as f64);
+    let tick = || {
+        let mut p = progress.lock().unwrap_or_else(|e| e.into_inner());
+        p.1 += 1;
+        let fraction = p.1 as f64 / total as f64;
+        p.0.set_fraction(fraction);
+    };
+    let results: Vec<Result<Section>> = jobs
+        .par_iter()
+        .map(|(_, name, job)| {
+            let t = Instant::now();
+            let section = job(&out).map_err(|e| e.context(format!("{name}")));
+            warnln!("{name}: {:.1} s", t.elapsed().as_secs_f64());
+            tick();
+            section
+        })
+        .collect();
+    let sections = results.into_iter().collect::<Result<Vec<_>>>()?;
     let bandwidth = [Control::Lppf, Control::Nppf].map(|c| figures::fig05::detuning_delta(c));
+    let progress = progress.into_inner().unwrap_or_else(|e| e.into_inner()).0;
     progress.finish();
     let design = Design::from_setup(&Setup::table1())?;
     let mut report = String::from(

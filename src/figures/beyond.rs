@@ -48,9 +48,12 @@ pub fn run_loci(out: &Output) -> Result<Section> {
             Control::Nppf,
         ),
     ];
-    for (i, (label, p, control)) in cases.into_iter().enumerate() {
-        let l = loci(&p, control, &opts, Parameter::Delta, &deltas())?;
-        let bw = equal_peak_bandwidth(&p, control, &opts, &deltas(), l.isola_merge)?;
+    let computed = super::fig08::in_parallel(&cases, |(_, p, control)| {
+        let l = loci(p, *control, &opts, Parameter::Delta, &deltas())?;
+        let bw = equal_peak_bandwidth(p, *control, &opts, &deltas(), l.isola_merge)?;
+        Ok((l, bw))
+    })?;
+    for (i, ((label, _, _), (l, bw))) in cases.into_iter().zip(computed).enumerate() {
         if i < 2 {
             add_loci(&mut fig, &l, CYCLE[i], &format!(", {label}"));
         }
@@ -117,7 +120,8 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
     let mut betas = Vec::new();
     let mut rows = Vec::new();
     let mut at_bound = false;
-    for &delta in &grid {
+    // Each δ is independent: in parallel, collected in order.
+    let found = super::fig08::in_parallel(&grid, |&delta| {
         let lppf = worst_response(&paper_params(delta, 0.0), &opts)?;
         // The rules are evaluated with every isola the search followed in β.
         let found = optimal_beta_search(
@@ -128,6 +132,9 @@ pub fn run_peaks(out: &Output) -> Result<Section> {
             Objective::Worst,
             |_| {},
         )?;
+        Ok((lppf, found))
+    })?;
+    for (&delta, (lppf, found)) in grid.iter().zip(found) {
         let (s37, s36, b, best) = (found.at_rules[0], found.at_rules[1], found.beta, found.peak);
         at_bound |= found.at_bound;
         for (c, v) in curves.iter_mut().zip([lppf, s37, s36, best]) {
@@ -215,7 +222,7 @@ pub fn run_regimes(out: &Output) -> Result<Section> {
         0.0026, 0.0028, 0.003, 0.0035, 0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.01,
     ];
     let grid: Vec<f64> = (0..16).map(|i| 2.2 * i as f64 / 15.0).collect();
-    let found = super::fig08::in_pairs(&deltas, |&delta| {
+    let found = super::fig08::in_parallel(&deltas, |&delta| {
         let l = loci(
             &paper_params(delta, 1.0),
             Control::Nppf,

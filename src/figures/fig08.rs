@@ -8,6 +8,7 @@ use nppf_plot::{Dash, Figure, Line, Rgb, Scale, CYCLE};
 use nppf_ppf::tuning::lppf::fixed_points;
 use nppf_testbed::white_noise::WhiteNoiseOptions;
 use nppf_testbed::{BedConfig, ControllerKind, Peak, TestBed, Tuning};
+use rayon::prelude::*;
 
 use super::{Output, Section};
 use crate::commands::testbed::{fine_grid, local_maxima};
@@ -35,29 +36,14 @@ pub(super) fn bed(tuning: &Tuning) -> Result<TestBed> {
     TestBed::new(config).context("test bed")
 }
 
-/// `run` on each job, two at a time (the 2 cores the reproduction is sized for); the
-/// results in the order of `jobs`, or the first error.
-pub(super) fn in_pairs<J: Sync, T: Send>(
+/// `run` on each job in parallel (rayon's pool, shared with the figures running beside
+/// this one); the results in the order of `jobs`, or the first error in that order.
+pub(super) fn in_parallel<J: Sync, T: Send>(
     jobs: &[J],
-    run: impl Fn(&J) -> Result<T> + Sync,
+    run: impl Fn(&J) -> Result<T> + Sync + Send,
 ) -> Result<Vec<T>> {
-    let mut out = Vec::with_capacity(jobs.len());
-    for pair in jobs.chunks(2) {
-        let done: Vec<Result<T>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = pair.iter().map(|job| scope.spawn(|| run(job))).collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .unwrap_or_else(|_| Err(anyhow::anyhow!("a test-bed run panicked")))
-                })
-                .collect()
-        });
-        for r in done {
-            out.push(r?);
-        }
-    }
-    Ok(out)
+    let done: Vec<Result<T>> = jobs.par_iter().map(run).collect();
+    done.into_iter().collect()
 }
 
 /// "0.0215 m/N at 7.74 Hz, ..." of a peak list.
@@ -290,7 +276,7 @@ pub fn run(out: &Output) -> Result<Section> {
         (10.0, "α/α_opt = 10"),
         (100.0, "α/α_opt = 100"),
     ];
-    let estimates = in_pairs(&jobs, |(ratio, label)| {
+    let estimates = in_parallel(&jobs, |(ratio, label)| {
         let tuning = Tuning {
             alpha_ratio: *ratio,
             ..Tuning::optimal(ControllerKind::Lppf)

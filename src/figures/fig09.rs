@@ -6,7 +6,7 @@ use anyhow::Result;
 use nppf_ppf::tuning::lppf::peak_bound;
 use nppf_testbed::{BedConfig, ControllerKind, Tuning};
 
-use super::fig08::{in_pairs, receptance_panel, white_noise};
+use super::fig08::{in_parallel, receptance_panel, white_noise};
 use super::{Output, Section};
 
 /// The gains, as Figure 3's g = 0.01, 0.05 (Table 1's 39000) and 0.5, with
@@ -38,7 +38,7 @@ pub fn run(out: &Output) -> Result<Section> {
         };
         jobs.push((tuning, format!("g1 = {g1} (g = {:.3})", g1 / stiffness)));
     }
-    let estimates = in_pairs(&jobs, |(tuning, label)| white_noise(tuning, label))?;
+    let estimates = in_parallel(&jobs, |(tuning, label)| white_noise(tuning, label))?;
     s.found.push(
         "bed and test as Figure 8; for each g1 the tuning is redone (μ = 1, α_opt(g) from \
          eq. 14)"

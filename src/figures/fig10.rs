@@ -11,7 +11,7 @@ use nppf_ppf::system::Control;
 use nppf_testbed::sweep::{SweepOptions, SweepSummary};
 use nppf_testbed::{ControllerKind, Tuning};
 
-use super::fig08::{bed, in_pairs, legend_entry, peaks_text, ratio_text, SENSOR_NOISE};
+use super::fig08::{bed, in_parallel, legend_entry, peaks_text, ratio_text, SENSOR_NOISE};
 use super::{paper_params, solve, Cell, Output, Section};
 use crate::commands::testbed::min_max;
 use crate::row;
@@ -149,7 +149,7 @@ fn sweep(tuning: &Tuning, force: f64, label: &str) -> Result<Sweep> {
 /// The sweeps of `jobs` (tuning, force in N, label), in order, two at a time (each holds
 /// about 0.3 GB while it runs).
 pub(super) fn sweeps(jobs: &[(Tuning, f64, String)]) -> Result<Vec<Sweep>> {
-    in_pairs(jobs, |(tuning, force, label)| sweep(tuning, *force, label))
+    in_parallel(jobs, |(tuning, force, label)| sweep(tuning, *force, label))
 }
 
 /// The mean of `x` and of `y` over each of `buckets` consecutive runs of samples.

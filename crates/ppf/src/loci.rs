@@ -24,6 +24,8 @@
 //! [`loci_until_gone`] widens the grid (doubling it, spacing kept) while an isola still
 //! exists at its last value, so that its merge or death is found when it lies beyond.
 
+use std::sync::Mutex;
+
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
@@ -31,6 +33,7 @@ use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::isola::{on_branch, DetachedKind};
 use nppf_engine::locus::{continue_seeds, Family, LocusOptions, LocusPoint, Seed};
 use nppf_engine::EngineError;
+use rayon::prelude::*;
 
 use crate::isola::detached;
 use crate::model::Normalised;
@@ -194,7 +197,7 @@ pub fn loci_until_gone(
     parameter: Parameter,
     (lo, hi, points): (f64, f64, usize),
     limit: f64,
-    on_value: &mut dyn FnMut(f64, usize),
+    on_value: &mut (dyn FnMut(f64, usize) + Send),
 ) -> Result<Loci, EngineError> {
     if !(points >= 2 && lo < hi && hi <= limit) {
         return Err(EngineError::InvalidInput(format!(
@@ -225,7 +228,7 @@ pub fn loci_observed(
     options: &FrfOptions,
     parameter: Parameter,
     grid: &[f64],
-    on_value: &mut dyn FnMut(f64, usize),
+    on_value: &mut (dyn FnMut(f64, usize) + Send),
 ) -> Result<Loci, EngineError> {
     let (Some(&lo), Some(&hi)) = (grid.first(), grid.last()) else {
         return Err(EngineError::InvalidInput("grid: empty".into()));
@@ -260,9 +263,19 @@ pub fn loci_observed(
     let y1 = |x: &[f64]| max_abs(x, at_1.dofs(), h, 0);
     let mut seeds = Vec::new();
     let (mut isolas_at_first, mut isolas_at_last) = (0, 0);
-    for (i, &value) in grid.iter().enumerate() {
-        on_value(value, i);
-        let r = responses(&parameter.set(p, value), control, options)?;
+    // The responses at the grid values are independent: in parallel (rayon), collected in
+    // order, so the seeds and the loci are the serial ones bit for bit.
+    let on_value = Mutex::new(on_value);
+    let computed: Vec<Result<Responses, EngineError>> = grid
+        .par_iter()
+        .enumerate()
+        .map(|(i, &value)| {
+            (on_value.lock().unwrap_or_else(|e| e.into_inner()))(value, i);
+            responses(&parameter.set(p, value), control, options)
+        })
+        .collect();
+    for (i, (&value, r)) in grid.iter().zip(computed).enumerate() {
+        let r = r?;
         if i == 0 {
             isolas_at_first = r.isolas.len();
         }
