@@ -48,6 +48,7 @@ use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions}
 use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::system::MechanicalSystem;
 use nppf_engine::EngineError;
+use rayon::prelude::*;
 
 use crate::isola::isolas;
 use crate::model::Normalised;
@@ -638,9 +639,10 @@ pub fn robust_beta_search(
         range(options),
         objective,
         |beta| {
-            tracked
-                .iter_mut()
-                .try_fold(start, |m, o| Ok(m.max(o.largest(beta)?)))
+            // The δ are independent: in parallel, folded in order (bit-identical).
+            let each: Vec<Result<Largest, EngineError>> =
+                tracked.par_iter_mut().map(|o| o.largest(beta)).collect();
+            each.into_iter().try_fold(start, |m, l| Ok(m.max(l?)))
         },
         progress,
     )
