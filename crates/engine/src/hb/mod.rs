@@ -301,6 +301,11 @@ impl<'a> HarmonicBalance<'a> {
         self.nonlinear_scale = scale;
     }
 
+    /// The factor on every nonlinear force ([`Self::set_nonlinear_scale`]).
+    pub fn nonlinear_scale(&self) -> f64 {
+        self.nonlinear_scale
+    }
+
     /// Evaluates `f_nl` (and, with `jacobian`, its derivatives) at every time sample.
     fn nonlinear_samples(&mut self, jacobian: bool) {
         let n = self.system.dofs();

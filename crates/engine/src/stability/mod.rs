@@ -3,10 +3,13 @@
 //! | module | method |
 //! |---|---|
 //! | [`hill`](mod@hill) | Hill's method on the harmonic-balance Jacobian (the paper's, sec. 2) |
+//! | [`monodromy`](mod@monodromy) | the monodromy matrix of the variational equation along the orbit |
 
 pub mod hill;
+pub mod monodromy;
 
 pub use hill::hill;
+pub use monodromy::monodromy;
 
 use num_complex::Complex;
 
