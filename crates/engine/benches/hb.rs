@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{HarmonicBalance, HbOptions};
-use nppf_engine::stability::hill;
+use nppf_engine::stability::{hill, monodromy};
 use std::hint::black_box;
 
 #[path = "../tests/support/mod.rs"]
@@ -42,6 +42,9 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("hill_exponents", |b| {
         b.iter(|| hill(&mut hb, black_box(&x), 1.1).unwrap())
+    });
+    c.bench_function("monodromy_exponents", |b| {
+        b.iter(|| monodromy(&hb, black_box(&x), 1.1).unwrap())
     });
 }
 

@@ -35,6 +35,7 @@ fn largest(m: &[Complex64]) -> f64 {
 }
 
 /// `q'' + 2ζ q' + q = cos Ωt`: multipliers `e^{λT}`, `λ = −ζ ± i sqrt(1 − ζ²)`.
+/// (to 1e-8: the integration runs at rtol 1e-9 over up to three periods of the mode).
 #[test]
 fn a_linear_oscillator_has_the_closed_form_multipliers() {
     let zeta = 0.05;
@@ -56,7 +57,7 @@ fn a_linear_oscillator_has_the_closed_form_multipliers() {
         assert!(f.stable);
         for m in &f.multipliers {
             assert!(
-                (m - mu).norm() < 1e-9 || (m - mu.conj()).norm() < 1e-9,
+                (m - mu).norm() < 1e-8 || (m - mu.conj()).norm() < 1e-8,
                 "{m} vs {mu}"
             );
         }

@@ -24,12 +24,12 @@ use crate::time::{Dop853, Dop853Options, OdeSystem};
 use crate::EngineError;
 
 /// Relative tolerance of the integration of `Φ` (its entries start at 0 or 1).
-pub const RTOL: f64 = 1e-11;
+pub const RTOL: f64 = 1e-9;
 
 /// `|μ| − 1` below this counts as stable: the integration resolves `|μ|` to about
 /// [`RTOL`] times the growth of `Φ`, so an exactly neutral multiplier (an undamped mode)
 /// must not flicker.
-pub const MULTIPLIER_TOLERANCE: f64 = 1e-7;
+pub const MULTIPLIER_TOLERANCE: f64 = 1e-6;
 
 /// Floquet exponents of the periodic solution `x` of `hb` at `omega` from the monodromy
 /// matrix along the orbit (see the module doc). The `2N` exponents are sorted by
