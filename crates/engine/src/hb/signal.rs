@@ -3,23 +3,34 @@
 
 use super::{cos_slot, sin_slot};
 
+/// `(sin kθ, cos kθ)` for `k = 1, 2, …` from one `sin_cos` by the angle-addition
+/// recurrence (rounding grows like `k ε`, negligible for the harmonics a balance uses).
+fn harmonics_of(theta: f64) -> impl Iterator<Item = (f64, f64)> {
+    let (s1, c1) = theta.sin_cos();
+    std::iter::successors(Some((s1, c1)), move |&(s, c)| {
+        Some((s * c1 + c * s1, c * c1 - s * s1))
+    })
+}
+
 /// `q_dof(θ)` at phase `θ = Ω t` from the coefficients `x` of an `n`-DOF system with
 /// harmonics `1..=h` (layout of [`super::HarmonicBalance`]).
 pub fn time_value(x: &[f64], n: usize, h: usize, dof: usize, theta: f64) -> f64 {
-    (1..=h).fold(x[dof], |acc, k| {
-        let (s, c) = (k as f64 * theta).sin_cos();
-        acc + x[cos_slot(k) * n + dof] * c + x[sin_slot(k) * n + dof] * s
-    })
+    (1..=h)
+        .zip(harmonics_of(theta))
+        .fold(x[dof], |acc, (k, (s, c))| {
+            acc + x[cos_slot(k) * n + dof] * c + x[sin_slot(k) * n + dof] * s
+        })
 }
 
 /// First and second derivatives of `q_dof` with respect to `θ`.
 fn derivatives(x: &[f64], n: usize, h: usize, dof: usize, theta: f64) -> (f64, f64) {
-    (1..=h).fold((0.0, 0.0), |(d1, d2), k| {
-        let kf = k as f64;
-        let (s, c) = (kf * theta).sin_cos();
-        let (a, b) = (x[cos_slot(k) * n + dof], x[sin_slot(k) * n + dof]);
-        (d1 + kf * (b * c - a * s), d2 - kf * kf * (a * c + b * s))
-    })
+    (1..=h)
+        .zip(harmonics_of(theta))
+        .fold((0.0, 0.0), |(d1, d2), (k, (s, c))| {
+            let kf = k as f64;
+            let (a, b) = (x[cos_slot(k) * n + dof], x[sin_slot(k) * n + dof]);
+            (d1 + kf * (b * c - a * s), d2 - kf * kf * (a * c + b * s))
+        })
 }
 
 /// Amplitude `sqrt(a1² + b1²)` of the first harmonic of DOF `dof`.
