@@ -1,0 +1,186 @@
+//! A linear structure with an actuator and a sensor, a cubic stiffness at the actuator,
+//! the controller gain and the excitation levels: what a structure file describes
+//! ([`crate::file`]) and what the design works on ([`crate::design`]).
+
+use nppf_engine::nalgebra::DMatrix;
+
+use crate::beam::Beam;
+use crate::error::{positive, StructureError};
+use crate::modes::{check_symmetric, modes, Modes, PointModal};
+
+/// The controller's gain as given: the dimensional `g1` (eq. 2) or a target normalised
+/// `g` on the targeted mode (eq. 4).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Gain {
+    G1(f64),
+    G(f64),
+}
+
+/// Where a beam's actuator and sensor are (m from the clamp), for reports.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BeamLayout {
+    pub beam: Beam,
+    pub actuator_position: f64,
+    pub sensor_position: f64,
+    /// The modal damping ratio of every mode.
+    pub damping_ratio: f64,
+}
+
+/// `M q'' + C q' + K q + b k3 (bᵀ q)³ = b (F_d cos ω t + g1 u_a)`, the filter driven by
+/// the sensor `cᵀ q`.
+#[derive(Debug, Clone)]
+pub struct Structure {
+    pub mass: DMatrix<f64>,
+    pub damping: DMatrix<f64>,
+    pub stiffness: DMatrix<f64>,
+    /// `b`: the actuator's displacement is `bᵀ q`, its force `F` the load vector `b F`.
+    pub actuator: Vec<f64>,
+    /// `c`: the sensor's displacement `cᵀ q`.
+    pub sensor: Vec<f64>,
+    /// Cubic stiffness `k3` (N/m³) acting at the actuator point.
+    pub k3: f64,
+    pub gain: Gain,
+    /// Force amplitudes F_d (N) of the disturbance at the actuator.
+    pub levels: Vec<f64>,
+    /// The beam it was built from, if any.
+    pub layout: Option<BeamLayout>,
+    /// Every mode of `(M, K)`.
+    pub modes: Modes,
+}
+
+impl Structure {
+    /// A checked structure: `M` symmetric positive definite, `K` symmetric positive
+    /// semi-definite, `C` symmetric with a positive semi-definite part, `b` and `c` of
+    /// the right length and non-zero, `k3 > 0`, the gain positive, every level positive.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        mass: DMatrix<f64>,
+        damping: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        actuator: Vec<f64>,
+        sensor: Vec<f64>,
+        k3: f64,
+        gain: Gain,
+        levels: Vec<f64>,
+        layout: Option<BeamLayout>,
+    ) -> Result<Self, StructureError> {
+        let n = mass.nrows();
+        let modes = modes(&mass, &stiffness)?;
+        check_symmetric("damping", &damping, n)?;
+        let lowest = nppf_engine::nalgebra::SymmetricEigen::new(damping.clone())
+            .eigenvalues
+            .iter()
+            .fold(f64::INFINITY, |m, v| m.min(*v));
+        if lowest < -1e-10 * damping.amax() {
+            return Err(StructureError::invalid(format!(
+                "damping: must be positive semi-definite, but has the eigenvalue {lowest:.6e} (an energy source)"
+            )));
+        }
+        for (key, v) in [("actuator", &actuator), ("sensor", &sensor)] {
+            if v.len() != n || v.iter().any(|x| !x.is_finite()) || v.iter().all(|x| *x == 0.0) {
+                return Err(StructureError::invalid(format!(
+                    "{key}: expected a non-zero, finite vector of {n} entries"
+                )));
+            }
+        }
+        positive("actuator.k3", k3)?;
+        match gain {
+            Gain::G1(g1) => positive("controller.g1", g1).map(|_| ())?,
+            Gain::G(g) => positive("controller.g", g).map(|_| ())?,
+        }
+        for (i, f) in levels.iter().enumerate() {
+            positive(&format!("excitation.levels[{i}]"), *f)?;
+        }
+        Ok(Self {
+            mass,
+            damping,
+            stiffness,
+            actuator,
+            sensor,
+            k3,
+            gain,
+            levels,
+            layout,
+            modes,
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn dofs(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// Whether the sensor measures at the actuator point.
+    pub fn collocated(&self) -> bool {
+        self.actuator == self.sensor
+    }
+
+    /// Mode `r` (from 0) referred to the actuator point ([`Modes::at_point`]).
+    pub fn at_actuator(&self, r: usize) -> PointModal {
+        self.modes.at_point(r, &self.actuator)
+    }
+
+    /// Mode `r` referred to the sensor point.
+    pub fn at_sensor(&self, r: usize) -> PointModal {
+        self.modes.at_point(r, &self.sensor)
+    }
+
+    /// The static flexibility `bᵀ K⁻¹ b` (m/N) at the actuator point, `None` for a
+    /// singular stiffness.
+    pub fn static_flexibility(&self) -> Option<f64> {
+        let b = nppf_engine::nalgebra::DVector::from_column_slice(&self.actuator);
+        let c = nppf_engine::nalgebra::DVector::from_column_slice(&self.sensor);
+        let x = self.stiffness.clone().lu().solve(&b)?;
+        let f = c.dot(&x);
+        f.is_finite().then_some(f)
+    }
+
+    /// Natural frequencies in Hz.
+    pub fn natural_frequencies_hz(&self) -> Vec<f64> {
+        self.modes
+            .omega
+            .iter()
+            .map(|w| w / std::f64::consts::TAU)
+            .collect()
+    }
+
+    /// A beam structure with modal damping `damping_ratio` in every mode, the actuator at
+    /// `actuator_position` and the sensor at `sensor_position` (m from the clamp).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_beam(
+        beam: Beam,
+        damping_ratio: f64,
+        actuator_position: f64,
+        sensor_position: f64,
+        k3: f64,
+        gain: Gain,
+        levels: Vec<f64>,
+    ) -> Result<Self, StructureError> {
+        if !(damping_ratio.is_finite() && (0.0..1.0).contains(&damping_ratio)) {
+            return Err(StructureError::invalid(format!(
+                "beam.damping_ratio: must be in [0, 1), got {damping_ratio}"
+            )));
+        }
+        let (m, k) = beam.mass_stiffness();
+        let b = beam.point("actuator.position", actuator_position)?;
+        let c = beam.point("sensor.position", sensor_position)?;
+        let c_mat = modes(&m, &k)?.modal_damping(&m, damping_ratio);
+        Self::new(
+            m,
+            c_mat,
+            k,
+            b,
+            c,
+            k3,
+            gain,
+            levels,
+            Some(BeamLayout {
+                beam,
+                actuator_position,
+                sensor_position,
+                damping_ratio,
+            }),
+        )
+    }
+}
