@@ -1,0 +1,668 @@
+//! The paper's design on one mode of a structure, checked on the whole structure
+//! (`nppf design --structure FILE --mode R`).
+//!
+//! 1. **Tuning** on mode R's modal parameters at the actuator ([`crate::modes`]):
+//!    `m1 = m_R`, `k_t = k_R`, `ζ = ζ_R`, the structure's `k3`, the gain `g1` (or
+//!    `g1 = g k_R ω_R²` for a target g), then eq. (11), (14), (37)/(36) exactly as
+//!    `nppf design` does (`nppf_ppf::tuning::design::Design`). With a separate sensor the
+//!    loop gain on mode R is `g1 (cᵀφ_R)/(bᵀφ_R)`, and that is what is tuned.
+//! 2. **The single-mode prediction** (`nppf_ppf::performance::predict`), kept beside the
+//!    structure's for comparison; its β per level is the NPPF's on the structure too
+//!    (for the `optimal` and `robust` rules, the β found on the single-mode model).
+//! 3. **The check on the whole structure** ([`crate::closed_loop`]): at every level,
+//!    without control, with the LPPF and with the NPPF, the main branch over the
+//!    normalised range (Ω in units of ω_R) with Hill stability, its peaks, and every
+//!    detached branch found from the one-term solutions of the single-mode model lifted
+//!    onto the structure (the other modes start at rest, Newton brings them in) at the
+//!    probe frequencies, so the worst case is over the main branch and every stable
+//!    part of a detached branch, as for the single-mode design.
+//! 4. **Spillover**: for every other mode up to `max_frequency_hz`, the main branch over
+//!    `[f_j / 1.2, 1.2 f_j]`, its largest response from rest with and without control
+//!    (no detached-branch search there: the other modes' motion is small and close to
+//!    linear at these levels).
+//! 5. **Closed-loop stability**: the poles of the linearised loop (the NPPF's
+//!    linearisation is the LPPF's), their smallest damping ratio, and the gain `g1` at
+//!    which the loop on the structure becomes unstable (for a collocated loop,
+//!    `ω_f² / (bᵀ K⁻¹ b)`, below eq. (20)'s single-mode `ω_f² k_R`: the other modes'
+//!    static flexibility takes part of the margin).
+
+use nppf_engine::continuation::ContinuationOptions;
+use nppf_engine::frf::{frequency_response, peaks, FrfOptions};
+use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
+use nppf_engine::isola::{detached_from, DetachedKind};
+use nppf_engine::stability::hill;
+use nppf_engine::system::MechanicalSystem;
+use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
+use nppf_ppf::one_term::{all_solutions, to_coefficients};
+use nppf_ppf::performance::{
+    equal_peaks, predict, reduction_db, BifurcationSummary, Detached, Extremum, IsolaSummary,
+    LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance, PointSummary,
+    Prediction, PredictionOptions, ResponseSummary, Summary,
+};
+use nppf_ppf::system::Control;
+use nppf_ppf::tuning::design::Design;
+use serde::Serialize;
+
+use crate::closed_loop::{LinearLoop, LoopController, ModalModel, Pole};
+use crate::error::StructureError;
+use crate::structure::{Gain, Structure};
+
+/// Newton iterations refining a lifted one-term solution on the structure.
+const REFINE_ITERATIONS: usize = 40;
+
+/// Half-width factor of each spillover window: `[f_j / SPILLOVER_WINDOW, f_j × it]`.
+pub const SPILLOVER_WINDOW: f64 = 1.2;
+
+/// Options of [`design_structure`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StructureOptions {
+    /// The targeted mode R, from 1.
+    pub mode: usize,
+    /// Harmonics, normalised range (Ω in units of ω_R), β rule, probes.
+    pub prediction: PredictionOptions,
+    /// The top of the spillover range (Hz); `None`: 1.2 × the frequency of mode
+    /// `max(3, R + 2)` (or of the last mode).
+    pub max_frequency_hz: Option<f64>,
+    /// Modes up to this factor times the highest frequency analysed are kept in the
+    /// modal model (with the static correction for the rest).
+    pub model_factor: f64,
+    /// Whether the static correction is added ([`crate::closed_loop`]).
+    pub static_correction: bool,
+}
+
+impl Default for StructureOptions {
+    fn default() -> Self {
+        Self {
+            mode: 1,
+            prediction: PredictionOptions::default(),
+            max_frequency_hz: None,
+            model_factor: 3.0,
+            static_correction: true,
+        }
+    }
+}
+
+/// One controller's response at one level on the structure: the main branch (with its
+/// detached branches) around mode R.
+#[derive(Debug, Clone)]
+pub struct StructureLevel {
+    pub force: f64,
+    pub delta: f64,
+    pub none: Prediction,
+    pub lppf: Prediction,
+    pub nppf: Prediction,
+}
+
+/// The design and its check (module docs); `summary` is what is written out.
+#[derive(Debug, Clone)]
+pub struct StructureDesign {
+    pub summary: StructureSummary,
+    pub model: ModalModel,
+    pub levels: Vec<StructureLevel>,
+    /// The single-mode prediction of the same design.
+    pub sdof: Performance,
+    pub options: StructureOptions,
+}
+
+/// `summary.json` of `nppf design --structure`: the keys of `nppf design`'s summary
+/// (controllers, per-level responses at the actuator, SI units) for the structure, and
+/// the structure's own: modal data, closed-loop stability, spillover, and the
+/// single-mode design's summary beside it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StructureSummary {
+    /// The targeted mode, from 1.
+    pub mode: usize,
+    pub lppf: LppfSummary,
+    pub nppf: NppfSummary,
+    /// ζ_R of the targeted mode.
+    pub zeta: f64,
+    /// f_R (Hz).
+    pub natural_frequency_hz: f64,
+    pub omega_range: [f64; 2],
+    pub harmonics: usize,
+    /// Responses at the actuator around mode R, on the whole structure.
+    pub levels: Vec<LevelSummary>,
+    /// Every pole of the linearised loop with the LPPF (and so the NPPF) in the open
+    /// left half-plane.
+    pub closed_loop_stable: bool,
+    pub closed_loop: ClosedLoopSummary,
+    pub spillover: Vec<SpilloverSummary>,
+    pub structure: StructureInfo,
+    /// The same design predicted on the single-mode model (`nppf design`'s summary).
+    pub single_mode: Summary,
+}
+
+/// The structure and its reduced model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StructureInfo {
+    pub dofs: usize,
+    pub collocated: bool,
+    /// Every mode's natural frequency (Hz).
+    pub natural_frequencies_hz: Vec<f64>,
+    /// Modal mass and stiffness of each mode at the actuator (`None` at a node).
+    pub modal_mass: Vec<Option<f64>>,
+    pub modal_stiffness: Vec<Option<f64>>,
+    pub damping_ratios: Vec<f64>,
+    /// `cᵀ K⁻¹ b` (m/N).
+    pub static_flexibility_m_per_n: Option<f64>,
+    /// The modes of the modal model, from 1.
+    pub modes_in_model: Vec<usize>,
+    /// The static correction's pseudo-frequency (Hz), when it is in the model.
+    pub static_correction_hz: Option<f64>,
+}
+
+/// The linearised closed loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClosedLoopSummary {
+    pub min_damping_ratio: f64,
+    pub poles: Vec<Pole>,
+    /// The structure alone: smallest damping ratio.
+    pub open_loop_min_damping_ratio: f64,
+    /// The gain at which the loop on the structure becomes unstable.
+    pub g1_max: Option<f64>,
+    /// Eq. (20)'s single-mode limit `ω_f² k_R` (collocated), for comparison.
+    pub g1_max_single_mode: f64,
+}
+
+/// One other mode's peak with and without control.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpilloverSummary {
+    /// From 1.
+    pub mode: usize,
+    pub frequency_hz: f64,
+    pub levels: Vec<SpilloverLevel>,
+}
+
+/// A spillover mode at one level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpilloverLevel {
+    pub force_n: f64,
+    pub none: PointSummary,
+    pub lppf: PointSummary,
+    pub nppf: PointSummary,
+    /// `20 log10(none / controlled)` (negative: the controller amplifies the mode).
+    pub lppf_reduction_db: f64,
+    pub nppf_reduction_db: f64,
+}
+
+/// `max |y1|` (DOF 0, the actuator displacement) of a coefficient vector.
+fn y1(x: &[f64], harmonics: usize) -> f64 {
+    max_abs(x, x.len() / (2 * harmonics + 1), harmonics, 0)
+}
+
+fn frf_options(options: &PredictionOptions, omega: [f64; 2], skip_stability: bool) -> FrfOptions {
+    FrfOptions {
+        hb: HbOptions {
+            harmonics: options.harmonics,
+            time_samples: None,
+        },
+        continuation: ContinuationOptions {
+            omega_start: omega[0],
+            omega_end: omega[1],
+            ..Default::default()
+        },
+        skip_stability,
+    }
+}
+
+/// The largest response from rest of a main branch: its points and refined peaks.
+fn from_rest(
+    sys: &MechanicalSystem,
+    frf: &FrfOptions,
+    main: &nppf_engine::frf::FrequencyResponse,
+    h: usize,
+) -> Result<(Vec<nppf_engine::frf::Peak>, Extremum), StructureError> {
+    let measure = |x: &[f64]| y1(x, h);
+    let pk = peaks(sys, frf, main, measure)?;
+    let best = main
+        .points()
+        .iter()
+        .map(|pt| Extremum {
+            omega: pt.omega,
+            amplitude: measure(&pt.x),
+        })
+        .chain(pk.iter().map(|p| Extremum {
+            omega: p.omega,
+            amplitude: p.amplitude,
+        }))
+        .fold(
+            Extremum {
+                omega: frf.continuation.omega_start,
+                amplitude: 0.0,
+            },
+            |a, b| if b.amplitude > a.amplitude { b } else { a },
+        );
+    Ok((pk, best))
+}
+
+/// The response of `sys` (the structure under `control`) around mode R: main branch,
+/// peaks and detached branches from the lifted one-term solutions of `sdof` (the
+/// single-mode model of the same level and controller); the same reading as
+/// `nppf_ppf::performance::predict_one` for the single-mode model.
+fn predict_on_structure(
+    sys: &MechanicalSystem,
+    sdof: &Normalised,
+    control: Control,
+    options: &PredictionOptions,
+) -> Result<Prediction, StructureError> {
+    let frf = frf_options(options, options.omega, false);
+    let h = options.harmonics;
+    let n = sys.dofs();
+    let measure = |x: &[f64]| y1(x, h);
+    let main = frequency_response(sys, &frf, |_| {})?;
+    let (main_peaks, best) = from_rest(sys, &frf, &main, h)?;
+    let at_range_end = options
+        .omega
+        .iter()
+        .any(|&w| (w - best.omega).abs() < 1e-12);
+    let ns = if control == Control::None { 1 } else { 2 };
+    let branches = detached_from(sys, &frf, &main, options.probes, |corrector, omega, _| {
+        Ok(all_solutions(sdof, control, omega)
+            .into_iter()
+            .filter_map(|(a, b)| {
+                let small = to_coefficients(a, b, control, h);
+                let mut x = vec![0.0; n * (2 * h + 1)];
+                for c in 0..2 * h + 1 {
+                    x[c * n] = small[c * ns];
+                    if ns == 2 {
+                        x[c * n + n - 1] = small[c * ns + 1];
+                    }
+                }
+                corrector
+                    .solve_fixed_omega(&mut x, omega, REFINE_ITERATIONS)
+                    .is_ok()
+                    .then_some(x)
+            })
+            .collect())
+    })?;
+    let mut hb = HarmonicBalance::new(sys, frf.hb)?;
+    let mut worst = best;
+    let mut found = Vec::new();
+    for branch in branches {
+        let closed = branch.kind == DetachedKind::Isola;
+        let response = branch.response;
+        let stable = |i: usize| response.stable(i) == Some(true);
+        let branch_peaks = peaks(sys, &frf, &response, measure)?;
+        let mut stable_peaks = Vec::new();
+        for pk in &branch_peaks {
+            if hill(&mut hb, &pk.x, pk.omega)?.stable {
+                stable_peaks.push(pk);
+            }
+        }
+        let max_stable = response
+            .points()
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| stable(*i))
+            .map(|(_, pt)| Extremum {
+                omega: pt.omega,
+                amplitude: measure(&pt.x),
+            })
+            .chain(stable_peaks.iter().map(|pk| Extremum {
+                omega: pk.omega,
+                amplitude: pk.amplitude,
+            }))
+            .chain(
+                response
+                    .bifurcations
+                    .iter()
+                    .filter(|b| stable(b.after_point) || stable(b.after_point + 1))
+                    .map(|b| Extremum {
+                        omega: b.omega,
+                        amplitude: measure(&b.x),
+                    }),
+            )
+            .reduce(|a, b| if b.amplitude > a.amplitude { b } else { a });
+        if let Some(m) = max_stable {
+            if m.amplitude > worst.amplitude {
+                worst = m;
+            }
+        }
+        let omegas: Vec<f64> = response
+            .points()
+            .iter()
+            .map(|pt| pt.omega)
+            .chain(branch_peaks.iter().map(|pk| pk.omega))
+            .chain(response.bifurcations.iter().map(|b| b.omega))
+            .collect();
+        let omega_range = [
+            omegas.iter().copied().fold(f64::INFINITY, f64::min),
+            omegas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ];
+        found.push(Detached {
+            response,
+            omega_range,
+            max_stable,
+            closed,
+        });
+    }
+    Ok(Prediction {
+        control,
+        params: *sdof,
+        main,
+        peaks: main_peaks,
+        from_rest: best,
+        at_range_end,
+        detached: found,
+        worst,
+    })
+}
+
+/// The summary of one prediction, as `nppf design` reports it.
+fn response_summary(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) -> ResponseSummary {
+    let controlled = p.control != Control::None;
+    let peaks: Vec<f64> = p.peaks.iter().map(|pk| pk.amplitude).collect();
+    ResponseSummary {
+        beta: (p.control == Control::Nppf).then_some(p.params.beta),
+        max_receptance_m_per_n: p.from_rest.amplitude * m_per_n,
+        max_frequency_hz: p.from_rest.omega * hz,
+        at_range_end: p.at_range_end,
+        peak_reduction_db: controlled
+            .then(|| reduction_db(none.from_rest.amplitude, p.from_rest.amplitude)),
+        worst_receptance_m_per_n: p.worst.amplitude * m_per_n,
+        worst_frequency_hz: p.worst.omega * hz,
+        worst_reduction_db: controlled.then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
+        equal_peaks: equal_peaks(&peaks, p.worst.amplitude),
+        peaks: p
+            .peaks
+            .iter()
+            .map(|pk| PointSummary {
+                frequency_hz: pk.omega * hz,
+                receptance_m_per_n: pk.amplitude * m_per_n,
+            })
+            .collect(),
+        bifurcations: p
+            .main
+            .bifurcations
+            .iter()
+            .map(|b| BifurcationSummary {
+                kind: b.kind.name(),
+                frequency_hz: b.omega * hz,
+            })
+            .collect(),
+        isolas: p
+            .detached
+            .iter()
+            .map(|d| IsolaSummary {
+                frequency_range_hz: [d.omega_range[0] * hz, d.omega_range[1] * hz],
+                max_stable_receptance_m_per_n: d.max_stable.map(|m| m.amplitude * m_per_n),
+                max_stable_frequency_hz: d.max_stable.map(|m| m.omega * hz),
+                stable: d.max_stable.is_some(),
+                closed: d.closed,
+            })
+            .collect(),
+    }
+}
+
+/// The design of `structure` for `options.mode` and its check on the whole structure
+/// (module docs). `progress` sees the fraction done.
+pub fn design_structure(
+    structure: &Structure,
+    options: &StructureOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<StructureDesign, StructureError> {
+    let nm = structure.modes.len();
+    if options.mode == 0 || options.mode > nm {
+        return Err(StructureError::invalid(format!(
+            "mode: must be from 1 to {nm} (the structure's modes), got {}",
+            options.mode
+        )));
+    }
+    if structure.levels.is_empty() {
+        return Err(StructureError::invalid(
+            "excitation.levels: the structure file needs at least one excitation level",
+        ));
+    }
+    if !(options.model_factor.is_finite() && options.model_factor >= 1.0) {
+        return Err(StructureError::invalid(format!(
+            "model_factor: must be at least 1, got {}",
+            options.model_factor
+        )));
+    }
+    let r = options.mode - 1;
+    let at = structure.at_actuator(r);
+    let (Some(m_r), Some(k_r)) = (at.modal_mass, at.modal_stiffness) else {
+        return Err(StructureError::invalid(format!(
+            "mode: mode {} has a node at the actuator: it cannot be controlled from there",
+            options.mode
+        )));
+    };
+    let ratio = structure.at_sensor(r).participation / at.participation;
+    if !(ratio > 0.0 && ratio.is_finite()) {
+        return Err(StructureError::invalid(format!(
+            "sensor: mode {} moves the sensor {} the actuator: a positive position feedback needs them in phase",
+            options.mode,
+            if ratio == 0.0 { "not at all (a node), unlike" } else { "in antiphase with" }
+        )));
+    }
+    let omega_r = structure.modes.omega[r];
+    let zeta = structure.modes.damping_ratio(r, &structure.damping);
+    if !(zeta > 0.0) {
+        return Err(StructureError::invalid(format!(
+            "damping: design needs a damped mode {} (zeta > 0; the test bed has 0.01), got {zeta}: \
+             undamped, the uncontrolled response is unbounded at its resonance",
+            options.mode
+        )));
+    }
+    // The loop gain on mode R is g1 × ratio; that is what eq. (4) normalises.
+    let (g1, g1_tuned) = match structure.gain {
+        Gain::G1(g1) => (g1, g1 * ratio),
+        Gain::G(g) => {
+            let t = g * k_r * omega_r * omega_r;
+            (t / ratio, t)
+        }
+    };
+    let setup = Setup {
+        plant: Plant::new(m_r, k_r, 0.0, structure.k3, zeta)?,
+        controller: ControllerGain { g1: g1_tuned },
+        excitation: Excitation::new(structure.levels.clone())?,
+    };
+    let design = Design::from_setup(&setup)?;
+    let nd = &design.normalised;
+    let dim = design.dimensional.clone().expect("a design from a setup has a plant");
+
+    // Frequencies analysed: the main range and the spillover modes.
+    let f = structure.natural_frequencies_hz();
+    let f_max = match options.max_frequency_hz {
+        Some(v) if v.is_finite() && v > 0.0 => v,
+        Some(v) => {
+            return Err(StructureError::invalid(format!(
+                "max_frequency_hz: must be a finite positive number, got {v}"
+            )))
+        }
+        None => SPILLOVER_WINDOW * f[(r + 1).max(2).min(nm - 1)],
+    };
+    let spill: Vec<usize> = (0..nm).filter(|&j| j != r && f[j] <= f_max && f[j] > 0.0).collect();
+    let top = (options.prediction.omega[1] * omega_r)
+        .max(f_max * std::f64::consts::TAU * SPILLOVER_WINDOW);
+    let model = ModalModel::new(
+        structure,
+        r,
+        options.model_factor * top,
+        options.static_correction,
+    )?;
+
+    let levels = design.excitation_levels.clone().unwrap_or_default();
+    let total = (levels.len() * (3 + 3 * spill.len())) as f64 + 3.0 * levels.len() as f64;
+    let mut done = 0.0;
+    // The single-mode prediction first: its β per level is the NPPF's.
+    let sdof = predict(&setup, &options.prediction, |x| {
+        progress(x * 3.0 * levels.len() as f64 / total)
+    })?;
+    done += 3.0 * levels.len() as f64;
+    let mut step = |done: &mut f64| {
+        *done += 1.0;
+        progress(*done / total);
+    };
+    let controller = |control: Control, beta: f64| -> Option<LoopController> {
+        (control != Control::None).then(|| LoopController {
+            g1,
+            omega_f: dim.omega_f,
+            alpha: nd.alpha_opt,
+            kappa: if control == Control::Nppf {
+                setup.plant.kappa(beta)
+            } else {
+                0.0
+            },
+        })
+    };
+    let mut out = Vec::with_capacity(levels.len());
+    let mut spill_levels: Vec<Vec<SpilloverLevel>> = vec![Vec::new(); spill.len()];
+    let m_per_n = model.receptance_scale();
+    let hz = model.hz_scale();
+    for (li, level) in levels.iter().enumerate() {
+        let beta = sdof.levels[li].nppf.params.beta;
+        let mut run = |control: Control| -> Result<Prediction, StructureError> {
+            let params = Normalised {
+                omega_1: omega_r,
+                mu: nd.mu_opt,
+                g: if control == Control::None { 0.0 } else { nd.g },
+                delta: level.delta,
+                beta: if control == Control::Nppf { beta } else { 0.0 },
+                alpha: nd.alpha_opt,
+                zeta,
+            };
+            let sys = model.system(structure.k3, level.force, controller(control, beta).as_ref())?;
+            let p = predict_on_structure(&sys, &params, control, &options.prediction);
+            step(&mut done);
+            p
+        };
+        let none = run(Control::None)?;
+        let lppf = run(Control::Lppf)?;
+        let nppf = run(Control::Nppf)?;
+        out.push(StructureLevel {
+            force: level.force,
+            delta: level.delta,
+            none,
+            lppf,
+            nppf,
+        });
+        for (si, &j) in spill.iter().enumerate() {
+            let wj = structure.modes.omega[j] / omega_r;
+            let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
+            let frf = frf_options(&options.prediction, window, true);
+            let mut peak = |control: Control| -> Result<PointSummary, StructureError> {
+                let sys =
+                    model.system(structure.k3, level.force, controller(control, beta).as_ref())?;
+                let main = frequency_response(&sys, &frf, |_| {})?;
+                let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
+                step(&mut done);
+                Ok(PointSummary {
+                    frequency_hz: best.omega * hz,
+                    receptance_m_per_n: best.amplitude * m_per_n,
+                })
+            };
+            let none = peak(Control::None)?;
+            let lppf = peak(Control::Lppf)?;
+            let nppf = peak(Control::Nppf)?;
+            spill_levels[si].push(SpilloverLevel {
+                force_n: level.force,
+                lppf_reduction_db: reduction_db(none.receptance_m_per_n, lppf.receptance_m_per_n),
+                nppf_reduction_db: reduction_db(none.receptance_m_per_n, nppf.receptance_m_per_n),
+                none,
+                lppf,
+                nppf,
+            });
+        }
+    }
+
+    // The linear loop.
+    let lin_ctl = controller(Control::Lppf, 0.0).expect("controlled");
+    let closed: LinearLoop = model.linear_loop(Some(&lin_ctl))?;
+    let open = model.linear_loop(None)?;
+    let g1_max = model.g1_limit(&lin_ctl)?;
+    let largest = |pick: fn(&StructureLevel) -> &Prediction| {
+        out.iter()
+            .filter(|l| {
+                let p = pick(l);
+                let pk: Vec<f64> = p.peaks.iter().map(|x| x.amplitude).collect();
+                equal_peaks(&pk, p.worst.amplitude)
+            })
+            .map(|l| l.force)
+            .reduce(f64::max)
+    };
+    let summary = StructureSummary {
+        mode: options.mode,
+        lppf: LppfSummary {
+            g: nd.g,
+            mu: nd.mu_opt,
+            alpha: nd.alpha_opt,
+            omega_f_rad_s: dim.omega_f,
+            g1_max: g1_max.unwrap_or(f64::INFINITY),
+            stability_margin: g1_max.map_or(1.0, |m| 1.0 - g1 / m),
+            minimax: MinimaxSummary {
+                mu: nd.minimax.mu,
+                alpha: nd.minimax.alpha,
+                peak: nd.minimax.peak,
+            },
+            largest_equal_peak_force_n: largest(|l| &l.lppf),
+        },
+        nppf: NppfSummary {
+            g: nd.g,
+            mu: nd.mu_opt,
+            alpha: nd.alpha_opt,
+            omega_f_rad_s: dim.omega_f,
+            beta_rule: options.prediction.beta,
+            beta: nd.beta_opt_series,
+            beta_exact: nd.beta_opt_exact,
+            kappa: dim.kappa_series,
+            kappa_exact: dim.kappa_exact,
+            largest_equal_peak_force_n: largest(|l| &l.nppf),
+        },
+        zeta,
+        natural_frequency_hz: hz,
+        omega_range: options.prediction.omega,
+        harmonics: options.prediction.harmonics,
+        levels: out
+            .iter()
+            .map(|l| LevelSummary {
+                force_n: l.force,
+                delta: l.delta,
+                none: response_summary(&l.none, &l.none, m_per_n, hz),
+                lppf: response_summary(&l.lppf, &l.none, m_per_n, hz),
+                nppf: response_summary(&l.nppf, &l.none, m_per_n, hz),
+            })
+            .collect(),
+        closed_loop_stable: closed.stable,
+        closed_loop: ClosedLoopSummary {
+            min_damping_ratio: closed.min_damping_ratio,
+            poles: closed.poles.clone(),
+            open_loop_min_damping_ratio: open.min_damping_ratio,
+            g1_max,
+            g1_max_single_mode: dim.omega_f * dim.omega_f * k_r / ratio,
+        },
+        spillover: spill
+            .iter()
+            .zip(spill_levels)
+            .map(|(&j, levels)| SpilloverSummary {
+                mode: j + 1,
+                frequency_hz: f[j],
+                levels,
+            })
+            .collect(),
+        structure: StructureInfo {
+            dofs: structure.dofs(),
+            collocated: structure.collocated(),
+            natural_frequencies_hz: f.clone(),
+            modal_mass: (0..nm).map(|j| structure.at_actuator(j).modal_mass).collect(),
+            modal_stiffness: (0..nm)
+                .map(|j| structure.at_actuator(j).modal_stiffness)
+                .collect(),
+            damping_ratios: (0..nm)
+                .map(|j| structure.modes.damping_ratio(j, &structure.damping))
+                .collect(),
+            static_flexibility_m_per_n: structure.static_flexibility(),
+            modes_in_model: model.kept.iter().map(|j| j + 1).collect(),
+            static_correction_hz: model.correction_omega.map(|w| w / std::f64::consts::TAU),
+        },
+        single_mode: sdof.summary(),
+    };
+    let _ = m_r;
+    Ok(StructureDesign {
+        summary,
+        model,
+        levels: out,
+        sdof,
+        options: *options,
+    })
+}
