@@ -32,6 +32,8 @@ enum Command {
     Optimize(commands::optimize::OptimizeArgs),
     /// Every figure of the paper as SVG + PNG + CSV, and report.md.
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Natural frequencies, modal masses and stiffnesses at the actuator, and mode shapes of a structure (beam or matrices).
+    Modes(commands::modes::ModesArgs),
     /// The experiment of section 3 on the virtual test bed: white noise, sweeps, sine (Figures 8-13).
     Testbed(commands::testbed::TestbedArgs),
 }
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
             Command::Optimize(args) => commands::optimize::run(&args),
             Command::Reproduce(args) => commands::reproduce::run(&args),
             Command::Testbed(args) => commands::testbed::run(&args),
+            Command::Modes(args) => commands::modes::run(&args),
         };
         // Whatever stdout still buffers must reach it, or the run failed.
         let result = result.and_then(|()| {

@@ -44,6 +44,13 @@ pub struct DesignArgs {
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// A structure file (beam or matrices with an actuator; `nppf modes`), or
+    /// builtin:testbed-beam: tune on one of its modes and check on the whole structure.
+    #[arg(long, value_name = "FILE", conflicts_with = "config")]
+    pub structure: Option<PathBuf>,
+    /// With --structure: the targeted mode, from 1.
+    #[arg(long, value_name = "R", requires = "structure")]
+    pub mode: Option<usize>,
 }
 
 /// `--beta`.
@@ -68,6 +75,9 @@ impl From<Beta> for BetaRule {
 
 /// Runs `nppf design`.
 pub fn run(args: &DesignArgs) -> Result<()> {
+    if let Some(path) = &args.structure {
+        return run_structure(args, path);
+    }
     let setup = match &args.config {
         Some(path) => config::load(path)?,
         None => Setup::table1(),
@@ -363,4 +373,98 @@ fn table(s: &Summary) -> String {
         );
     }
     t
+}
+
+/// `nppf design --structure FILE --mode R`: the design on mode R and its check on the
+/// whole structure (`nppf_structure::design`); the same plots, CSV and summary keys as
+/// the single-mode design, the single-mode design's plots in `single_mode/`.
+fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
+    use nppf_structure::design::{design_structure, StructureOptions};
+    let structure = super::modes::load_structure(path)?;
+    let options = StructureOptions {
+        mode: args.mode.unwrap_or(1),
+        prediction: PredictionOptions {
+            omega: super::system_args::parse_range("--omega", &args.omega)?,
+            beta: args.beta.into(),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut progress = Progress::bar("design");
+    let d = design_structure(&structure, &options, |f| progress.set_fraction(f))
+        .map_err(super::modes::structure_error)?;
+    progress.finish();
+    let s = &d.summary;
+    let json = super::finite::json_text(s)?;
+    std::fs::create_dir_all(args.out.join("single_mode"))
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
+    let perf = d.as_performance();
+    plot(&perf, &args.out)?;
+    write_csv(&perf, &args.out.join("frf.csv"))?;
+    plot(&d.sdof, &args.out.join("single_mode"))?;
+    write_csv(&d.sdof, &args.out.join("single_mode").join("frf.csv"))?;
+    super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    if args.json {
+        outln!("{json}").map_err(super::finite::stdout_error)?;
+        return Ok(());
+    }
+    let mut t = format!(
+        "mode {} of {} ({} Hz, m = {} kg, k = {} N/m at the actuator, zeta = {}); model: modes {:?}{}\n",
+        s.mode,
+        path.display(),
+        num(s.natural_frequency_hz),
+        num(d.sdof.setup.plant.m1),
+        num(d.sdof.setup.plant.k_t()),
+        num(s.zeta),
+        s.structure.modes_in_model,
+        if s.structure.static_correction_hz.is_some() {
+            " + static correction"
+        } else {
+            ""
+        }
+    );
+    t.push_str(&table(&s.as_summary()));
+    t.push_str(&format!(
+        "\nclosed loop: {}, smallest damping ratio {} (structure alone {}); unstable from g1 = {} (single-mode eq. 20: {})\n",
+        if s.closed_loop_stable { "stable" } else { "UNSTABLE" },
+        num(s.closed_loop.min_damping_ratio),
+        num(s.closed_loop.open_loop_min_damping_ratio),
+        s.closed_loop.g1_max.map_or("never".into(), num),
+        num(s.closed_loop.g1_max_single_mode)
+    ));
+    if !s.spillover.is_empty() {
+        t.push_str("spillover: peak receptance (m/N) of the other modes, reduction in dB (negative: amplified)\n");
+        for sp in &s.spillover {
+            for l in &sp.levels {
+                t.push_str(&format!(
+                    "  mode {} ({:.2} Hz) at {} mN: none {:.4e}, LPPF {:.4e} ({:.3} dB), NPPF {:.4e} ({:.3} dB)\n",
+                    sp.mode,
+                    sp.frequency_hz,
+                    num(l.force_n * 1e3),
+                    l.none.receptance_m_per_n,
+                    l.lppf.receptance_m_per_n,
+                    l.lppf_reduction_db,
+                    l.nppf.receptance_m_per_n,
+                    l.nppf_reduction_db
+                ));
+            }
+        }
+    }
+    t.push_str("single-mode design of the same mode (nppf design), from rest: none / LPPF / NPPF (m/N)\n");
+    for l in &s.single_mode.levels {
+        t.push_str(&format!(
+            "  {} mN: {:.5} / {:.5} / {:.5}\n",
+            num(l.force_n * 1e3),
+            l.none.max_receptance_m_per_n,
+            l.lppf.max_receptance_m_per_n,
+            l.nppf.max_receptance_m_per_n
+        ));
+    }
+    out!("{t}").map_err(super::finite::stdout_error)?;
+    outln!(
+        "plots, frf.csv and summary.json written to {} (the single-mode design's in single_mode/)",
+        args.out.display()
+    )
+    .map_err(super::finite::stdout_error)?;
+    Ok(())
 }

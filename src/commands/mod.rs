@@ -5,6 +5,7 @@ pub mod finite;
 pub mod frf;
 pub mod frf_condensed;
 pub mod loci;
+pub mod modes;
 pub mod optimize;
 pub mod reproduce;
 pub mod simulate;

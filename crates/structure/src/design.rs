@@ -666,3 +666,42 @@ pub fn design_structure(
         options: *options,
     })
 }
+
+impl StructureDesign {
+    /// The structure's responses in the container of the single-mode design
+    /// ([`Performance`]: the same plots and CSV apply). Its scales are the structure's:
+    /// `1 / k_R` and `ω_R / 2π`, since the setup is mode R's plant.
+    pub fn as_performance(&self) -> Performance {
+        Performance {
+            setup: self.sdof.setup.clone(),
+            design: self.sdof.design.clone(),
+            options: self.options.prediction,
+            levels: self
+                .levels
+                .iter()
+                .map(|l| nppf_ppf::performance::LevelPrediction {
+                    force: l.force,
+                    delta: l.delta,
+                    none: l.none.clone(),
+                    lppf: l.lppf.clone(),
+                    nppf: l.nppf.clone(),
+                })
+                .collect(),
+        }
+    }
+}
+
+impl StructureSummary {
+    /// The keys `nppf design` reports, as its [`Summary`], for the structure.
+    pub fn as_summary(&self) -> Summary {
+        Summary {
+            lppf: self.lppf.clone(),
+            nppf: self.nppf.clone(),
+            zeta: self.zeta,
+            natural_frequency_hz: self.natural_frequency_hz,
+            omega_range: self.omega_range,
+            harmonics: self.harmonics,
+            levels: self.levels.clone(),
+        }
+    }
+}

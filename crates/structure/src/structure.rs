@@ -184,3 +184,75 @@ impl Structure {
         )
     }
 }
+
+/// What `nppf modes` reports: every mode's frequency and its modal mass and stiffness
+/// referred to the actuator point (what section 3's identification measures there).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModesSummary {
+    pub dofs: usize,
+    pub collocated: bool,
+    pub natural_frequencies_hz: Vec<f64>,
+    /// `1 / (bᵀ φ_r)²` (kg); `None` where the actuator is at a node of the mode.
+    pub modal_mass: Vec<Option<f64>>,
+    /// `ω_r² m_r` (N/m).
+    pub modal_stiffness: Vec<Option<f64>>,
+    pub damping_ratios: Vec<f64>,
+    /// `cᵀ K⁻¹ b` (m/N).
+    pub static_flexibility_m_per_n: Option<f64>,
+    /// The beam and where its actuator and sensor are, for a beam.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beam: Option<BeamLayout>,
+}
+
+impl Structure {
+    /// The summary of `nppf modes`.
+    pub fn modes_summary(&self) -> ModesSummary {
+        let n = self.modes.len();
+        ModesSummary {
+            dofs: self.dofs(),
+            collocated: self.collocated(),
+            natural_frequencies_hz: self.natural_frequencies_hz(),
+            modal_mass: (0..n).map(|r| self.at_actuator(r).modal_mass).collect(),
+            modal_stiffness: (0..n).map(|r| self.at_actuator(r).modal_stiffness).collect(),
+            damping_ratios: (0..n)
+                .map(|r| self.modes.damping_ratio(r, &self.damping))
+                .collect(),
+            static_flexibility_m_per_n: self.static_flexibility(),
+            beam: self.layout.clone(),
+        }
+    }
+
+    /// The mass-normalised mode shapes as a table: for a beam, the deflection at the
+    /// clamp and at every node (`x_m`, then `mode_1` ...); otherwise one row per DOF
+    /// (`dof`, then `mode_1` ...).
+    pub fn shapes_table(&self) -> (Vec<String>, Vec<Vec<f64>>) {
+        let n = self.modes.len();
+        let mut header: Vec<String> = Vec::with_capacity(n + 1);
+        let mut rows = Vec::new();
+        match &self.layout {
+            Some(layout) => {
+                header.push("x_m".into());
+                rows.push(std::iter::once(0.0).chain(std::iter::repeat_n(0.0, n)).collect());
+                for (x, i) in layout.beam.nodes() {
+                    rows.push(
+                        std::iter::once(x)
+                            .chain((0..n).map(|r| self.modes.shapes[(i, r)]))
+                            .collect(),
+                    );
+                }
+            }
+            None => {
+                header.push("dof".into());
+                for i in 0..self.dofs() {
+                    rows.push(
+                        std::iter::once(i as f64)
+                            .chain((0..n).map(|r| self.modes.shapes[(i, r)]))
+                            .collect(),
+                    );
+                }
+            }
+        }
+        header.extend((1..=n).map(|r| format!("mode_{r}")));
+        (header, rows)
+    }
+}
