@@ -450,7 +450,9 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
             }
         }
     }
-    t.push_str("single-mode design of the same mode (nppf design), from rest: none / LPPF / NPPF (m/N)\n");
+    t.push_str(
+        "single-mode design of the same mode (nppf design), from rest: none / LPPF / NPPF (m/N)\n",
+    );
     for l in &s.single_mode.levels {
         t.push_str(&format!(
             "  {} mN: {:.5} / {:.5} / {:.5}\n",

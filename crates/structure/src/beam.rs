@@ -205,14 +205,22 @@ mod tests {
         let beam = Beam::new(0.45, 0.03, 0.003, 70e9, 2700.0, 7, 0.0).unwrap();
         let (_, k) = beam.mass_stiffness();
         let b = beam.point("p", 0.45).unwrap();
-        let q = k.clone().lu().solve(&nppf_engine::nalgebra::DVector::from_vec(b.clone())).unwrap();
+        let q = k
+            .clone()
+            .lu()
+            .solve(&nppf_engine::nalgebra::DVector::from_vec(b.clone()))
+            .unwrap();
         let w: f64 = b.iter().zip(q.iter()).map(|(a, c)| a * c).sum();
         let exact = 0.45f64.powi(3) / (3.0 * beam.ei());
         assert!((w / exact - 1.0).abs() < 1e-12, "{w} vs {exact}");
         // At an inner node a: w(a) = F a³ / (3 EI) for a load there.
         let a = 3.0 * beam.element_length();
         let b = beam.point("p", a).unwrap();
-        let q = k.clone().lu().solve(&nppf_engine::nalgebra::DVector::from_vec(b.clone())).unwrap();
+        let q = k
+            .clone()
+            .lu()
+            .solve(&nppf_engine::nalgebra::DVector::from_vec(b.clone()))
+            .unwrap();
         let w: f64 = b.iter().zip(q.iter()).map(|(a, c)| a * c).sum();
         let exact = a.powi(3) / (3.0 * beam.ei());
         assert!((w / exact - 1.0).abs() < 1e-12, "{w} vs {exact}");

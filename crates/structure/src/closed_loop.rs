@@ -52,6 +52,8 @@ pub struct ModalModel {
     pub correction_omega: Option<f64>,
     /// `ω_R` (rad/s).
     pub omega_r: f64,
+    /// The highest kept mode's frequency (rad/s).
+    pub kept_max_omega: f64,
     /// `k_R`, the modal stiffness of mode R at the actuator (N/m).
     pub k_r: f64,
     /// `bᵀ φ_R`.
@@ -90,7 +92,8 @@ pub struct Pole {
 pub struct LinearLoop {
     /// Every pole with `Im λ ≥ 0`, by frequency.
     pub poles: Vec<Pole>,
-    /// The smallest damping ratio among them (negative: unstable).
+    /// The smallest damping ratio among them, the static correction's pseudo-mode left
+    /// out (negative: unstable).
     pub min_damping_ratio: f64,
     /// Every pole in the open left half-plane.
     pub stable: bool,
@@ -133,7 +136,10 @@ impl ModalModel {
             .collect();
         let n = structure.dofs();
         let b = DVector::from_column_slice(&structure.actuator);
-        let mut cols: Vec<DVector<f64>> = kept.iter().map(|&r| md.shapes.column(r).into_owned()).collect();
+        let mut cols: Vec<DVector<f64>> = kept
+            .iter()
+            .map(|&r| md.shapes.column(r).into_owned())
+            .collect();
         let mut correction_omega = None;
         if correction {
             if let Some(x) = structure.stiffness.clone().lu().solve(&b) {
@@ -152,7 +158,8 @@ impl ModalModel {
                 let flex = b.dot(&x_norm(&structure.stiffness, &b));
                 if mass > CORRECTION_NEGLIGIBLE * flex * flex && mass.is_finite() {
                     psi /= mass.sqrt();
-                    correction_omega = Some(psi.dot(&(&structure.stiffness * &psi)).max(0.0).sqrt());
+                    correction_omega =
+                        Some(psi.dot(&(&structure.stiffness * &psi)).max(0.0).sqrt());
                     cols.push(psi);
                 }
             }
@@ -182,8 +189,10 @@ impl ModalModel {
         }
         let _ = n;
         let sensor = t.transpose() * &s / phi_b;
+        let kept_max_omega = kept.iter().map(|&r| md.omega[r]).fold(0.0, f64::max);
         Ok(Self {
             target,
+            kept_max_omega,
             kept,
             correction_omega,
             omega_r,
@@ -268,7 +277,10 @@ impl ModalModel {
 
     /// The poles of the linearised closed loop (the cubic terms vanish at rest; the NPPF's
     /// linearisation is the LPPF's) under `controller`, or of the structure alone.
-    pub fn linear_loop(&self, controller: Option<&LoopController>) -> Result<LinearLoop, StructureError> {
+    pub fn linear_loop(
+        &self,
+        controller: Option<&LoopController>,
+    ) -> Result<LinearLoop, StructureError> {
         let sys = self.system(0.0, 1.0, controller)?;
         let n = sys.dofs();
         let minv = sys.mass_inverse();
@@ -297,8 +309,15 @@ impl ModalModel {
             .collect();
         poles.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
         let stable = lambdas.iter().all(|l| l.re < 0.0);
+        // The static correction's pseudo-mode is a model artefact (its damping a blend
+        // of the truncated modes'): poles above the geometric mean of the highest kept
+        // mode and the pseudo-mode are left out of the smallest damping ratio.
+        let limit_hz = self.correction_omega.map_or(f64::INFINITY, |ws| {
+            (ws * self.kept_max_omega).sqrt() / std::f64::consts::TAU
+        });
         let min_damping_ratio = poles
             .iter()
+            .filter(|p| p.frequency_hz <= limit_hz)
             .map(|p| p.damping_ratio)
             .fold(f64::INFINITY, f64::min);
         Ok(LinearLoop {
@@ -313,7 +332,9 @@ impl ModalModel {
     /// when still stable at `2⁴⁰` times the given gain.
     pub fn g1_limit(&self, controller: &LoopController) -> Result<Option<f64>, StructureError> {
         let stable = |g1: f64| -> Result<bool, StructureError> {
-            Ok(self.linear_loop(Some(&LoopController { g1, ..*controller }))?.stable)
+            Ok(self
+                .linear_loop(Some(&LoopController { g1, ..*controller }))?
+                .stable)
         };
         let (mut lo, mut hi) = (0.0, controller.g1);
         let mut doublings = 0;
@@ -339,7 +360,10 @@ impl ModalModel {
 
 /// `K⁻¹ b` (zeros if singular), for a scale.
 fn x_norm(k: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
-    k.clone().lu().solve(b).unwrap_or_else(|| DVector::zeros(b.len()))
+    k.clone()
+        .lu()
+        .solve(b)
+        .unwrap_or_else(|| DVector::zeros(b.len()))
 }
 
 #[cfg(test)]
@@ -365,7 +389,12 @@ mod tests {
             let model = ModalModel::new(&s, 0, 0.0, correction).unwrap();
             let sys = model.system(0.0, 1.0, None).unwrap();
             // Static normalised response to the unit force, at DOF 0 (y1), times 1/k_R.
-            let y = sys.stiffness().clone().lu().solve(&DVector::from_column_slice(sys.forcing())).unwrap();
+            let y = sys
+                .stiffness()
+                .clone()
+                .lu()
+                .solve(&DVector::from_column_slice(sys.forcing()))
+                .unwrap();
             let flex = y[0] * model.receptance_scale();
             if correction {
                 assert!((flex / exact - 1.0).abs() < 1e-12, "{flex} vs {exact}");
@@ -384,7 +413,8 @@ mod tests {
         assert!(model.correction_omega.is_none());
         let sys = model.system(0.0, 1.0, None).unwrap();
         for w in [0.3, 0.9, 1.7] {
-            let full = (&s.stiffness.map(Complex64::from) - s.mass.map(|v| Complex64::from(v * w * w))
+            let full = (&s.stiffness.map(Complex64::from)
+                - s.mass.map(|v| Complex64::from(v * w * w))
                 + s.damping.map(|v| Complex64::new(0.0, v * w)))
             .try_inverse()
             .unwrap()[(0, 0)];

@@ -36,8 +36,8 @@ use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::one_term::{all_solutions, to_coefficients};
 use nppf_ppf::performance::{
     equal_peaks, predict, reduction_db, BifurcationSummary, Detached, Extremum, IsolaSummary,
-    LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance, PointSummary,
-    Prediction, PredictionOptions, ResponseSummary, Summary,
+    LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance, PointSummary, Prediction,
+    PredictionOptions, ResponseSummary, Summary,
 };
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
@@ -361,7 +361,8 @@ fn response_summary(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) ->
             .then(|| reduction_db(none.from_rest.amplitude, p.from_rest.amplitude)),
         worst_receptance_m_per_n: p.worst.amplitude * m_per_n,
         worst_frequency_hz: p.worst.omega * hz,
-        worst_reduction_db: controlled.then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
+        worst_reduction_db: controlled
+            .then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
         equal_peaks: equal_peaks(&peaks, p.worst.amplitude),
         peaks: p
             .peaks
@@ -459,7 +460,10 @@ pub fn design_structure(
     };
     let design = Design::from_setup(&setup)?;
     let nd = &design.normalised;
-    let dim = design.dimensional.clone().expect("a design from a setup has a plant");
+    let dim = design
+        .dimensional
+        .clone()
+        .expect("a design from a setup has a plant");
 
     // Frequencies analysed: the main range and the spillover modes.
     let f = structure.natural_frequencies_hz();
@@ -472,7 +476,9 @@ pub fn design_structure(
         }
         None => SPILLOVER_WINDOW * f[(r + 1).max(2).min(nm - 1)],
     };
-    let spill: Vec<usize> = (0..nm).filter(|&j| j != r && f[j] <= f_max && f[j] > 0.0).collect();
+    let spill: Vec<usize> = (0..nm)
+        .filter(|&j| j != r && f[j] <= f_max && f[j] > 0.0)
+        .collect();
     let top = (options.prediction.omega[1] * omega_r)
         .max(f_max * std::f64::consts::TAU * SPILLOVER_WINDOW);
     let model = ModalModel::new(
@@ -522,7 +528,11 @@ pub fn design_structure(
                 alpha: nd.alpha_opt,
                 zeta,
             };
-            let sys = model.system(structure.k3, level.force, controller(control, beta).as_ref())?;
+            let sys = model.system(
+                structure.k3,
+                level.force,
+                controller(control, beta).as_ref(),
+            )?;
             let p = predict_on_structure(&sys, &params, control, &options.prediction);
             step(&mut done);
             p
@@ -542,8 +552,11 @@ pub fn design_structure(
             let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
             let frf = frf_options(&options.prediction, window, true);
             let mut peak = |control: Control| -> Result<PointSummary, StructureError> {
-                let sys =
-                    model.system(structure.k3, level.force, controller(control, beta).as_ref())?;
+                let sys = model.system(
+                    structure.k3,
+                    level.force,
+                    controller(control, beta).as_ref(),
+                )?;
                 let main = frequency_response(&sys, &frf, |_| {})?;
                 let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
                 step(&mut done);
@@ -644,7 +657,9 @@ pub fn design_structure(
             dofs: structure.dofs(),
             collocated: structure.collocated(),
             natural_frequencies_hz: f.clone(),
-            modal_mass: (0..nm).map(|j| structure.at_actuator(j).modal_mass).collect(),
+            modal_mass: (0..nm)
+                .map(|j| structure.at_actuator(j).modal_mass)
+                .collect(),
             modal_stiffness: (0..nm)
                 .map(|j| structure.at_actuator(j).modal_stiffness)
                 .collect(),

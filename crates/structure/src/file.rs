@@ -183,7 +183,10 @@ pub fn parse(text: &str, base: &Path) -> Result<Structure, StructureError> {
                 ("damping", f.damping.is_some()),
                 ("damping_ratio", f.damping_ratio.is_some()),
                 ("actuator.dof", f.actuator.dof.is_some()),
-                ("sensor.dof", f.sensor.as_ref().is_some_and(|s| s.dof.is_some())),
+                (
+                    "sensor.dof",
+                    f.sensor.as_ref().is_some_and(|s| s.dof.is_some()),
+                ),
             ] {
                 if given {
                     return bad(format!(
@@ -245,19 +248,20 @@ pub fn parse(text: &str, base: &Path) -> Result<Structure, StructureError> {
                     unit("sensor.dof", ds, n)?
                 }
             };
-            let c_mat = match (&f.damping, f.damping_ratio) {
-                (Some(d), None) => matrix("damping", d, base)?,
-                (None, Some(z)) => {
-                    if !(z.is_finite() && (0.0..1.0).contains(&z)) {
-                        return bad(format!("damping_ratio: must be in [0, 1), got {z}"));
+            let c_mat =
+                match (&f.damping, f.damping_ratio) {
+                    (Some(d), None) => matrix("damping", d, base)?,
+                    (None, Some(z)) => {
+                        if !(z.is_finite() && (0.0..1.0).contains(&z)) {
+                            return bad(format!("damping_ratio: must be in [0, 1), got {z}"));
+                        }
+                        modes(&m, &k)?.modal_damping(&m, z)
                     }
-                    modes(&m, &k)?.modal_damping(&m, z)
-                }
-                (None, None) => DMatrix::zeros(n, n),
-                (Some(_), Some(_)) => {
-                    return bad("damping_ratio: give either damping (a matrix) or damping_ratio, not both")
-                }
-            };
+                    (None, None) => DMatrix::zeros(n, n),
+                    (Some(_), Some(_)) => return bad(
+                        "damping_ratio: give either damping (a matrix) or damping_ratio, not both",
+                    ),
+                };
             if c_mat.nrows() != n {
                 return bad(format!(
                     "damping: the matrix is {0} x {0}, but mass is {n} x {n}",
@@ -331,10 +335,14 @@ levels = [0.004, 0.0165, 0.027]
 
     #[test]
     fn matrices_parse_and_errors_name_the_key() {
-        let text = "mass = [[1, 0], [0, 1]]\nstiffness = [[2, -1], [-1, 1]]\ndamping_ratio = 0.02\n\
+        let text =
+            "mass = [[1, 0], [0, 1]]\nstiffness = [[2, -1], [-1, 1]]\ndamping_ratio = 0.02\n\
                     [actuator]\ndof = 1\nk3 = 5\n[sensor]\ndof = 0\n[controller]\ng = 0.05\n";
         let s = parse(text, Path::new(".")).unwrap();
-        assert_eq!((s.actuator.clone(), s.sensor.clone()), (vec![0.0, 1.0], vec![1.0, 0.0]));
+        assert_eq!(
+            (s.actuator.clone(), s.sensor.clone()),
+            (vec![0.0, 1.0], vec![1.0, 0.0])
+        );
         assert_eq!(s.gain, Gain::G(0.05));
         let e = error(&text.replace("dof = 1", "dof = 2"));
         assert!(e.starts_with("actuator.dof: DOF 2 is out of range"), "{e}");
@@ -345,17 +353,26 @@ levels = [0.004, 0.0165, 0.027]
         let e = error(&text.replace("g = 0.05", "g = 0.05\ng1 = 3"));
         assert!(e.starts_with("controller: give either g1 or g"), "{e}");
         let e = error(&text.replace("k3 = 5", "k3 = -5"));
-        assert!(e.starts_with("actuator.k3: must be a finite positive"), "{e}");
+        assert!(
+            e.starts_with("actuator.k3: must be a finite positive"),
+            "{e}"
+        );
         let e = error(&text.replace("damping_ratio = 0.02", "damping_ratio = 0.02\ncolour = 1"));
         assert!(e.starts_with("line 4") && e.contains("colour"), "{e}");
-        let e = error(&text.replace("[controller]\ng = 0.05\n", "[controller]\ng = 0.05\n[excitation]\nlevels = [0.1, -1]\n"));
+        let e = error(&text.replace(
+            "[controller]\ng = 0.05\n",
+            "[controller]\ng = 0.05\n[excitation]\nlevels = [0.1, -1]\n",
+        ));
         assert!(e.starts_with("excitation.levels[1]"), "{e}");
     }
 
     #[test]
     fn beam_errors_name_the_key() {
         let e = error(&BEAM.replace("position = 0.45", "position = 0.6"));
-        assert!(e.starts_with("actuator.position: must be in (0, beam.length"), "{e}");
+        assert!(
+            e.starts_with("actuator.position: must be in (0, beam.length"),
+            "{e}"
+        );
         let e = error(&BEAM.replace("elements = 10", "elements = 0"));
         assert!(e.starts_with("beam.elements"), "{e}");
         let e = error(&BEAM.replace("damping_ratio = 0.01", "damping_ratio = 1.5"));
@@ -379,8 +396,13 @@ levels = [0.004, 0.0165, 0.027]
         let s = parse(text, &dir).unwrap();
         assert_eq!(s.stiffness[(0, 1)], -1.0);
         assert_eq!(s.stiffness[(1, 0)], -1.0);
-        let e = parse(&text.replace("k.mtx", "none.mtx"), &dir).unwrap_err().to_string();
-        assert!(e.starts_with("stiffness: cannot read the Matrix Market file none.mtx"), "{e}");
+        let e = parse(&text.replace("k.mtx", "none.mtx"), &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("stiffness: cannot read the Matrix Market file none.mtx"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

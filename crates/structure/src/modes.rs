@@ -38,7 +38,11 @@ pub struct PointModal {
 }
 
 /// Checks that `a` is square `n × n`, finite and symmetric; `name` in errors.
-pub(crate) fn check_symmetric(name: &str, a: &DMatrix<f64>, n: usize) -> Result<(), StructureError> {
+pub(crate) fn check_symmetric(
+    name: &str,
+    a: &DMatrix<f64>,
+    n: usize,
+) -> Result<(), StructureError> {
     if a.nrows() != n || a.ncols() != n {
         return Err(StructureError::invalid(format!(
             "{name}: expected a {n} x {n} matrix, got {} x {}",
@@ -116,7 +120,9 @@ pub fn modes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Result<Modes, Str
             .solve_upper_triangular(&v)
             .ok_or_else(|| StructureError::invalid("mass: singular Cholesky factor"))?;
         // A sign convention: the largest entry positive.
-        let big = phi.iter().fold(0.0f64, |m, v| if v.abs() > m.abs() { *v } else { m });
+        let big = phi
+            .iter()
+            .fold(0.0f64, |m, v| if v.abs() > m.abs() { *v } else { m });
         shapes.set_column(c, &(phi * big.signum()));
     }
     Ok(Modes { omega, shapes })
@@ -205,8 +211,14 @@ mod tests {
         assert!(modes(&m, &k).unwrap_err().to_string().starts_with("mass:"));
         let m = DMatrix::identity(2, 2);
         let k = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
-        assert!(modes(&m, &k).unwrap_err().to_string().starts_with("stiffness: must be symmetric"));
+        assert!(modes(&m, &k)
+            .unwrap_err()
+            .to_string()
+            .starts_with("stiffness: must be symmetric"));
         let k = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, 1.0]);
-        assert!(modes(&m, &k).unwrap_err().to_string().contains("negative spring"));
+        assert!(modes(&m, &k)
+            .unwrap_err()
+            .to_string()
+            .contains("negative spring"));
     }
 }

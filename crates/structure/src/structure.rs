@@ -213,7 +213,9 @@ impl Structure {
             collocated: self.collocated(),
             natural_frequencies_hz: self.natural_frequencies_hz(),
             modal_mass: (0..n).map(|r| self.at_actuator(r).modal_mass).collect(),
-            modal_stiffness: (0..n).map(|r| self.at_actuator(r).modal_stiffness).collect(),
+            modal_stiffness: (0..n)
+                .map(|r| self.at_actuator(r).modal_stiffness)
+                .collect(),
             damping_ratios: (0..n)
                 .map(|r| self.modes.damping_ratio(r, &self.damping))
                 .collect(),
@@ -232,7 +234,11 @@ impl Structure {
         match &self.layout {
             Some(layout) => {
                 header.push("x_m".into());
-                rows.push(std::iter::once(0.0).chain(std::iter::repeat_n(0.0, n)).collect());
+                rows.push(
+                    std::iter::once(0.0)
+                        .chain(std::iter::repeat_n(0.0, n))
+                        .collect(),
+                );
                 for (x, i) in layout.beam.nodes() {
                     rows.push(
                         std::iter::once(x)

@@ -3,9 +3,9 @@
 //! test bed fit, the single-mode limit against the single-DOF design, and the modal
 //! truncation.
 
+use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
 use nppf_engine::hb::{max_abs, HbOptions};
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::nalgebra::DMatrix;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::performance::predict;
@@ -54,7 +54,16 @@ fn beam(tip: f64, elements: usize) -> Beam {
 }
 
 fn structure(b: Beam, position: f64) -> Structure {
-    Structure::from_beam(b, 0.01, position, position, 2e8, Gain::G1(39000.0), vec![0.0165]).unwrap()
+    Structure::from_beam(
+        b,
+        0.01,
+        position,
+        position,
+        2e8,
+        Gain::G1(39000.0),
+        vec![0.0165],
+    )
+    .unwrap()
 }
 
 #[test]
@@ -138,7 +147,10 @@ fn the_testbed_beam_reproduces_table_1() {
     assert!((f1 - 8.58).abs() < 0.005, "{f1}");
     // The fitted values: a tip mass of about a quarter of the beam's mass, the actuator
     // inboard of the tip.
-    assert!((0.02..0.04).contains(&mt) && (0.3..0.45).contains(&xa), "{mt} {xa}");
+    assert!(
+        (0.02..0.04).contains(&mt) && (0.3..0.45).contains(&xa),
+        "{mt} {xa}"
+    );
     let layout = s.layout.as_ref().unwrap();
     assert_eq!((layout.actuator_position, layout.beam.tip_mass), (xa, mt));
 }
@@ -153,8 +165,18 @@ fn two_dof(separation: f64) -> Structure {
     let k = DMatrix::from_row_slice(2, 2, &[ka + kb, -kb, -kb, kb]);
     let md = nppf_structure::modes::modes(&m, &k).unwrap();
     let c = md.modal_damping(&m, 0.01);
-    Structure::new(m, c, k, vec![1.0, 0.0], vec![1.0, 0.0], 2e8, Gain::G1(39000.0), vec![0.004, 0.0165], None)
-        .unwrap()
+    Structure::new(
+        m,
+        c,
+        k,
+        vec![1.0, 0.0],
+        vec![1.0, 0.0],
+        2e8,
+        Gain::G1(39000.0),
+        vec![0.004, 0.0165],
+        None,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -171,13 +193,19 @@ fn one_mode_without_correction_is_eq_5_and_6_exactly() {
         alpha: 0.14,
         kappa: 2e15,
     };
-    let controller = nppf_ppf::model::Controller::new(ctl.g1, ctl.omega_f, ctl.alpha, ctl.kappa).unwrap();
+    let controller =
+        nppf_ppf::model::Controller::new(ctl.g1, ctl.omega_f, ctl.alpha, ctl.kappa).unwrap();
     let p = Normalised::from_dimensional(&plant, &controller, 0.0165).unwrap();
     let ours = model.system(s.k3, 0.0165, Some(&ctl)).unwrap();
     let paper = normalised_system(&p, Control::Nppf).unwrap();
     let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() <= 1e-12 * b.amax();
     assert!(close(ours.mass(), paper.mass()));
-    assert!(close(ours.damping(), paper.damping()), "{} vs {}", ours.damping(), paper.damping());
+    assert!(
+        close(ours.damping(), paper.damping()),
+        "{} vs {}",
+        ours.damping(),
+        paper.damping()
+    );
     assert!(close(ours.stiffness(), paper.stiffness()));
     assert_eq!(ours.forcing(), paper.forcing());
     let mut f1 = [0.0; 2];
@@ -185,7 +213,10 @@ fn one_mode_without_correction_is_eq_5_and_6_exactly() {
     ours.nonlinear_force(&[0.7, -1.1], &[0.0, 0.0], &mut f1);
     paper.nonlinear_force(&[0.7, -1.1], &[0.0, 0.0], &mut f2);
     for i in 0..2 {
-        assert!((f1[i] - f2[i]).abs() <= 1e-12 * f2[i].abs().max(1e-300), "{f1:?} vs {f2:?}");
+        assert!(
+            (f1[i] - f2[i]).abs() <= 1e-12 * f2[i].abs().max(1e-300),
+            "{f1:?} vs {f2:?}"
+        );
     }
 }
 
@@ -212,7 +243,9 @@ fn far_modes_leave_the_single_mode_design_unchanged() {
         max_frequency_hz: Some(1.0),
         ..Default::default()
     };
-    let sdof = predict(&setup, &options.prediction, |_| {}).unwrap().summary();
+    let sdof = predict(&setup, &options.prediction, |_| {})
+        .unwrap()
+        .summary();
     let d = design_structure(&s, &options, |_| {}).unwrap().summary;
     let rel = |x: f64, y: f64| (x / y - 1.0).abs();
     assert!(rel(d.lppf.g, sdof.lppf.g) < 1e-9);
@@ -281,7 +314,10 @@ fn adding_modes_changes_the_testbed_response_by_less_than_1e_6() {
         let r = frequency_response(&sys, &frf, |_| {}).unwrap();
         let n = sys.dofs();
         (
-            r.points().iter().map(|p| max_abs(&p.x, n, 5, 0)).fold(0.0, f64::max),
+            r.points()
+                .iter()
+                .map(|p| max_abs(&p.x, n, 5, 0))
+                .fold(0.0, f64::max),
             model.kept.len(),
         )
     };
