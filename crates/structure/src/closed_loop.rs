@@ -14,7 +14,11 @@
 //! What is lost is the dynamics of the truncated modes above `ω_max`: their inertia is
 //! lumped into one pseudo-mode at `√(ψᵀ K ψ)` (above the kept modes). The damping is
 //! projected, `Vᵀ C V` (modal damping stays diagonal, the pseudo-mode gets the truncated
-//! modes' share).
+//! modes' share). How much that loses is measured, not assumed: with the design's default
+//! (modes up to 3 × the highest frequency analysed), the test bed beam's NPPF response at
+//! 16.5 mN differs from the one with all 80 modes by less than 1e-6 (measured 4e-13;
+//! 2e-5 without the correction), test
+//! `adding_modes_changes_the_testbed_response_by_less_than_1e_6`.
 //!
 //! **Coupled system** (eq. 1-3 on the structure): `b k3 (bᵀ q)³` at the actuator, the
 //! control force `b g1 u_a`, the disturbance `b F_d cos ω t`, and the filter

@@ -421,6 +421,17 @@ pub fn design_structure(
         )));
     }
     let r = options.mode - 1;
+    if !(structure.modes.omega[0] > 1e-8 * structure.modes.omega[nm - 1]) {
+        return Err(StructureError::invalid(
+            "stiffness: the structure has a rigid-body mode (a singular stiffness): the design needs a supported structure",
+        ));
+    }
+    if !(structure.modes.omega[r] > 0.0) {
+        return Err(StructureError::invalid(format!(
+            "mode: mode {} is a rigid-body mode (zero frequency): nothing to tune",
+            options.mode
+        )));
+    }
     let at = structure.at_actuator(r);
     let (Some(m_r), Some(k_r)) = (at.modal_mass, at.modal_stiffness) else {
         return Err(StructureError::invalid(format!(
@@ -672,7 +683,6 @@ pub fn design_structure(
         },
         single_mode: sdof.summary(),
     };
-    let _ = m_r;
     Ok(StructureDesign {
         summary,
         model,

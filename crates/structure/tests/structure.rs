@@ -332,3 +332,65 @@ fn adding_modes_changes_the_testbed_response_by_less_than_1e_6() {
     assert!((default / all - 1.0).abs() < 1e-6, "{default} vs {all}");
     assert!((bare / all - 1.0).abs() > (default / all - 1.0).abs());
 }
+
+#[test]
+fn unsupported_or_uncontrollable_designs_are_refused() {
+    // A free two-mass chain (a rigid-body mode): modes are computed, the design refused.
+    let m = DMatrix::identity(2, 2);
+    let k = DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]);
+    let c = DMatrix::identity(2, 2) * 0.01;
+    let s = Structure::new(
+        m,
+        c.clone(),
+        k,
+        vec![1.0, 0.0],
+        vec![1.0, 0.0],
+        1.0,
+        Gain::G(0.05),
+        vec![0.1],
+        None,
+    )
+    .unwrap();
+    assert!(s.modes.omega[0].abs() < 1e-7);
+    let e = design_structure(&s, &StructureOptions::default(), |_| {}).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("stiffness: the structure has a rigid-body mode"),
+        "{e}"
+    );
+    // Two equal masses, symmetric springs, actuator on DOF 0 and sensor on DOF 1: mode 2
+    // moves them in antiphase, so a PPF from that sensor would be a positive feedback.
+    let m = DMatrix::identity(2, 2);
+    let k = DMatrix::from_row_slice(2, 2, &[2.0, -1.0, -1.0, 2.0]);
+    let s = Structure::new(
+        m,
+        c,
+        k,
+        vec![1.0, 0.0],
+        vec![0.0, 1.0],
+        1.0,
+        Gain::G(0.05),
+        vec![0.1],
+        None,
+    )
+    .unwrap();
+    let options = StructureOptions {
+        mode: 2,
+        ..Default::default()
+    };
+    let e = design_structure(&s, &options, |_| {}).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("sensor: mode 2 moves the sensor in antiphase"),
+        "{e}"
+    );
+    let options = StructureOptions {
+        mode: 3,
+        ..Default::default()
+    };
+    let e = design_structure(&s, &options, |_| {}).unwrap_err();
+    assert!(
+        e.to_string().starts_with("mode: must be from 1 to 2"),
+        "{e}"
+    );
+}
