@@ -10,7 +10,7 @@
 //! | [`beam`] | Euler-Bernoulli cantilever, Hermite cubic elements, consistent mass, tip mass |
 //! | [`modes`] | natural frequencies, mass-normalised shapes, modal mass and stiffness at a point |
 //! | [`structure`] | the structure with its actuator, sensor, cubic stiffness, gain and levels |
-//! | [`file`] | the structure file (TOML), every key checked |
+//! | [`file`](mod@file) | the structure file (TOML), every key checked |
 //! | [`testbed`] | the paper's test bed as a beam, fitted to Table 1 |
 //! | [`closed_loop`] | the modal model with static correction, the controller coupled to it, as an engine system; closed-loop eigenvalues |
 //! | [`design`] | tuning on mode R and the check on the whole structure |
