@@ -71,9 +71,10 @@ fn modes_of_the_builtin_beam_reproduce_table_1_and_write_the_shapes() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The linear closed-loop receptance at DOF 0 of the full chain with the LPPF:
-/// `(K − ω² M + iω C − g1 b cᵀ / D(ω)) q = b`, `D = ω_f² − ω² + 2iα ω_f ω`.
-fn closed_loop_receptance(w: f64, g1: f64, wf: f64, alpha: f64, control: bool) -> f64 {
+/// The linear closed-loop receptance at DOF 0 of the full chain with LPPF filters
+/// `(g1, ω_f, α)`: `(K − ω² M + iω C − Σ g1 b cᵀ / D(ω)) q = b`,
+/// `D = ω_f² − ω² + 2iα ω_f ω`.
+fn closed_loop_receptance(w: f64, filters: &[(f64, f64, f64)]) -> f64 {
     let m = [[0.08, 0.0], [0.0, 0.013]];
     let k = [[520.0, -270.0], [-270.0, 270.0]];
     let c = [[0.052, -0.027], [-0.027, 0.027]];
@@ -83,11 +84,19 @@ fn closed_loop_receptance(w: f64, g1: f64, wf: f64, alpha: f64, control: bool) -
             a[i][j] = Complex64::new(k[i][j] - w * w * m[i][j], w * c[i][j]);
         }
     }
-    if control {
+    for &(g1, wf, alpha) in filters {
         a[0][0] -= g1 / Complex64::new(wf * wf - w * w, 2.0 * alpha * wf * w);
     }
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     (a[1][1] / det).norm()
+}
+
+/// The largest receptance over `[0.5, 2.5] w1` on a fine grid.
+fn grid_max(w1: f64, filters: &[(f64, f64, f64)]) -> f64 {
+    (0..200_000)
+        .map(|i| w1 * (0.5 + 2.0 * i as f64 / 200_000.0))
+        .map(|w| closed_loop_receptance(w, filters))
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -113,11 +122,8 @@ fn design_on_a_structure_matches_the_full_linear_closed_loop() {
     assert_eq!(f(&v["lppf"]["mu"]), 1.0);
     let w1 = f(&v["natural_frequency_hz"]) * std::f64::consts::TAU;
     assert!((wf / w1 - 1.0).abs() < 1e-12);
-    for (key, control) in [("none", false), ("lppf", true)] {
-        let grid = (0..200_000).map(|i| w1 * (0.5 + 2.0 * i as f64 / 200_000.0));
-        let max = grid
-            .map(|w| closed_loop_receptance(w, 39000.0, wf, alpha, control))
-            .fold(0.0, f64::max);
+    for (key, filters) in [("none", vec![]), ("lppf", vec![(39000.0, wf, alpha)])] {
+        let max = grid_max(w1, &filters);
         let got = f(&v["levels"][0][key]["max_receptance_m_per_n"]);
         assert!((got / max - 1.0).abs() < 1e-5, "{key}: {got} vs {max}");
     }
@@ -178,4 +184,55 @@ fn the_example_structure_files_run() {
     let f = &chain["natural_frequencies_hz"];
     let ratio = f[1].as_f64().unwrap() / f[0].as_f64().unwrap();
     assert!((ratio - 3.06).abs() < 0.01, "{ratio}");
+}
+
+#[test]
+fn two_filters_designed_in_turn_match_the_full_linear_closed_loop() {
+    // --mode 1,2: one filter per mode; mode 1's check has mode 2's filter in place. At
+    // 1e-7 N the structure is linear: mode 1's LPPF peak from rest is the maximum of the
+    // full chain's receptance with both filters.
+    let p = file("chain_two.toml", CHAIN);
+    let out = std::env::temp_dir().join(format!("nppf-cli-two-filters-{}", std::process::id()));
+    let v: Value = common::json(&[
+        "design",
+        "--structure",
+        p.to_str().unwrap(),
+        "--mode",
+        "1,2",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let f = |x: &Value| x.as_f64().unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 2);
+    let filter = |s: &Value| {
+        (
+            39000.0,
+            f(&s["lppf"]["omega_f_rad_s"]),
+            f(&s["lppf"]["alpha"]),
+        )
+    };
+    let (one, two) = (&modes[0], &modes[1]);
+    assert_eq!(one["other_filters"][0], 2);
+    assert_eq!(two["other_filters"][0], 1);
+    // Mode 2 was tuned with mode 1's filter in place: to the closed-loop pole, a little
+    // off the open structure's frequency.
+    let (f2, t2) = (
+        f(&two["natural_frequency_hz"]),
+        f(&two["tuning_frequency_hz"]),
+    );
+    assert!(t2 != f2 && (t2 / f2 - 1.0).abs() < 1e-2, "{t2} vs {f2}");
+    let w1 = f(&one["natural_frequency_hz"]) * std::f64::consts::TAU;
+    let max = grid_max(w1, &[filter(one), filter(two)]);
+    let got = f(&one["levels"][0]["lppf"]["max_receptance_m_per_n"]);
+    assert!((got / max - 1.0).abs() < 1e-5, "{got} vs {max}");
+    // Without mode 2's filter the peak is 2 % lower (measured 0.02273 against 0.02321):
+    // mode 2's filter acts on mode 1 too, which is why the check keeps every filter.
+    let single = grid_max(w1, &[filter(one)]);
+    eprintln!("mode 1 LPPF peak: both filters {max}, mode 1 filter alone {single}, design {got}");
+    assert!((single / max - 1.0).abs() > 1e-2, "{single} vs {max}");
+    assert_eq!(one["closed_loop_stable"], Value::Bool(true));
+    assert!(out.join("mode_2/summary.json").exists() && out.join("summary.json").exists());
+    std::fs::remove_dir_all(&out).ok();
 }

@@ -48,9 +48,10 @@ pub struct DesignArgs {
     /// builtin:testbed-beam: tune on one of its modes and check on the whole structure.
     #[arg(long, value_name = "FILE", conflicts_with = "config")]
     pub structure: Option<PathBuf>,
-    /// With --structure: the targeted mode, from 1.
-    #[arg(long, value_name = "R", requires = "structure")]
-    pub mode: Option<usize>,
+    /// With --structure: the targeted mode, from 1, or several (`1,2`: one filter per
+    /// mode, tuned in turn with the ones before in place, each checked with all).
+    #[arg(long, value_name = "R[,R...]", requires = "structure")]
+    pub mode: Option<String>,
 }
 
 /// `--beta`.
@@ -379,10 +380,22 @@ fn table(s: &Summary) -> String {
 /// whole structure (`nppf_structure::design`); the same plots, CSV and summary keys as
 /// the single-mode design, the single-mode design's plots in `single_mode/`.
 fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
-    use nppf_structure::design::{design_structure, StructureOptions};
+    use nppf_structure::design::{design_structure_modes, StructureOptions};
+    let modes: Vec<usize> = match &args.mode {
+        None => vec![1],
+        Some(text) => text
+            .split(',')
+            .map(|m| {
+                m.trim().parse::<usize>().map_err(|_| {
+                    anyhow::anyhow!(
+                        "--mode: expected mode numbers from 1, e.g. 1 or 1,2; got `{text}`"
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+    };
     let structure = super::modes::load_structure(path)?;
     let options = StructureOptions {
-        mode: args.mode.unwrap_or(1),
         prediction: PredictionOptions {
             omega: super::system_args::parse_range("--omega", &args.omega)?,
             beta: args.beta.into(),
@@ -391,23 +404,65 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
         ..Default::default()
     };
     let mut progress = Progress::bar("design");
-    let d = design_structure(&structure, &options, |f| progress.set_fraction(f))
-        .map_err(super::modes::structure_error)?;
+    let designs =
+        design_structure_modes(&structure, &modes, &options, |f| progress.set_fraction(f))
+            .map_err(super::modes::structure_error)?;
     progress.finish();
-    let s = &d.summary;
-    let json = super::finite::json_text(s)?;
-    std::fs::create_dir_all(args.out.join("single_mode"))
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    let perf = d.as_performance();
-    plot(&perf, &args.out)?;
-    write_csv(&perf, &args.out.join("frf.csv"))?;
-    plot(&d.sdof, &args.out.join("single_mode"))?;
-    write_csv(&d.sdof, &args.out.join("single_mode").join("frf.csv"))?;
-    super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    let several = designs.len() > 1;
+    let mut text = String::new();
+    let mut summaries = Vec::new();
+    for d in &designs {
+        let dir = if several {
+            args.out.join(format!("mode_{}", d.summary.mode))
+        } else {
+            args.out.clone()
+        };
+        write_structure(d, &dir)?;
+        summaries.push(&d.summary);
+        text.push_str(&structure_table(d, path));
+    }
+    let json = if several {
+        super::finite::json_text(&serde_json::json!({ "modes": summaries }))?
+    } else {
+        super::finite::json_text(summaries[0])?
+    };
+    if several {
+        super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    }
     if args.json {
         outln!("{json}").map_err(super::finite::stdout_error)?;
         return Ok(());
     }
+    out!("{text}").map_err(super::finite::stdout_error)?;
+    outln!(
+        "plots, frf.csv and summary.json written to {}{} (the single-mode design's in single_mode/)",
+        args.out.display(),
+        if several { "/mode_R" } else { "" }
+    )
+    .map_err(super::finite::stdout_error)?;
+    Ok(())
+}
+
+/// One structure design's plots, CSV and summary in `dir` (the single-mode design's in
+/// `dir/single_mode`).
+fn write_structure(
+    d: &nppf_structure::design::StructureDesign,
+    dir: &std::path::Path,
+) -> Result<()> {
+    let json = super::finite::json_text(&d.summary)?;
+    std::fs::create_dir_all(dir.join("single_mode"))
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    let perf = d.as_performance();
+    plot(&perf, dir)?;
+    write_csv(&perf, &dir.join("frf.csv"))?;
+    plot(&d.sdof, &dir.join("single_mode"))?;
+    write_csv(&d.sdof, &dir.join("single_mode").join("frf.csv"))?;
+    super::write_file(&dir.join("summary.json"), |w| writeln!(w, "{json}"))
+}
+
+/// The human-readable summary of one structure design.
+fn structure_table(d: &nppf_structure::design::StructureDesign, path: &std::path::Path) -> String {
+    let s = &d.summary;
     let mut t = format!(
         "mode {} of {} ({} Hz, m = {} kg, k = {} N/m at the actuator, zeta = {}); model: modes {:?}{}\n",
         s.mode,
@@ -423,6 +478,13 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
             ""
         }
     );
+    if !s.other_filters.is_empty() {
+        t.push_str(&format!(
+            "with the filters of modes {:?} in place; tuned to {} Hz\n",
+            s.other_filters,
+            num(s.tuning_frequency_hz)
+        ));
+    }
     t.push_str(&table(&s.as_summary()));
     t.push_str(&format!(
         "\nclosed loop: {}, smallest damping ratio {} (structure alone {}); unstable from g1 = {} (single-mode eq. 20: {})\n",
@@ -462,11 +524,5 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
             l.nppf.max_receptance_m_per_n
         ));
     }
-    out!("{t}").map_err(super::finite::stdout_error)?;
-    outln!(
-        "plots, frf.csv and summary.json written to {} (the single-mode design's in single_mode/)",
-        args.out.display()
-    )
-    .map_err(super::finite::stdout_error)?;
-    Ok(())
+    t
 }

@@ -215,13 +215,14 @@ impl ModalModel {
     }
 
     /// The normalised coupled system (module docs) at force level `force` (N) with cubic
-    /// stiffness `k3` at the actuator, under `controller` (`None`: the structure alone).
-    /// DOF 0 is `y1`, the last DOF `y2` when controlled.
+    /// stiffness `k3` at the actuator, under `controllers` (none: the structure alone;
+    /// several: one filter each, all driven by the sensor and acting at the actuator).
+    /// DOF 0 is `y1`; the filters' states follow the structure's DOFs, in order.
     pub fn system(
         &self,
         k3: f64,
         force: f64,
-        controller: Option<&LoopController>,
+        controllers: &[LoopController],
     ) -> Result<MechanicalSystem, StructureError> {
         let ns = self.structure_dofs();
         let x_ref = force / self.k_r;
@@ -231,38 +232,29 @@ impl ModalModel {
         if delta != 0.0 {
             elements.push(NonlinearElement::cubic(0, None, delta));
         }
-        let Some(ctl) = controller else {
-            let mut f = vec![0.0; ns];
-            f[0] = 1.0;
-            return Ok(MechanicalSystem::new(
-                self.m.clone(),
-                self.c.clone(),
-                self.k.clone(),
-                f,
-                elements,
-            )?);
-        };
-        let n = ns + 1;
-        let y2 = ns;
-        let mu = ctl.omega_f / w;
-        let g = ctl.g1 / (self.k_r * w * w);
+        let n = ns + controllers.len();
         let mut m = DMatrix::zeros(n, n);
         let mut c = DMatrix::zeros(n, n);
         let mut k = DMatrix::zeros(n, n);
         m.view_mut((0, 0), (ns, ns)).copy_from(&self.m);
         c.view_mut((0, 0), (ns, ns)).copy_from(&self.c);
         k.view_mut((0, 0), (ns, ns)).copy_from(&self.k);
-        m[(y2, y2)] = 1.0;
-        c[(y2, y2)] = 2.0 * ctl.alpha * mu;
-        k[(y2, y2)] = mu * mu;
-        k[(0, y2)] = -g;
-        for i in 0..ns {
-            k[(y2, i)] = -self.sensor[i];
-        }
-        // δ β y2³ with β = κ k_R / (k3 ω_R⁶) (eq. 4): κ x_ref² / ω_R⁶.
-        let filter_cubic = ctl.kappa * x_ref * x_ref / w.powi(6);
-        if filter_cubic != 0.0 {
-            elements.push(NonlinearElement::cubic(y2, None, filter_cubic));
+        for (j, ctl) in controllers.iter().enumerate() {
+            let y2 = ns + j;
+            let mu = ctl.omega_f / w;
+            let g = ctl.g1 / (self.k_r * w * w);
+            m[(y2, y2)] = 1.0;
+            c[(y2, y2)] = 2.0 * ctl.alpha * mu;
+            k[(y2, y2)] = mu * mu;
+            k[(0, y2)] = -g;
+            for i in 0..ns {
+                k[(y2, i)] = -self.sensor[i];
+            }
+            // δ β y2³ with β = κ k_R / (k3 ω_R⁶) (eq. 4): κ x_ref² / ω_R⁶.
+            let filter_cubic = ctl.kappa * x_ref * x_ref / w.powi(6);
+            if filter_cubic != 0.0 {
+                elements.push(NonlinearElement::cubic(y2, None, filter_cubic));
+            }
         }
         let mut f = vec![0.0; n];
         f[0] = 1.0;
@@ -280,12 +272,12 @@ impl ModalModel {
     }
 
     /// The poles of the linearised closed loop (the cubic terms vanish at rest; the NPPF's
-    /// linearisation is the LPPF's) under `controller`, or of the structure alone.
+    /// linearisation is the LPPF's) under `controllers` (none: the structure alone).
     pub fn linear_loop(
         &self,
-        controller: Option<&LoopController>,
+        controllers: &[LoopController],
     ) -> Result<LinearLoop, StructureError> {
-        let sys = self.system(0.0, 1.0, controller)?;
+        let sys = self.system(0.0, 1.0, controllers)?;
         let n = sys.dofs();
         let minv = sys.mass_inverse();
         let mk = minv * sys.stiffness();
@@ -331,16 +323,24 @@ impl ModalModel {
         })
     }
 
-    /// The smallest gain `g1` (with `ω_f` and `α` of `controller`) at which the linear
-    /// closed loop is unstable, by doubling then bisection to a relative `1e-10`; `None`
-    /// when still stable at `2⁴⁰` times the given gain.
-    pub fn g1_limit(&self, controller: &LoopController) -> Result<Option<f64>, StructureError> {
-        let stable = |g1: f64| -> Result<bool, StructureError> {
-            Ok(self
-                .linear_loop(Some(&LoopController { g1, ..*controller }))?
-                .stable)
+    /// The smallest gain `g1` of `controllers[0]` (its `ω_f` and `α`, the other filters
+    /// as given) at which the linear closed loop is unstable, by doubling then bisection
+    /// to a relative `1e-10`; `None` when still stable at `2⁴⁰` times the given gain, 0
+    /// when unstable already at `1e-9` times it (the other filters destabilise the loop).
+    pub fn g1_limit(&self, controllers: &[LoopController]) -> Result<Option<f64>, StructureError> {
+        let Some(controller) = controllers.first() else {
+            return Err(StructureError::invalid("g1_limit: needs a controller"));
+        };
+        let mut trial = controllers.to_vec();
+        let mut stable = |g1: f64| -> Result<bool, StructureError> {
+            trial[0].g1 = g1;
+            Ok(self.linear_loop(&trial)?.stable)
         };
         let (mut lo, mut hi) = (0.0, controller.g1);
+        if !stable(1e-9 * hi)? {
+            // Unstable whatever this filter's gain: the others destabilise the loop.
+            return Ok(Some(0.0));
+        }
         let mut doublings = 0;
         while stable(hi)? {
             lo = hi;
@@ -391,7 +391,7 @@ mod tests {
         let exact = s.static_flexibility().unwrap();
         for correction in [true, false] {
             let model = ModalModel::new(&s, 0, 0.0, correction).unwrap();
-            let sys = model.system(0.0, 1.0, None).unwrap();
+            let sys = model.system(0.0, 1.0, &[]).unwrap();
             // Static normalised response to the unit force, at DOF 0 (y1), times 1/k_R.
             let y = sys
                 .stiffness()
@@ -415,7 +415,7 @@ mod tests {
         let s = chain(0);
         let model = ModalModel::new(&s, 0, f64::INFINITY, true).unwrap();
         assert!(model.correction_omega.is_none());
-        let sys = model.system(0.0, 1.0, None).unwrap();
+        let sys = model.system(0.0, 1.0, &[]).unwrap();
         for w in [0.3, 0.9, 1.7] {
             let full = (&s.stiffness.map(Complex64::from)
                 - s.mass.map(|v| Complex64::from(v * w * w))
@@ -446,9 +446,9 @@ mod tests {
             alpha: 0.1,
             kappa: 0.0,
         };
-        let limit = model.g1_limit(&ctl).unwrap().unwrap();
+        let limit = model.g1_limit(&[ctl]).unwrap().unwrap();
         let exact = ctl.omega_f * ctl.omega_f / s.static_flexibility().unwrap();
         assert!((limit / exact - 1.0).abs() < 1e-6, "{limit} vs {exact}");
-        assert!(model.linear_loop(Some(&ctl)).unwrap().stable);
+        assert!(model.linear_loop(&[ctl]).unwrap().stable);
     }
 }

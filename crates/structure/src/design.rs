@@ -35,9 +35,9 @@ use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::one_term::{all_solutions, to_coefficients};
 use nppf_ppf::performance::{
-    equal_peaks, predict, reduction_db, BifurcationSummary, Detached, Extremum, IsolaSummary,
-    LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance, PointSummary, Prediction,
-    PredictionOptions, ResponseSummary, Summary,
+    equal_peaks, predict, reduction_db, BetaRule, BifurcationSummary, Detached, Extremum,
+    IsolaSummary, LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance,
+    PointSummary, Prediction, PredictionOptions, ResponseSummary, Summary,
 };
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
@@ -102,6 +102,8 @@ pub struct StructureDesign {
     /// The single-mode prediction of the same design.
     pub sdof: Performance,
     pub options: StructureOptions,
+    /// The gain g1 of the filter acting on the structure (the file's, or from its g).
+    pub g1: f64,
 }
 
 /// `summary.json` of `nppf design --structure`: the keys of `nppf design`'s summary
@@ -130,6 +132,11 @@ pub struct StructureSummary {
     pub structure: StructureInfo,
     /// The same design predicted on the single-mode model (`nppf design`'s summary).
     pub single_mode: Summary,
+    /// The frequency (Hz) mode R was tuned to: f_R, or with filters already in place
+    /// (several target modes) the closed-loop pole's.
+    pub tuning_frequency_hz: f64,
+    /// The modes (from 1) of the other filters in place in the check.
+    pub other_filters: Vec<usize>,
 }
 
 /// The structure and its reduced model.
@@ -237,10 +244,12 @@ fn from_rest(
 
 /// The response of `sys` (the structure under `control`) around mode R: main branch,
 /// peaks and detached branches from the lifted one-term solutions of `sdof` (the
-/// single-mode model of the same level and controller); the same reading as
+/// single-mode model of the same level and controller, its filter state put on DOF
+/// `filter_dof`, the other DOFs at rest); the same reading as
 /// `nppf_ppf::performance::predict_one` for the single-mode model.
 fn predict_on_structure(
     sys: &MechanicalSystem,
+    filter_dof: usize,
     sdof: &Normalised,
     control: Control,
     options: &PredictionOptions,
@@ -265,7 +274,7 @@ fn predict_on_structure(
                 for c in 0..2 * h + 1 {
                     x[c * n] = small[c * ns];
                     if ns == 2 {
-                        x[c * n + n - 1] = small[c * ns + 1];
+                        x[c * n + filter_dof] = small[c * ns + 1];
                     }
                 }
                 corrector
@@ -400,6 +409,29 @@ fn response_summary(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) ->
 pub fn design_structure(
     structure: &Structure,
     options: &StructureOptions,
+    progress: impl FnMut(f64),
+) -> Result<StructureDesign, StructureError> {
+    design_structure_with(structure, options, &[], &[], progress)
+}
+
+/// A filter designed for one mode, in its LPPF and NPPF forms (the NPPF's κ from the
+/// β rule's eq. 37 or root of eq. 36).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Filter {
+    /// The mode it is tuned to, from 1.
+    pub mode: usize,
+    pub lppf: LoopController,
+    pub nppf: LoopController,
+}
+
+/// [`design_structure`] with filters for other modes: `tuned_with` in place while mode R
+/// is identified and tuned, `others` in place (LPPF beside the LPPF, NPPF beside the
+/// NPPF) in every check.
+pub fn design_structure_with(
+    structure: &Structure,
+    options: &StructureOptions,
+    tuned_with: &[Filter],
+    others: &[Filter],
     mut progress: impl FnMut(f64),
 ) -> Result<StructureDesign, StructureError> {
     let nm = structure.modes.len();
@@ -433,7 +465,7 @@ pub fn design_structure(
         )));
     }
     let at = structure.at_actuator(r);
-    let (Some(m_r), Some(k_r)) = (at.modal_mass, at.modal_stiffness) else {
+    let Some(k_r) = at.modal_stiffness else {
         return Err(StructureError::invalid(format!(
             "mode: mode {} has a node at the actuator: it cannot be controlled from there",
             options.mode
@@ -456,26 +488,6 @@ pub fn design_structure(
             options.mode
         )));
     }
-    // The loop gain on mode R is g1 × ratio; that is what eq. (4) normalises.
-    let (g1, g1_tuned) = match structure.gain {
-        Gain::G1(g1) => (g1, g1 * ratio),
-        Gain::G(g) => {
-            let t = g * k_r * omega_r * omega_r;
-            (t / ratio, t)
-        }
-    };
-    let setup = Setup {
-        plant: Plant::new(m_r, k_r, 0.0, structure.k3, zeta)?,
-        controller: ControllerGain { g1: g1_tuned },
-        excitation: Excitation::new(structure.levels.clone())?,
-    };
-    let design = Design::from_setup(&setup)?;
-    let nd = &design.normalised;
-    let dim = design
-        .dimensional
-        .clone()
-        .expect("a design from a setup has a plant");
-
     // Frequencies analysed: the main range and the spillover modes.
     let f = structure.natural_frequencies_hz();
     let f_max = match options.max_frequency_hz {
@@ -499,6 +511,45 @@ pub fn design_structure(
         options.static_correction,
     )?;
 
+    // With filters already in place (several target modes, designed in turn), mode R is
+    // identified on the structure with them: its frequency is the closed-loop pole's, its
+    // modal stiffness at the actuator the structure's (they hardly change it).
+    let in_place: Vec<LoopController> = tuned_with.iter().map(|f| f.lppf).collect();
+    let omega_tune = if in_place.is_empty() {
+        omega_r
+    } else {
+        let poles = model.linear_loop(&in_place)?.poles;
+        std::f64::consts::TAU
+            * poles
+                .iter()
+                .map(|p| p.frequency_hz)
+                .min_by(|x, y| {
+                    let d = |v: f64| (v * std::f64::consts::TAU / omega_r).ln().abs();
+                    d(*x).total_cmp(&d(*y))
+                })
+                .unwrap_or(omega_r / std::f64::consts::TAU)
+    };
+    let m_r = k_r / (omega_tune * omega_tune);
+    // The loop gain on mode R is g1 × ratio; that is what eq. (4) normalises.
+    let (g1, g1_tuned) = match structure.gain {
+        Gain::G1(g1) => (g1, g1 * ratio),
+        Gain::G(g) => {
+            let t = g * k_r * omega_tune * omega_tune;
+            (t / ratio, t)
+        }
+    };
+    let setup = Setup {
+        plant: Plant::new(m_r, k_r, 0.0, structure.k3, zeta)?,
+        controller: ControllerGain { g1: g1_tuned },
+        excitation: Excitation::new(structure.levels.clone())?,
+    };
+    let design = Design::from_setup(&setup)?;
+    let nd = &design.normalised;
+    let dim = design
+        .dimensional
+        .clone()
+        .expect("a design from a setup has a plant");
+
     let levels = design.excitation_levels.clone().unwrap_or_default();
     let total = (levels.len() * (3 + 3 * spill.len())) as f64 + 3.0 * levels.len() as f64;
     let mut done = 0.0;
@@ -511,8 +562,11 @@ pub fn design_structure(
         *done += 1.0;
         progress(*done / total);
     };
-    let controller = |control: Control, beta: f64| -> Option<LoopController> {
-        (control != Control::None).then(|| LoopController {
+    let controller = |control: Control, beta: f64| -> Vec<LoopController> {
+        if control == Control::None {
+            return Vec::new();
+        }
+        let own = LoopController {
             g1,
             omega_f: dim.omega_f,
             alpha: nd.alpha_opt,
@@ -521,7 +575,16 @@ pub fn design_structure(
             } else {
                 0.0
             },
-        })
+        };
+        std::iter::once(own)
+            .chain(others.iter().map(|f| {
+                if control == Control::Nppf {
+                    f.nppf
+                } else {
+                    f.lppf
+                }
+            }))
+            .collect()
     };
     let mut out = Vec::with_capacity(levels.len());
     let mut spill_levels: Vec<Vec<SpilloverLevel>> = vec![Vec::new(); spill.len()];
@@ -532,19 +595,21 @@ pub fn design_structure(
         let mut run = |control: Control| -> Result<Prediction, StructureError> {
             let params = Normalised {
                 omega_1: omega_r,
-                mu: nd.mu_opt,
+                mu: dim.omega_f / omega_r,
                 g: if control == Control::None { 0.0 } else { nd.g },
                 delta: level.delta,
                 beta: if control == Control::Nppf { beta } else { 0.0 },
                 alpha: nd.alpha_opt,
                 zeta,
             };
-            let sys = model.system(
-                structure.k3,
-                level.force,
-                controller(control, beta).as_ref(),
-            )?;
-            let p = predict_on_structure(&sys, &params, control, &options.prediction);
+            let sys = model.system(structure.k3, level.force, &controller(control, beta))?;
+            let p = predict_on_structure(
+                &sys,
+                model.structure_dofs(),
+                &params,
+                control,
+                &options.prediction,
+            );
             step(&mut done);
             p
         };
@@ -563,11 +628,7 @@ pub fn design_structure(
             let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
             let frf = frf_options(&options.prediction, window, true);
             let mut peak = |control: Control| -> Result<PointSummary, StructureError> {
-                let sys = model.system(
-                    structure.k3,
-                    level.force,
-                    controller(control, beta).as_ref(),
-                )?;
+                let sys = model.system(structure.k3, level.force, &controller(control, beta))?;
                 let main = frequency_response(&sys, &frf, |_| {})?;
                 let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
                 step(&mut done);
@@ -591,9 +652,9 @@ pub fn design_structure(
     }
 
     // The linear loop.
-    let lin_ctl = controller(Control::Lppf, 0.0).expect("controlled");
-    let closed: LinearLoop = model.linear_loop(Some(&lin_ctl))?;
-    let open = model.linear_loop(None)?;
+    let lin_ctl = controller(Control::Lppf, 0.0);
+    let closed: LinearLoop = model.linear_loop(&lin_ctl)?;
+    let open = model.linear_loop(&[])?;
     let g1_max = model.g1_limit(&lin_ctl)?;
     let largest = |pick: fn(&StructureLevel) -> &Prediction| {
         out.iter()
@@ -612,8 +673,16 @@ pub fn design_structure(
             mu: nd.mu_opt,
             alpha: nd.alpha_opt,
             omega_f_rad_s: dim.omega_f,
-            g1_max: g1_max.unwrap_or(f64::INFINITY),
-            stability_margin: g1_max.map_or(1.0, |m| 1.0 - g1 / m),
+            // Finite conventions for the shared summary keys: stable at every gain tried
+            // (2⁴⁰ g1): that bound and a margin of 1; unstable at any gain of this
+            // filter (another destabilises the loop): 0 and −1 (closed_loop.g1_max says
+            // which).
+            g1_max: g1_max.unwrap_or(g1 * 2f64.powi(40)),
+            stability_margin: match g1_max {
+                None => 1.0,
+                Some(m) if m > 0.0 => 1.0 - g1 / m,
+                Some(_) => -1.0,
+            },
             minimax: MinimaxSummary {
                 mu: nd.minimax.mu,
                 alpha: nd.minimax.alpha,
@@ -682,6 +751,8 @@ pub fn design_structure(
             static_correction_hz: model.correction_omega.map(|w| w / std::f64::consts::TAU),
         },
         single_mode: sdof.summary(),
+        tuning_frequency_hz: omega_tune / std::f64::consts::TAU,
+        other_filters: others.iter().map(|f| f.mode).collect(),
     };
     Ok(StructureDesign {
         summary,
@@ -689,6 +760,7 @@ pub fn design_structure(
         levels: out,
         sdof,
         options: *options,
+        g1,
     })
 }
 
@@ -729,4 +801,112 @@ impl StructureSummary {
             levels: self.levels.clone(),
         }
     }
+}
+
+/// Several target modes (`--mode 1,2`): one filter per mode, tuned in the order given,
+/// each on the structure with the filters before it in place ([`design_structure_with`]'s
+/// `tuned_with`); then every target's check on the whole structure with all the filters
+/// in place. β follows `options.prediction.beta`, which must be `series` or `exact`
+/// here (a level-dependent β has no single filter to leave in place).
+pub fn design_structure_modes(
+    structure: &Structure,
+    modes: &[usize],
+    options: &StructureOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<Vec<StructureDesign>, StructureError> {
+    if modes.is_empty() {
+        return Err(StructureError::invalid("mode: give at least one mode"));
+    }
+    for (i, m) in modes.iter().enumerate() {
+        if modes[..i].contains(m) {
+            return Err(StructureError::invalid(format!(
+                "mode: mode {m} is given twice"
+            )));
+        }
+    }
+    let with = |mode: usize| StructureOptions { mode, ..*options };
+    if modes.len() == 1 {
+        return Ok(vec![design_structure(
+            structure,
+            &with(modes[0]),
+            progress,
+        )?]);
+    }
+    let series = match options.prediction.beta {
+        BetaRule::Series => true,
+        BetaRule::Exact => false,
+        other => {
+            return Err(StructureError::invalid(format!(
+                "beta: `{}` gives a level-dependent filter; with several modes use series or exact",
+                other.name()
+            )))
+        }
+    };
+    // The tuning of each filter in turn: cheap (no response is computed).
+    let mut filters: Vec<Filter> = Vec::with_capacity(modes.len());
+    for &m in modes {
+        let t = tune_filter(structure, &with(m), &filters, series)?;
+        filters.push(t);
+    }
+    let n = modes.len() as f64;
+    let mut out = Vec::with_capacity(modes.len());
+    for (k, &m) in modes.iter().enumerate() {
+        let others: Vec<Filter> = filters
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != k)
+            .map(|(_, f)| *f)
+            .collect();
+        out.push(design_structure_with(
+            structure,
+            &with(m),
+            &filters[..k],
+            &others,
+            |x| progress((k as f64 + x) / n),
+        )?);
+    }
+    Ok(out)
+}
+
+/// The filter of mode `options.mode` tuned with `in_place` in place (the tuning part of
+/// [`design_structure_with`], no response computed).
+fn tune_filter(
+    structure: &Structure,
+    options: &StructureOptions,
+    in_place: &[Filter],
+    series: bool,
+) -> Result<Filter, StructureError> {
+    // The tuning read back from a design run on one level with one harmonic, one probe
+    // and no spillover: a fraction of a second.
+    let quick = StructureOptions {
+        prediction: PredictionOptions {
+            harmonics: 1,
+            probes: 1,
+            ..options.prediction
+        },
+        max_frequency_hz: Some(f64::MIN_POSITIVE),
+        ..*options
+    };
+    let mut light = structure.clone();
+    light.levels.truncate(1);
+    let d = design_structure_with(&light, &quick, in_place, &[], |_| {})?;
+    let s = &d.summary;
+    let lppf = LoopController {
+        g1: d.g1,
+        omega_f: s.lppf.omega_f_rad_s,
+        alpha: s.lppf.alpha,
+        kappa: 0.0,
+    };
+    Ok(Filter {
+        mode: options.mode,
+        lppf,
+        nppf: LoopController {
+            kappa: if series {
+                s.nppf.kappa
+            } else {
+                s.nppf.kappa_exact
+            },
+            ..lppf
+        },
+    })
 }

@@ -196,7 +196,7 @@ fn one_mode_without_correction_is_eq_5_and_6_exactly() {
     let controller =
         nppf_ppf::model::Controller::new(ctl.g1, ctl.omega_f, ctl.alpha, ctl.kappa).unwrap();
     let p = Normalised::from_dimensional(&plant, &controller, 0.0165).unwrap();
-    let ours = model.system(s.k3, 0.0165, Some(&ctl)).unwrap();
+    let ours = model.system(s.k3, 0.0165, &[ctl]).unwrap();
     let paper = normalised_system(&p, Control::Nppf).unwrap();
     let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() <= 1e-12 * b.amax();
     assert!(close(ours.mass(), paper.mass()));
@@ -301,7 +301,7 @@ fn adding_modes_changes_the_testbed_response_by_less_than_1e_6() {
             alpha: 0.1391,
             kappa: plant.kappa(0.099),
         };
-        let sys = model.system(s.k3, 0.0165, Some(&ctl)).unwrap();
+        let sys = model.system(s.k3, 0.0165, &[ctl]).unwrap();
         let frf = FrfOptions {
             hb: HbOptions::default(),
             continuation: ContinuationOptions {
