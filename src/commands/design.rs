@@ -44,6 +44,14 @@ pub struct DesignArgs {
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// A structure file (beam or matrices with an actuator; `nppf modes`), or
+    /// builtin:testbed-beam: tune on one of its modes and check on the whole structure.
+    #[arg(long, value_name = "FILE", conflicts_with = "config")]
+    pub structure: Option<PathBuf>,
+    /// With --structure: the targeted mode, from 1, or several (`1,2`: one filter per
+    /// mode, tuned in turn with the ones before in place, each checked with all).
+    #[arg(long, value_name = "R[,R...]", requires = "structure")]
+    pub mode: Option<String>,
 }
 
 /// `--beta`.
@@ -68,6 +76,9 @@ impl From<Beta> for BetaRule {
 
 /// Runs `nppf design`.
 pub fn run(args: &DesignArgs) -> Result<()> {
+    if let Some(path) = &args.structure {
+        return run_structure(args, path);
+    }
     let setup = match &args.config {
         Some(path) => config::load(path)?,
         None => Setup::table1(),
@@ -361,6 +372,157 @@ fn table(s: &Summary) -> String {
         t.push_str(
             "+: the uncontrolled resonance lies beyond the range; its reduction is a lower bound\n",
         );
+    }
+    t
+}
+
+/// `nppf design --structure FILE --mode R`: the design on mode R and its check on the
+/// whole structure (`nppf_structure::design`); the same plots, CSV and summary keys as
+/// the single-mode design, the single-mode design's plots in `single_mode/`.
+fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
+    use nppf_structure::design::{design_structure_modes, StructureOptions};
+    let modes: Vec<usize> = match &args.mode {
+        None => vec![1],
+        Some(text) => text
+            .split(',')
+            .map(|m| {
+                m.trim().parse::<usize>().map_err(|_| {
+                    anyhow::anyhow!(
+                        "--mode: expected mode numbers from 1, e.g. 1 or 1,2; got `{text}`"
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+    };
+    let structure = super::modes::load_structure(path)?;
+    let options = StructureOptions {
+        prediction: PredictionOptions {
+            omega: super::system_args::parse_range("--omega", &args.omega)?,
+            beta: args.beta.into(),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut progress = Progress::bar("design");
+    let designs =
+        design_structure_modes(&structure, &modes, &options, |f| progress.set_fraction(f))
+            .map_err(super::modes::structure_error)?;
+    progress.finish();
+    let several = designs.len() > 1;
+    let mut text = String::new();
+    let mut summaries = Vec::new();
+    for d in &designs {
+        let dir = if several {
+            args.out.join(format!("mode_{}", d.summary.mode))
+        } else {
+            args.out.clone()
+        };
+        write_structure(d, &dir)?;
+        summaries.push(&d.summary);
+        text.push_str(&structure_table(d, path));
+    }
+    let json = if several {
+        super::finite::json_text(&serde_json::json!({ "modes": summaries }))?
+    } else {
+        super::finite::json_text(summaries[0])?
+    };
+    if several {
+        super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    }
+    if args.json {
+        outln!("{json}").map_err(super::finite::stdout_error)?;
+        return Ok(());
+    }
+    out!("{text}").map_err(super::finite::stdout_error)?;
+    outln!(
+        "plots, frf.csv and summary.json written to {}{} (the single-mode design's in single_mode/)",
+        args.out.display(),
+        if several { "/mode_R" } else { "" }
+    )
+    .map_err(super::finite::stdout_error)?;
+    Ok(())
+}
+
+/// One structure design's plots, CSV and summary in `dir` (the single-mode design's in
+/// `dir/single_mode`).
+fn write_structure(
+    d: &nppf_structure::design::StructureDesign,
+    dir: &std::path::Path,
+) -> Result<()> {
+    let json = super::finite::json_text(&d.summary)?;
+    std::fs::create_dir_all(dir.join("single_mode"))
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    let perf = d.as_performance();
+    plot(&perf, dir)?;
+    write_csv(&perf, &dir.join("frf.csv"))?;
+    plot(&d.sdof, &dir.join("single_mode"))?;
+    write_csv(&d.sdof, &dir.join("single_mode").join("frf.csv"))?;
+    super::write_file(&dir.join("summary.json"), |w| writeln!(w, "{json}"))
+}
+
+/// The human-readable summary of one structure design.
+fn structure_table(d: &nppf_structure::design::StructureDesign, path: &std::path::Path) -> String {
+    let s = &d.summary;
+    let mut t = format!(
+        "mode {} of {} ({} Hz, m = {} kg, k = {} N/m at the actuator, zeta = {}); model: modes {:?}{}\n",
+        s.mode,
+        path.display(),
+        num(s.natural_frequency_hz),
+        num(d.sdof.setup.plant.m1),
+        num(d.sdof.setup.plant.k_t()),
+        num(s.zeta),
+        s.structure.modes_in_model,
+        if s.structure.static_correction_hz.is_some() {
+            " + static correction"
+        } else {
+            ""
+        }
+    );
+    if !s.other_filters.is_empty() {
+        t.push_str(&format!(
+            "with the filters of modes {:?} in place; tuned to {} Hz\n",
+            s.other_filters,
+            num(s.tuning_frequency_hz)
+        ));
+    }
+    t.push_str(&table(&s.as_summary()));
+    t.push_str(&format!(
+        "\nclosed loop: {}, smallest damping ratio {} (structure alone {}); unstable from g1 = {} (single-mode eq. 20: {})\n",
+        if s.closed_loop_stable { "stable" } else { "UNSTABLE" },
+        num(s.closed_loop.min_damping_ratio),
+        num(s.closed_loop.open_loop_min_damping_ratio),
+        s.closed_loop.g1_max.map_or("never".into(), num),
+        num(s.closed_loop.g1_max_single_mode)
+    ));
+    if !s.spillover.is_empty() {
+        t.push_str("spillover: peak receptance (m/N) of the other modes, reduction in dB (negative: amplified)\n");
+        for sp in &s.spillover {
+            for l in &sp.levels {
+                t.push_str(&format!(
+                    "  mode {} ({:.2} Hz) at {} mN: none {:.4e}, LPPF {:.4e} ({:.3} dB), NPPF {:.4e} ({:.3} dB)\n",
+                    sp.mode,
+                    sp.frequency_hz,
+                    num(l.force_n * 1e3),
+                    l.none.receptance_m_per_n,
+                    l.lppf.receptance_m_per_n,
+                    l.lppf_reduction_db,
+                    l.nppf.receptance_m_per_n,
+                    l.nppf_reduction_db
+                ));
+            }
+        }
+    }
+    t.push_str(
+        "single-mode design of the same mode (nppf design), from rest: none / LPPF / NPPF (m/N)\n",
+    );
+    for l in &s.single_mode.levels {
+        t.push_str(&format!(
+            "  {} mN: {:.5} / {:.5} / {:.5}\n",
+            num(l.force_n * 1e3),
+            l.none.max_receptance_m_per_n,
+            l.lppf.max_receptance_m_per_n,
+            l.nppf.max_receptance_m_per_n
+        ));
     }
     t
 }
