@@ -68,6 +68,14 @@ impl From<Beta> for BetaRule {
 
 /// Runs `nppf design`.
 pub fn run(args: &DesignArgs) -> Result<()> {
+    let performance = performance(args)?;
+    finish(args, performance)
+}
+
+/// The prediction `nppf design` reports ([`predict`], with a progress bar): the setup of
+/// `--config` or Table 1, checked, at the `--omega` range and `--beta` rule. The CLI and
+/// the Python package call it.
+pub fn performance(args: &DesignArgs) -> Result<Performance> {
     let setup = match &args.config {
         Some(path) => config::load(path)?,
         None => Setup::table1(),
@@ -93,6 +101,11 @@ pub fn run(args: &DesignArgs) -> Result<()> {
     let mut progress = Progress::bar("design");
     let performance = predict(&setup, &options, |f| progress.set_fraction(f))?;
     progress.finish();
+    Ok(performance)
+}
+
+/// The summary's warning, the files and the printed output of `nppf design`.
+fn finish(args: &DesignArgs, performance: Performance) -> Result<()> {
     let summary = performance.summary();
     if no_resonance(&summary) {
         warnln!(
@@ -212,7 +225,12 @@ fn plot(perf: &Performance, out: &std::path::Path) -> Result<()> {
 /// `frf.csv`: one row per point of every branch,
 /// `controller,force_n,branch,frequency_hz,receptance_m_per_n,stable`, by the `csv` crate
 /// (the controller's name quoted); a non-finite number is refused before it is written.
-fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
+/// One point of `frf.csv`: controller, force (N), branch (0 the main one), frequency (Hz),
+/// receptance (m/N), stable.
+pub type FrfRow = (&'static str, f64, usize, f64, f64, bool);
+
+/// The rows of `frf.csv`: every level's responses, controlled or not, branch by branch.
+pub fn frf_rows(perf: &Performance) -> Vec<FrfRow> {
     let (m_per_n, hz) = perf.scales();
     let h = perf.options.harmonics;
     let mut rows = Vec::new();
@@ -221,18 +239,35 @@ fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
             let branches = std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
             for (b, r) in branches.enumerate() {
                 for (j, q) in r.points().iter().enumerate() {
-                    rows.push(vec![
-                        Cell::Label(name.into()),
-                        Cell::Number(level.force),
-                        Cell::Number(b as f64),
-                        Cell::Number(q.omega * hz),
-                        Cell::Number(y1(&q.x, h) * m_per_n),
-                        Cell::Flag(r.stable(j).unwrap_or(true)),
-                    ]);
+                    rows.push((
+                        name,
+                        level.force,
+                        b,
+                        q.omega * hz,
+                        y1(&q.x, h) * m_per_n,
+                        r.stable(j).unwrap_or(true),
+                    ));
                 }
             }
         }
     }
+    rows
+}
+
+fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
+    let rows: Vec<Vec<Cell>> = frf_rows(perf)
+        .into_iter()
+        .map(|(name, force, b, f, x, stable)| {
+            vec![
+                Cell::Label(name.into()),
+                Cell::Number(force),
+                Cell::Number(b as f64),
+                Cell::Number(f),
+                Cell::Number(x),
+                Cell::Flag(stable),
+            ]
+        })
+        .collect();
     super::finite::write_csv(
         Some(path),
         &[

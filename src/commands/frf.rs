@@ -94,6 +94,17 @@ impl Problem {
     ) -> Result<Self> {
         let omega_flag = omega.map(|o| parse_range("--omega", o)).transpose()?;
         let choice = SystemChoice::from_args(ppf, system)?;
+        Self::from_choice(choice, harmonics, omega_flag, output_dof)
+    }
+
+    /// A chosen system (the PPF system, a file, or one built by a library caller) with the
+    /// analysis settings: the flags' values, else the file's, else the defaults; checked.
+    pub fn from_choice(
+        choice: SystemChoice,
+        harmonics: Option<usize>,
+        omega_flag: Option<[f64; 2]>,
+        output_dof: Option<usize>,
+    ) -> Result<Self> {
         let output_dof = choice.output_dof(output_dof)?;
         if let Some(h) = harmonics {
             if !(1..=MAX_HARMONICS).contains(&h) {
@@ -567,26 +578,17 @@ pub fn figure(problem: &Problem, branches: &[Computed]) -> nppf_plot::Figure {
     plot.finish()
 }
 
-/// Runs `nppf frf`.
-pub fn run(args: &FrfArgs) -> Result<()> {
-    if let Some(path) = &args.system {
-        if super::frf_condensed::run_if_condensed(args, path)? {
-            return Ok(());
-        }
-    }
-    let problem = Problem::from_args(
-        &args.ppf,
-        args.system.as_ref(),
-        args.harmonics,
-        args.omega.as_deref(),
-        args.output_dof,
-    )?;
-    let options = problem.frf_options(args.max_step)?;
-    super::distinct_outputs(&[
-        ("--out", args.out.as_deref()),
-        ("--plot", args.plot.as_deref()),
-    ])?;
-    if args.all {
+/// The analysis of `nppf frf` after its arguments: the options for `max_step`, the main
+/// branch and, with `isolas`, the detached branches ([`compute`]), with the warnings on
+/// stderr (an isola search too sparse, an incomplete branch, a maximum at a range end); a
+/// non-finite number is refused. The CLI and the Python package call it.
+pub fn solve(
+    problem: &Problem,
+    max_step: f64,
+    isolas: Option<IsolaSearch>,
+) -> Result<Vec<Computed>> {
+    let options = problem.frf_options(max_step)?;
+    if isolas.is_some() {
         super::warn_isola_resolution(
             [
                 options.continuation.omega_start,
@@ -595,12 +597,7 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             ISOLA_PROBES,
         );
     }
-    let isolas = match (args.all, &args.system) {
-        (false, _) => None,
-        (true, Some(_)) => Some(IsolaSearch::General),
-        (true, None) => Some(IsolaSearch::Ppf(args.ppf.normalised()?, args.ppf.control())),
-    };
-    let computed = compute(&problem, &options, isolas)?;
+    let computed = compute(problem, &options, isolas)?;
     let main = &computed[0].response.branch.termination;
     if !main.is_complete() {
         warnln!(
@@ -616,10 +613,39 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             );
         }
     }
-    if let Some(w) = beyond_range_warning(&problem, &maximum(&problem, &computed)) {
+    if let Some(w) = beyond_range_warning(problem, &maximum(problem, &computed)) {
         warnln!("{w}");
     }
-    check_finite(&problem, &computed)?;
+    check_finite(problem, &computed)?;
+    Ok(computed)
+}
+
+/// Runs `nppf frf`.
+pub fn run(args: &FrfArgs) -> Result<()> {
+    if let Some(path) = &args.system {
+        if super::frf_condensed::run_if_condensed(args, path)? {
+            return Ok(());
+        }
+    }
+    let problem = Problem::from_args(
+        &args.ppf,
+        args.system.as_ref(),
+        args.harmonics,
+        args.omega.as_deref(),
+        args.output_dof,
+    )?;
+    // The options are checked before the outputs, as they always were.
+    problem.frf_options(args.max_step)?;
+    super::distinct_outputs(&[
+        ("--out", args.out.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
+    let isolas = match (args.all, &args.system) {
+        (false, _) => None,
+        (true, Some(_)) => Some(IsolaSearch::General),
+        (true, None) => Some(IsolaSearch::Ppf(args.ppf.normalised()?, args.ppf.control())),
+    };
+    let computed = solve(&problem, args.max_step, isolas)?;
     if let Some(path) = &args.plot {
         crate::plots::save(&figure(&problem, &computed), path)?;
     }

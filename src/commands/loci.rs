@@ -149,9 +149,21 @@ pub struct LociArgs {
 
 /// Runs `nppf loci`.
 pub fn run(args: &LociArgs) -> Result<()> {
+    run_to(args, None)
+}
+
+/// The object `nppf loci --json` prints (the Python package's path).
+pub fn json(args: &LociArgs) -> Result<serde_json::Value> {
+    let mut out = None;
+    run_to(args, Some(&mut out))?;
+    out.ok_or_else(|| anyhow::anyhow!("loci: no result"))
+}
+
+/// `nppf loci`; with `sink`, the JSON object goes there instead of stdout.
+fn run_to(args: &LociArgs, sink: Option<&mut Option<serde_json::Value>>) -> Result<()> {
     super::distinct_outputs(&[("--plot", args.plot.as_deref())])?;
     if let Some(path) = &args.system {
-        return run_system(args, path);
+        return run_system(args, path, sink);
     }
     super::refuse_ignored(
         &given(&[("--scale", args.scale.is_some())]),
@@ -379,6 +391,10 @@ pub fn run(args: &LociArgs) -> Result<()> {
     if parameter != Parameter::Beta && control == Control::Nppf {
         out["beta"] = json!(p.beta);
     }
+    if let Some(sink) = sink {
+        *sink = Some(out);
+        return Ok(());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {
@@ -528,7 +544,11 @@ pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
 }
 
 /// `nppf loci --system FILE`: the loci of a general system in (Ω, nonlinear scale).
-fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
+fn run_system(
+    args: &LociArgs,
+    path: &std::path::Path,
+    sink: Option<&mut Option<serde_json::Value>>,
+) -> Result<()> {
     super::refuse_ignored(
         &given(&[
             ("--controller", args.controller.is_some()),
@@ -663,6 +683,10 @@ fn run_system(args: &LociArgs, path: &std::path::Path) -> Result<()> {
         })).collect::<Vec<_>>(),
         "skipped": loci.skipped,
     });
+    if let Some(sink) = sink {
+        *sink = Some(out);
+        return Ok(());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {

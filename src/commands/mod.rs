@@ -18,6 +18,15 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
+/// What a command hands a library caller (the Python package) instead of printing: the
+/// object its `--json` prints, and named series (time histories, signals) that the JSON
+/// leaves out.
+#[derive(Debug, Default, Clone)]
+pub struct Report {
+    pub json: serde_json::Value,
+    pub series: Vec<(String, Vec<f64>)>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -98,6 +98,18 @@ fn shown(v: f64) -> String {
 
 /// Runs `nppf optimize`.
 pub fn run(args: &OptimizeArgs) -> Result<()> {
+    run_to(args, None)
+}
+
+/// The object `nppf optimize --json` prints (the Python package's path).
+pub fn json(args: &OptimizeArgs) -> Result<serde_json::Value> {
+    let mut out = None;
+    run_to(args, Some(&mut out))?;
+    out.ok_or_else(|| anyhow::anyhow!("optimize: no result"))
+}
+
+/// `nppf optimize`; with `sink`, the JSON object goes there instead of stdout.
+fn run_to(args: &OptimizeArgs, sink: Option<&mut Option<serde_json::Value>>) -> Result<()> {
     if args.controller != "nppf" {
         bail!(
             "--controller: only nppf has a cubic coefficient to optimise, got {:?}",
@@ -242,6 +254,10 @@ pub fn run(args: &OptimizeArgs) -> Result<()> {
         out["robust"] = robust;
     }
     check_finite(&best, &rules, robust.as_ref())?;
+    if let Some(sink) = sink {
+        *sink = Some(out);
+        return Ok(());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&out)?).map_err(super::finite::stdout_error)?;
     } else {

@@ -19,7 +19,7 @@ use nppf_engine::time::{
 use serde_json::{json, Value};
 
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
-use super::{distinct_outputs, num, write_file};
+use super::{distinct_outputs, num, write_file, Report};
 use crate::output::{outln, warnln};
 use crate::plots::{lines, pretty, save};
 use crate::progress::Progress;
@@ -149,6 +149,17 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ("--plot", args.plot.as_deref()),
     ])?;
     let choice = SystemChoice::from_args(&args.ppf, args.system.as_ref())?;
+    run_on(args, &choice, None)
+}
+
+/// `nppf simulate` on a chosen system (the PPF system, a file, or one a library caller
+/// built). With `report`, the JSON that `--json` prints and the time series go there
+/// instead of stdout (the Python package's path); without it, the CLI's output.
+pub fn run_on(
+    args: &SimulateArgs,
+    choice: &SystemChoice,
+    report: Option<&mut Report>,
+) -> Result<()> {
     let dof = choice.output_dof(args.output_dof)?;
     let n = choice.system.dofs();
     let rest = vec![0.0; 2 * n];
@@ -224,7 +235,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let mut progress = Progress::bar("sweep");
         let record = linear_sweep(&choice.system, &rest, &sweep, |f| progress.set_fraction(f));
         progress.finish();
-        return report_linear(args, &choice, dof, &record?);
+        return report_linear(args, choice, dof, &record?, report);
     }
     if let Some(direction) = args.sweep {
         let [a, b] = parse_range("--omega", &args.omega)?;
@@ -293,7 +304,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         for s in &states {
             finite_state(s)?;
         }
-        return report_stepped(args, &choice, dof, &states);
+        return report_stepped(args, choice, dof, &states, report);
     }
     if args.omega.contains(':') {
         bail!("--omega: a range needs --sweep or --rate; give one frequency W for a steady state");
@@ -367,6 +378,19 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         )?;
     }
     let summary = steady_json(&state, dof);
+    if let Some(report) = report {
+        report.series = std::iter::once(("time".to_string(), state.time.clone()))
+            .chain(
+                choice
+                    .dof_names
+                    .iter()
+                    .cloned()
+                    .zip(state.displacements.clone()),
+            )
+            .collect();
+        report.json = summary;
+        return Ok(());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
@@ -447,6 +471,7 @@ fn report_stepped(
     choice: &SystemChoice,
     dof: usize,
     states: &[SteadyState],
+    report: Option<&mut Report>,
 ) -> Result<()> {
     if let Some(path) = &args.plot {
         let omega: Vec<f64> = states.iter().map(|s| s.omega).collect();
@@ -484,6 +509,10 @@ fn report_stepped(
             Ok(())
         })?;
     }
+    if let Some(report) = report {
+        report.json = Value::Array(states.iter().map(|s| steady_json(s, dof)).collect());
+        return Ok(());
+    }
     if args.json {
         let list: Vec<Value> = states.iter().map(|s| steady_json(s, dof)).collect();
         outln!("{}", serde_json::to_string_pretty(&list)?)?;
@@ -509,6 +538,7 @@ fn report_linear(
     choice: &SystemChoice,
     dof: usize,
     r: &SweepRecord,
+    report: Option<&mut Report>,
 ) -> Result<()> {
     let tau = std::f64::consts::TAU;
     let finite = |x: &Vec<f64>| x.iter().all(|v| v.is_finite());
@@ -571,6 +601,25 @@ fn report_linear(
         "envelope_max": emax,
         "envelope_max_omega": tau * r.frequency[jmax],
     });
+    if let Some(report) = report {
+        let omega: Vec<f64> = r.frequency.iter().map(|f| tau * f).collect();
+        report.series = [
+            ("time".to_string(), r.time.clone()),
+            ("omega".into(), omega),
+        ]
+        .into_iter()
+        .chain(choice.dof_names.iter().cloned().zip(r.response.clone()))
+        .chain(
+            choice
+                .dof_names
+                .iter()
+                .map(|n| format!("envelope_{n}"))
+                .zip(r.envelope.clone()),
+        )
+        .collect();
+        report.json = summary;
+        return Ok(());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {

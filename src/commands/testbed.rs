@@ -25,7 +25,7 @@ use nppf_testbed::{
 };
 use serde_json::{json, Value};
 
-use super::{distinct_outputs, num, refuse_ignored, write_file};
+use super::{distinct_outputs, num, refuse_ignored, write_file, Report};
 use crate::output::outln;
 use crate::progress::Progress;
 
@@ -236,11 +236,36 @@ pub struct SineArgs {
 
 /// Runs `nppf testbed`.
 pub fn run(args: &TestbedArgs) -> Result<()> {
+    run_to(args, None)
+}
+
+/// What `nppf testbed ... --json` prints, with the recorded signals (`time_s`,
+/// `disturbance_n`, `displacement_m`, `control_force_n`, and for white noise the estimate
+/// `frequency_hz`, `magnitude_m_per_n`, `phase_deg`, `coherence`): the Python package's
+/// path.
+pub fn report_of(args: &TestbedArgs) -> Result<Report> {
+    let mut report = Report::default();
+    run_to(args, Some(&mut report))?;
+    Ok(report)
+}
+
+/// `nppf testbed`; with `sink`, the summary and signals go there instead of stdout.
+fn run_to(args: &TestbedArgs, sink: Option<&mut Report>) -> Result<()> {
     match &args.test {
-        Test::WhiteNoise(a) => white_noise(a),
-        Test::Sweep(a) => sweep(a),
-        Test::Sine(a) => sine(a),
+        Test::WhiteNoise(a) => white_noise(a, sink),
+        Test::Sweep(a) => sweep(a, sink),
+        Test::Sine(a) => sine(a, sink),
     }
+}
+
+/// The recorded signals as named series.
+fn signal_series(s: &Signals) -> Vec<(String, Vec<f64>)> {
+    vec![
+        ("time_s".into(), (0..s.len()).map(|n| s.time(n)).collect()),
+        ("disturbance_n".into(), s.disturbance.clone()),
+        ("displacement_m".into(), s.displacement.clone()),
+        ("control_force_n".into(), s.control_force.clone()),
+    ]
 }
 
 /// `value`, if finite and `ok`; else an error naming `flag` and the `requirement`.
@@ -480,7 +505,7 @@ fn write_signals(
 }
 
 /// Runs `nppf testbed white-noise`.
-fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
+fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -640,6 +665,23 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     summary["segments"] = json!(r.frf.segments);
     summary["resolution_hz"] = json!(1.0 / segment);
     summary["linear"] = json!(options.linear);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.series.extend([
+            ("frequency_hz".into(), r.frf.frequencies.clone()),
+            (
+                "magnitude_m_per_n".into(),
+                r.frf.h.iter().map(|h| h.norm()).collect(),
+            ),
+            (
+                "phase_deg".into(),
+                r.frf.h.iter().map(|h| h.arg().to_degrees()).collect(),
+            ),
+            ("coherence".into(), r.frf.coherence.clone()),
+        ]);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         vec![
             format!(
@@ -725,7 +767,7 @@ pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f6
 }
 
 /// Runs `nppf testbed sweep`.
-fn sweep(a: &SweepArgs) -> Result<()> {
+fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -816,6 +858,11 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     summary["rate_hz_per_s"] = json!(rate);
     summary["duration"] = json!((to - from) / rate);
     summary["samples"] = json!(n);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         vec![
             format!(
@@ -843,7 +890,7 @@ fn sweep(a: &SweepArgs) -> Result<()> {
 }
 
 /// Runs `nppf testbed sine`.
-fn sine(a: &SineArgs) -> Result<()> {
+fn sine(a: &SineArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -934,6 +981,11 @@ fn sine(a: &SineArgs) -> Result<()> {
     summary["frequency_hz"] = json!(frequency);
     summary["duration"] = json!(duration);
     summary["settle"] = json!(settle);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         let lines: Vec<String> = s
             .frequencies_hz

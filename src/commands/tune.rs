@@ -13,7 +13,7 @@ use clap::Args;
 use nppf_ppf::config;
 use nppf_ppf::model::{Setup, TABLE1_PRINTED};
 use nppf_ppf::tuning::design::Design;
-use serde_json::json;
+use serde_json::{json, Value};
 
 use super::num;
 use crate::output::{out, outln};
@@ -41,7 +41,21 @@ pub struct TuneArgs {
 
 /// Runs `nppf tune`.
 pub fn run(args: &TuneArgs) -> Result<()> {
-    let (design, test_bed) = match (&args.config, args.g) {
+    let (design, test_bed) = design(args)?;
+    if args.json {
+        outln!("{}", super::finite::json_text(&json(&design, test_bed)?)?)
+            .map_err(super::finite::stdout_error)?;
+    } else {
+        // The same check as the JSON's: no non-finite number in the table either.
+        super::finite::json_text(&design)?;
+        out!("{}", table(&design, test_bed)).map_err(super::finite::stdout_error)?;
+    }
+    Ok(())
+}
+
+/// The design of `--g`, `--config` or Table 1 (then `true`: the built-in test bed).
+pub fn design(args: &TuneArgs) -> Result<(Design, bool)> {
+    Ok(match (&args.config, args.g) {
         (_, Some(g)) => {
             if !(TUNE_MIN_GAIN..1.0).contains(&g) {
                 bail!(
@@ -55,25 +69,23 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         }
         (Some(path), None) => (Design::from_setup(&config::load(path)?)?, false),
         (None, None) => (Design::from_setup(&Setup::table1())?, true),
-    };
-    if args.json {
-        // Checked before it becomes a `Value` (where NaN would turn into null).
-        super::finite::json_text(&design)?;
-        let mut out = serde_json::to_value(&design)?;
-        out["table1_printed"] = if test_bed {
-            let t = TABLE1_PRINTED;
-            json!({ "g": t.g, "alpha_opt": t.alpha_opt, "kappa_opt": t.kappa_opt,
-                    "beta_opt": t.beta_opt, "deltas": t.deltas })
-        } else {
-            serde_json::Value::Null
-        };
-        outln!("{}", super::finite::json_text(&out)?).map_err(super::finite::stdout_error)?;
+    })
+}
+
+/// The object `nppf tune --json` prints: the design with `table1_printed` (Table 1's
+/// printed values for the built-in test bed, else null). A non-finite number is refused.
+pub fn json(design: &Design, test_bed: bool) -> Result<Value> {
+    // Checked before it becomes a `Value` (where NaN would turn into null).
+    super::finite::json_text(design)?;
+    let mut out = serde_json::to_value(design)?;
+    out["table1_printed"] = if test_bed {
+        let t = TABLE1_PRINTED;
+        json!({ "g": t.g, "alpha_opt": t.alpha_opt, "kappa_opt": t.kappa_opt,
+                "beta_opt": t.beta_opt, "deltas": t.deltas })
     } else {
-        // The same check as the JSON's: no non-finite number in the table either.
-        super::finite::json_text(&design)?;
-        out!("{}", table(&design, test_bed)).map_err(super::finite::stdout_error)?;
-    }
-    Ok(())
+        Value::Null
+    };
+    Ok(out)
 }
 
 /// One line of the report: quantity, computed value, Table 1's printed value, equation.

@@ -1,0 +1,1 @@
+from nppf._native import __version__
