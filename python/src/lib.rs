@@ -1,7 +1,258 @@
+//! `nppf._native`: the thin binding between Python and the `nppf` library. Every function
+//! takes the command's flags as an argument list (`["--g", "0.05", ...]`, built by the
+//! Python package from keyword arguments), parses them with the CLI's own parser, runs the
+//! same library function as the CLI with the GIL released, and returns the object that
+//! `--json` prints (as JSON text) with the bulk data (harmonic coefficients, time series)
+//! as numpy arrays. Errors are `ValueError`s holding the CLI's message.
+
+use anyhow::Result;
+use clap::{Args, Parser};
+use nppf::commands::design::DesignArgs;
+use nppf::commands::frf::{FrfArgs, IsolaSearch, Problem};
+use nppf::commands::loci::LociArgs;
+use nppf::commands::optimize::OptimizeArgs;
+use nppf::commands::simulate::SimulateArgs;
+use nppf::commands::system_args::{parse_range, SystemChoice};
+use nppf::commands::testbed::TestbedArgs;
+use nppf::commands::tune::TuneArgs;
+use nppf::commands::{self as cli, Report};
+use numpy::{PyArray1, PyArray3, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+/// One command's flags, parsed by clap as `nppf COMMAND` would.
+#[derive(Parser)]
+#[command(name = "nppf", no_binary_name = true)]
+struct Flags<T: Args> {
+    #[command(flatten)]
+    args: T,
+}
+
+/// The flags of `command`, or a `ValueError` with clap's first line (the one that names
+/// the argument, as the CLI prints it).
+fn parse<T: Args>(argv: Vec<String>) -> PyResult<T> {
+    Flags::<T>::try_parse_from(argv)
+        .map(|f| f.args)
+        .map_err(|e| {
+            let text = e.to_string();
+            let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+            let first = lines
+                .next()
+                .unwrap_or("error: invalid arguments")
+                .to_string();
+            let line = if e.kind() == clap::error::ErrorKind::MissingRequiredArgument {
+                let names: Vec<&str> = lines
+                    .take_while(|l| l.starts_with(' '))
+                    .map(str::trim)
+                    .collect();
+                format!("{first} {}", names.join(", "))
+            } else {
+                first
+            };
+            PyValueError::new_err(line.trim_start_matches("error: ").to_string())
+        })
+}
+
+/// An error of the library as the CLI prints it (after `error: `).
+fn value_error(e: anyhow::Error) -> PyErr {
+    PyValueError::new_err(format!("{e:#}"))
+}
+
+/// `f` with the GIL released, its error a `ValueError`.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T> + Send) -> PyResult<T> {
+    py.detach(f).map_err(value_error)
+}
+
+/// A system given as the text of a system file (the Python `System`), checked as the CLI
+/// checks a file; the PPF flags are refused beside it, as with `--system`.
+fn text_choice(ppf: &nppf::commands::system_args::PpfArgs, text: &str) -> Result<SystemChoice> {
+    nppf::commands::refuse_ignored(&ppf.given(), "with a System (it defines the whole system)")?;
+    let loaded = nppf::system_file::parse(text)?;
+    Ok(SystemChoice {
+        dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
+        description: serde_json::json!({ "system": "nppf.System" }),
+        system: loaded.system,
+        analysis: loaded.analysis,
+    })
+}
+
+/// The chosen system: a `System`'s text, `--system FILE`, or the PPF system of the flags.
+fn choice(
+    ppf: &nppf::commands::system_args::PpfArgs,
+    file: Option<&std::path::PathBuf>,
+    text: Option<&str>,
+) -> Result<SystemChoice> {
+    match text {
+        Some(t) => text_choice(ppf, t),
+        None => SystemChoice::from_args(ppf, file),
+    }
+}
+
+/// `nppf tune --json`: the JSON text.
+#[pyfunction]
+fn tune(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+    let args: TuneArgs = parse(argv)?;
+    detached(py, || {
+        let (d, test_bed) = cli::tune::design(&args)?;
+        Ok(cli::tune::json(&d, test_bed)?.to_string())
+    })
+}
+
+/// `nppf frf --json` for the flags, or for a system file's text (`system`): the JSON text
+/// and, per branch, the harmonic coefficients of every point, shape (points, 2H + 1, N):
+/// slot 0 the mean, slot 2k - 1 the cos(kΩt) and 2k the sin(kΩt) coefficient.
+#[pyfunction]
+#[pyo3(signature = (argv, system=None))]
+fn frf<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+    system: Option<String>,
+) -> PyResult<(String, Bound<'py, PyList>)> {
+    let args: FrfArgs = parse(argv)?;
+    let (json, coefficients, shape) = detached(py, || {
+        let omega = args
+            .omega
+            .as_deref()
+            .map(|o| parse_range("--omega", o))
+            .transpose()?;
+        let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
+        let general = system.is_some() || args.system.is_some();
+        let problem = Problem::from_choice(chosen, args.harmonics, omega, args.output_dof)?;
+        let isolas = match (args.all, general) {
+            (false, _) => None,
+            (true, true) => Some(IsolaSearch::General),
+            (true, false) => Some(IsolaSearch::Ppf(args.ppf.normalised()?, args.ppf.control())),
+        };
+        let computed = cli::frf::solve(&problem, args.max_step, isolas)?;
+        let json = cli::frf::to_json(&problem, &computed).to_string();
+        let coefficients: Vec<Vec<f64>> = computed
+            .iter()
+            .map(|c| {
+                c.response
+                    .points()
+                    .iter()
+                    .flat_map(|p| p.x.iter().copied())
+                    .collect()
+            })
+            .collect();
+        let slots = 2 * problem.harmonics + 1;
+        Ok((json, coefficients, (slots, problem.system.dofs())))
+    })?;
+    let list = PyList::empty(py);
+    for c in coefficients {
+        let points = c.len() / (shape.0 * shape.1);
+        let a = PyArray1::from_vec(py, c).reshape([points, shape.0, shape.1])?;
+        let a: Bound<'py, PyArray3<f64>> = a;
+        list.append(a)?;
+    }
+    Ok((json, list))
+}
+
+/// A report as JSON text and named numpy series.
+fn report_out<'py>(
+    py: Python<'py>,
+    r: Report,
+) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
+    let series = r
+        .series
+        .into_iter()
+        .map(|(name, v)| (name, PyArray1::from_vec(py, v)))
+        .collect();
+    Ok((r.json.to_string(), series))
+}
+
+/// `nppf simulate --json` for the flags or a system file's text: the JSON text and the
+/// time series (a steady state's `time` and displacements, a continuous sweep's `time`,
+/// `omega`, displacements and envelopes; none for a stepped sweep).
+#[pyfunction]
+#[pyo3(signature = (argv, system=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+    system: Option<String>,
+) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
+    let args: SimulateArgs = parse(argv)?;
+    let r = detached(py, || {
+        let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
+        let mut r = Report::default();
+        cli::simulate::run_on(&args, &chosen, Some(&mut r))?;
+        Ok(r)
+    })?;
+    report_out(py, r)
+}
+
+/// `nppf design --json` (no files written): the summary's JSON text and the responses of
+/// `frf.csv` as columns (controller, force_n, branch, frequency_hz, receptance_m_per_n,
+/// stable).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn design<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+) -> PyResult<(
+    String,
+    Vec<String>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<u64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+)> {
+    let args: DesignArgs = parse(argv)?;
+    let (json, rows) = detached(py, || {
+        let perf = cli::design::performance(&args)?;
+        let summary = perf.summary();
+        let json = nppf::commands::finite::json_text(&summary)?;
+        Ok((json, cli::design::frf_rows(&perf)))
+    })?;
+    let names = rows.iter().map(|r| r.0.to_string()).collect();
+    Ok((
+        json,
+        names,
+        PyArray1::from_iter(py, rows.iter().map(|r| r.1)),
+        PyArray1::from_iter(py, rows.iter().map(|r| r.2 as u64)),
+        PyArray1::from_iter(py, rows.iter().map(|r| r.3)),
+        PyArray1::from_iter(py, rows.iter().map(|r| r.4)),
+        PyArray1::from_iter(py, rows.iter().map(|r| r.5)),
+    ))
+}
+
+/// `nppf optimize --json`: the JSON text.
+#[pyfunction]
+fn optimize(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+    let args: OptimizeArgs = parse(argv)?;
+    detached(py, || Ok(cli::optimize::json(&args)?.to_string()))
+}
+
+/// `nppf loci --json`: the JSON text.
+#[pyfunction]
+fn loci(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+    let args: LociArgs = parse(argv)?;
+    detached(py, || Ok(cli::loci::json(&args)?.to_string()))
+}
+
+/// `nppf testbed TEST --json` (argv starts with the test: `white-noise`, `sweep`,
+/// `sine`): the JSON text and the recorded signals.
+#[pyfunction]
+fn testbed<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
+    let args: TestbedArgs = parse(argv)?;
+    let r = detached(py, || cli::testbed::report_of(&args))?;
+    report_out(py, r)
+}
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(tune, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(loci, m)?)?;
+    m.add_function(wrap_pyfunction!(testbed, m)?)?;
     Ok(())
 }

@@ -1,0 +1,112 @@
+"""`System`: a general structure `M q'' + C q' + K q + f_nl(q) = force cos(Ω t)`."""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Iterable, List, Mapping, Optional
+
+import numpy as np
+
+
+def _dense(name: str, value: Any) -> np.ndarray:
+    """A numpy array or scipy.sparse matrix as a dense float matrix."""
+    if hasattr(value, "toarray"):  # scipy.sparse
+        value = value.toarray()
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: expected a matrix of numbers ({e})") from None
+    if a.ndim != 2:
+        raise ValueError(f"{name}: expected a 2-D matrix, got {a.ndim} dimension(s)")
+    return a
+
+
+def _number(x: float) -> str:
+    """A float in TOML (exact: `repr` round-trips; nan and inf are TOML words too)."""
+    x = float(x)
+    if np.isnan(x):
+        return "nan"
+    if np.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(x)
+
+
+def _spring(kind: str, i: int, s: Mapping[str, Any], keys: Iterable[str]) -> Dict[str, Any]:
+    unknown = set(s) - set(keys)
+    if unknown:
+        raise ValueError(f"{kind}[{i}]: unknown key(s) {', '.join(sorted(unknown))}")
+    return dict(s)
+
+
+class System:
+    """A structure for `frf`, `simulate`: `M q'' + C q' + K q + Σ springs = force cos(Ω t)`.
+
+    `mass`, `damping`, `stiffness`: N x N numpy arrays (or scipy.sparse matrices, made
+    dense); `force`: N amplitudes; `cubic`: grounded or connecting cubic springs
+    `[{"dof": 0, "k": 0.5}, {"dof": 1, "to": 0, "k": 0.1}]` (k r^3 with r = q[dof] or
+    q[dof] - q[to]); `polynomial`: the same with an `exponent`. Checked exactly as the CLI
+    checks a system file (the error names the key: `cubic[0].dof: ...`), when used.
+    """
+
+    def __init__(
+        self,
+        mass: Any,
+        damping: Any,
+        stiffness: Any,
+        force: Any,
+        cubic: Iterable[Mapping[str, Any]] = (),
+        polynomial: Iterable[Mapping[str, Any]] = (),
+        allow_non_symmetric: bool = False,
+    ) -> None:
+        self.mass = _dense("mass", mass)
+        self.damping = _dense("damping", damping)
+        self.stiffness = _dense("stiffness", stiffness)
+        self.force = np.atleast_1d(np.asarray(force, dtype=float))
+        self.cubic: List[Dict[str, Any]] = [
+            _spring("cubic", i, s, ("dof", "to", "k")) for i, s in enumerate(cubic)
+        ]
+        self.polynomial: List[Dict[str, Any]] = [
+            _spring("polynomial", i, s, ("dof", "to", "k", "exponent"))
+            for i, s in enumerate(polynomial)
+        ]
+        self.allow_non_symmetric = bool(allow_non_symmetric)
+
+    @property
+    def dofs(self) -> int:
+        """Number of degrees of freedom N."""
+        return int(self.mass.shape[0])
+
+    def to_toml(self) -> str:
+        """The system file (TOML) the CLI reads with `--system`."""
+
+        def matrix(a: np.ndarray) -> str:
+            rows = ("[" + ", ".join(_number(v) for v in row) + "]" for row in a)
+            return "[" + ", ".join(rows) + "]"
+
+        lines = [
+            f"mass = {matrix(self.mass)}",
+            f"damping = {matrix(self.damping)}",
+            f"stiffness = {matrix(self.stiffness)}",
+            "force = [" + ", ".join(_number(v) for v in self.force) + "]",
+        ]
+        if self.allow_non_symmetric:
+            lines.append("allow_non_symmetric = true")
+        for kind, springs in (("cubic", self.cubic), ("polynomial", self.polynomial)):
+            for s in springs:
+                lines.append(f"\n[[{kind}]]")
+                for key in ("dof", "to", "k", "exponent"):
+                    if key in s and s[key] is not None:
+                        v = s[key]
+                        text = _number(v) if key == "k" else str(int(v))
+                        lines.append(f"{key} = {text}")
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        return (
+            f"System(dofs={self.dofs}, cubic={len(self.cubic)}, "
+            f"polynomial={len(self.polynomial)})"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, System) and self.to_toml() == other.to_toml()
+
+    __hash__ = None  # type: ignore[assignment]
