@@ -431,27 +431,10 @@ fn with_progress<T, E>(
     result
 }
 
-/// The controller and loop rate, for the JSON summary.
+/// The controller and loop rate, for the JSON summary ([`TestBed::summary`]).
 fn bed_json(bed: &TestBed) -> Value {
-    let c = bed.config();
-    let p = c.controller.params;
-    json!({
-        "controller": match c.controller.kind {
-            ControllerKind::Lppf => "lppf",
-            ControllerKind::Nppf => "nppf",
-            ControllerKind::None => "none",
-        },
-        "g1": p.g1,
-        "omega_f": p.omega_f,
-        "alpha": p.alpha,
-        "kappa": if c.controller.kind == ControllerKind::Nppf { p.kappa } else { 0.0 },
-        "m1": c.m1,
-        "k_t": c.k_t,
-        "k3": c.k3,
-        "zeta": c.zeta,
-        "sample_rate": c.sample_rate,
-        "sensor_noise": c.sensor.noise_rms,
-    })
+    // A struct of numbers and a name: its conversion cannot fail.
+    serde_json::to_value(bed.summary()).unwrap_or(Value::Null)
 }
 
 /// Prints the JSON object, or the text lines.
@@ -614,9 +597,7 @@ fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
         })?;
     }
     // The closed form's peaks on a fine grid over the same band.
-    let grid: Vec<f64> = fine_grid(peak_band_hz, 0.001);
-    let magnitude: Vec<f64> = grid.iter().map(|&f| closed(f).norm()).collect();
-    let closed_peaks = local_maxima(&grid, &magnitude);
+    let closed_peaks = bed.closed_form_peaks(peak_band_hz, 0.001);
     if let Some(path) = &a.output.plot {
         let band = |f: &f64| (band_hz[0]..=band_hz[1]).contains(f);
         let (f, h): (Vec<f64>, Vec<f64>) = r
@@ -711,31 +692,7 @@ fn parse_band(text: &str) -> Result<[f64; 2]> {
     Ok([parse(a)?, parse(b)?])
 }
 
-/// `lo, lo + step, ...` up to `hi`.
-pub(crate) fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
-    let n = ((band[1] - band[0]) / step).floor() as usize;
-    (0..=n).map(|k| band[0] + k as f64 * step).collect()
-}
-
-/// The interior local maxima of a sampled curve, refined by a parabola.
-pub(crate) fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
-    (1..m.len().saturating_sub(1))
-        .filter(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])
-        .map(|i| {
-            let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
-            let curvature = a - 2.0 * b + c;
-            let delta = if curvature < 0.0 {
-                (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
-            } else {
-                0.0
-            };
-            Peak {
-                frequency_hz: f[i] + delta * (f[i + 1] - f[i]),
-                magnitude: b - 0.25 * (a - c) * delta,
-            }
-        })
-        .collect()
-}
+pub(crate) use nppf_testbed::{fine_grid, local_maxima};
 
 /// Reduces a long record to at most `2 * buckets` points that keep its extremes: the
 /// smallest and largest value of each bucket of samples, in their order. A dense

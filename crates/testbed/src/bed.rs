@@ -8,6 +8,24 @@ use crate::error::TestbedError;
 use crate::plant::ZohPlant;
 use crate::rng::Rng;
 
+/// The controller (eq. 3: gain g1, filter frequency omega_f (rad/s), damping alpha, cubic
+/// kappa, 0 unless NPPF) and the loop (m1, k_t, k3, zeta, sample rate (Hz), sensor noise
+/// RMS (m)) of a bed: what each test's summary states it ran on.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BedSummary {
+    pub controller: &'static str,
+    pub g1: f64,
+    pub omega_f: f64,
+    pub alpha: f64,
+    pub kappa: f64,
+    pub m1: f64,
+    pub k_t: f64,
+    pub k3: f64,
+    pub zeta: f64,
+    pub sample_rate: f64,
+    pub sensor_noise: f64,
+}
+
 /// The longest run the bed records: 2e8 samples (5.6 hours at 10 kHz, 4.8 GB of signals).
 pub const MAX_SAMPLES: usize = 200_000_000;
 
@@ -279,6 +297,45 @@ impl TestBed {
             }
         }
         Ok(out)
+    }
+
+    /// The peaks of [`Self::linear_receptance`]'s magnitude over `band_hz` on a grid of
+    /// `step` Hz ([`crate::fine_grid`], [`crate::local_maxima`]): the closed form the
+    /// white-noise estimate is compared with.
+    pub fn closed_form_peaks(&self, band_hz: [f64; 2], step: f64) -> Vec<crate::Peak> {
+        let grid = crate::fine_grid(band_hz, step);
+        let magnitude: Vec<f64> = grid
+            .iter()
+            .map(|&f| self.linear_receptance(f).norm())
+            .collect();
+        crate::local_maxima(&grid, &magnitude)
+    }
+
+    /// The controller and loop of the bed, for the tests' summaries.
+    pub fn summary(&self) -> BedSummary {
+        let c = &self.config;
+        let p = c.controller.params;
+        BedSummary {
+            controller: match c.controller.kind {
+                ControllerKind::Lppf => "lppf",
+                ControllerKind::Nppf => "nppf",
+                ControllerKind::None => "none",
+            },
+            g1: p.g1,
+            omega_f: p.omega_f,
+            alpha: p.alpha,
+            kappa: if c.controller.kind == ControllerKind::Nppf {
+                p.kappa
+            } else {
+                0.0
+            },
+            m1: c.m1,
+            k_t: c.k_t,
+            k3: c.k3,
+            zeta: c.zeta,
+            sample_rate: c.sample_rate,
+            sensor_noise: c.sensor.noise_rms,
+        }
     }
 
     /// The receptance `x / F_d` (m/N) of the continuous loop at `freq_hz` with both cubic

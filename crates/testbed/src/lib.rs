@@ -63,7 +63,8 @@ pub mod sine;
 pub mod sweep;
 pub mod white_noise;
 
+pub use bed::BedSummary;
 pub use bed::{Signals, TestBed, MAX_SAMPLES, MIN_FORCE};
 pub use config::{BedConfig, BetaRule, Branches, ControllerConfig, ControllerKind, Tuning};
 pub use error::TestbedError;
-pub use peaks::Peak;
+pub use peaks::{fine_grid, local_maxima, Peak};

@@ -12,6 +12,35 @@ pub struct Peak {
     pub magnitude: f64,
 }
 
+/// `lo, lo + step, ...` up to `hi` (`band = [lo, hi]`, Hz): the grid of the closed-form
+/// curves and peaks beside the estimates.
+pub fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
+    let n = ((band[1] - band[0]) / step).floor() as usize;
+    (0..=n).map(|k| band[0] + k as f64 * step).collect()
+}
+
+/// The interior local maxima of a sampled curve `m` over `f`, refined by a parabola
+/// through each maximum and its neighbours (every one, however small: for smooth closed
+/// forms; [`find_peaks`] is the one for noisy estimates).
+pub fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
+    (1..m.len().saturating_sub(1))
+        .filter(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])
+        .map(|i| {
+            let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
+            let curvature = a - 2.0 * b + c;
+            let delta = if curvature < 0.0 {
+                (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            };
+            Peak {
+                frequency_hz: f[i] + delta * (f[i + 1] - f[i]),
+                magnitude: b - 0.25 * (a - c) * delta,
+            }
+        })
+        .collect()
+}
+
 /// The peaks of `magnitude` over uniformly spaced `frequency` within `band` (Hz): points
 /// that are the largest within `separation` Hz on either side (so ripples of an estimate
 /// do not count) and reach `relative_threshold` times the largest value in the band. The
