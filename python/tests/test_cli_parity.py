@@ -74,6 +74,10 @@ def test_simulate_equals_cli(cli_json):
 def test_design_equals_cli(cli_json, tmp_path):
     d = nppf.design()
     assert d.to_dict() == cli_json("design", "--out", tmp_path)
+    import pickle
+
+    back = pickle.loads(pickle.dumps(d))
+    assert back.to_dict() == d.to_dict() and np.array_equal(back.receptance_m_per_n, d.receptance_m_per_n)
     # frf.csv holds the same responses as the arrays.
     import csv
 

@@ -110,3 +110,16 @@ def test_plot_draws_when_matplotlib_is_installed():
     assert len(ax.lines) >= 2
     s = nppf.simulate(omega=1.1, periods=32)
     assert len(s.plot().lines) == 1
+
+
+def test_the_installed_package_carries_its_type_stubs():
+    import pathlib
+
+    folder = pathlib.Path(nppf.__file__).parent
+    for name in ("__init__.pyi", "_native.pyi", "testbed.pyi", "py.typed"):
+        assert (folder / name).is_file(), name
+    # Every public function has a docstring.
+    for name in ("tune", "frf", "simulate", "design", "optimize", "loci", "study", "maximum"):
+        assert getattr(nppf, name).__doc__, name
+    for name in ("white_noise", "sweep", "sine"):
+        assert getattr(nppf.testbed, name).__doc__, name
