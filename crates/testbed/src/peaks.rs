@@ -21,7 +21,7 @@ pub fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
 
 /// The interior local maxima of a sampled curve `m` over `f`, refined by a parabola
 /// through each maximum and its neighbours (every one, however small: for smooth closed
-/// forms; [`find_peaks`] is the one for noisy estimates).
+/// forms; the estimates' peaks skip ripples by a separation instead).
 pub fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
     (1..m.len().saturating_sub(1))
         .filter(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])
