@@ -25,7 +25,7 @@ use nppf_testbed::{
 };
 use serde_json::{json, Value};
 
-use super::{distinct_outputs, num, refuse_ignored, write_file};
+use super::{distinct_outputs, num, refuse_ignored, write_file, Report};
 use crate::output::outln;
 use crate::progress::Progress;
 
@@ -236,11 +236,36 @@ pub struct SineArgs {
 
 /// Runs `nppf testbed`.
 pub fn run(args: &TestbedArgs) -> Result<()> {
+    run_to(args, None)
+}
+
+/// What `nppf testbed ... --json` prints, with the recorded signals (`time_s`,
+/// `disturbance_n`, `displacement_m`, `control_force_n`, and for white noise the estimate
+/// `frequency_hz`, `magnitude_m_per_n`, `phase_deg`, `coherence`): the Python package's
+/// path.
+pub fn report_of(args: &TestbedArgs) -> Result<Report> {
+    let mut report = Report::default();
+    run_to(args, Some(&mut report))?;
+    Ok(report)
+}
+
+/// `nppf testbed`; with `sink`, the summary and signals go there instead of stdout.
+fn run_to(args: &TestbedArgs, sink: Option<&mut Report>) -> Result<()> {
     match &args.test {
-        Test::WhiteNoise(a) => white_noise(a),
-        Test::Sweep(a) => sweep(a),
-        Test::Sine(a) => sine(a),
+        Test::WhiteNoise(a) => white_noise(a, sink),
+        Test::Sweep(a) => sweep(a, sink),
+        Test::Sine(a) => sine(a, sink),
     }
+}
+
+/// The recorded signals as named series.
+fn signal_series(s: &Signals) -> Vec<(String, Vec<f64>)> {
+    vec![
+        ("time_s".into(), (0..s.len()).map(|n| s.time(n)).collect()),
+        ("disturbance_n".into(), s.disturbance.clone()),
+        ("displacement_m".into(), s.displacement.clone()),
+        ("control_force_n".into(), s.control_force.clone()),
+    ]
 }
 
 /// `value`, if finite and `ok`; else an error naming `flag` and the `requirement`.
@@ -406,27 +431,10 @@ fn with_progress<T, E>(
     result
 }
 
-/// The controller and loop rate, for the JSON summary.
+/// The controller and loop rate, for the JSON summary ([`TestBed::summary`]).
 fn bed_json(bed: &TestBed) -> Value {
-    let c = bed.config();
-    let p = c.controller.params;
-    json!({
-        "controller": match c.controller.kind {
-            ControllerKind::Lppf => "lppf",
-            ControllerKind::Nppf => "nppf",
-            ControllerKind::None => "none",
-        },
-        "g1": p.g1,
-        "omega_f": p.omega_f,
-        "alpha": p.alpha,
-        "kappa": if c.controller.kind == ControllerKind::Nppf { p.kappa } else { 0.0 },
-        "m1": c.m1,
-        "k_t": c.k_t,
-        "k3": c.k3,
-        "zeta": c.zeta,
-        "sample_rate": c.sample_rate,
-        "sensor_noise": c.sensor.noise_rms,
-    })
+    // A struct of numbers and a name: its conversion cannot fail.
+    serde_json::to_value(bed.summary()).unwrap_or(Value::Null)
 }
 
 /// Prints the JSON object, or the text lines.
@@ -480,7 +488,7 @@ fn write_signals(
 }
 
 /// Runs `nppf testbed white-noise`.
-fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
+fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -589,9 +597,7 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
         })?;
     }
     // The closed form's peaks on a fine grid over the same band.
-    let grid: Vec<f64> = fine_grid(peak_band_hz, 0.001);
-    let magnitude: Vec<f64> = grid.iter().map(|&f| closed(f).norm()).collect();
-    let closed_peaks = local_maxima(&grid, &magnitude);
+    let closed_peaks = bed.closed_form_peaks(peak_band_hz, 0.001);
     if let Some(path) = &a.output.plot {
         let band = |f: &f64| (band_hz[0]..=band_hz[1]).contains(f);
         let (f, h): (Vec<f64>, Vec<f64>) = r
@@ -640,6 +646,23 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     summary["segments"] = json!(r.frf.segments);
     summary["resolution_hz"] = json!(1.0 / segment);
     summary["linear"] = json!(options.linear);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.series.extend([
+            ("frequency_hz".into(), r.frf.frequencies.clone()),
+            (
+                "magnitude_m_per_n".into(),
+                r.frf.h.iter().map(|h| h.norm()).collect(),
+            ),
+            (
+                "phase_deg".into(),
+                r.frf.h.iter().map(|h| h.arg().to_degrees()).collect(),
+            ),
+            ("coherence".into(), r.frf.coherence.clone()),
+        ]);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         vec![
             format!(
@@ -669,31 +692,7 @@ fn parse_band(text: &str) -> Result<[f64; 2]> {
     Ok([parse(a)?, parse(b)?])
 }
 
-/// `lo, lo + step, ...` up to `hi`.
-pub(crate) fn fine_grid(band: [f64; 2], step: f64) -> Vec<f64> {
-    let n = ((band[1] - band[0]) / step).floor() as usize;
-    (0..=n).map(|k| band[0] + k as f64 * step).collect()
-}
-
-/// The interior local maxima of a sampled curve, refined by a parabola.
-pub(crate) fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
-    (1..m.len().saturating_sub(1))
-        .filter(|&i| m[i] > m[i - 1] && m[i] >= m[i + 1])
-        .map(|i| {
-            let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
-            let curvature = a - 2.0 * b + c;
-            let delta = if curvature < 0.0 {
-                (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
-            } else {
-                0.0
-            };
-            Peak {
-                frequency_hz: f[i] + delta * (f[i + 1] - f[i]),
-                magnitude: b - 0.25 * (a - c) * delta,
-            }
-        })
-        .collect()
-}
+pub(crate) use nppf_testbed::{fine_grid, local_maxima};
 
 /// Reduces a long record to at most `2 * buckets` points that keep its extremes: the
 /// smallest and largest value of each bucket of samples, in their order. A dense
@@ -725,7 +724,7 @@ pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f6
 }
 
 /// Runs `nppf testbed sweep`.
-fn sweep(a: &SweepArgs) -> Result<()> {
+fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -816,6 +815,11 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     summary["rate_hz_per_s"] = json!(rate);
     summary["duration"] = json!((to - from) / rate);
     summary["samples"] = json!(n);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         vec![
             format!(
@@ -843,7 +847,7 @@ fn sweep(a: &SweepArgs) -> Result<()> {
 }
 
 /// Runs `nppf testbed sine`.
-fn sine(a: &SineArgs) -> Result<()> {
+fn sine(a: &SineArgs, sink: Option<&mut Report>) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
@@ -934,6 +938,11 @@ fn sine(a: &SineArgs) -> Result<()> {
     summary["frequency_hz"] = json!(frequency);
     summary["duration"] = json!(duration);
     summary["settle"] = json!(settle);
+    if let Some(sink) = sink {
+        sink.series = signal_series(&r.signals);
+        sink.json = summary;
+        return Ok(());
+    }
     report(a.output.json, &summary, || {
         let lines: Vec<String> = s
             .frequencies_hz

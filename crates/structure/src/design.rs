@@ -409,7 +409,7 @@ fn response_summary(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) ->
 pub fn design_structure(
     structure: &Structure,
     options: &StructureOptions,
-    progress: impl FnMut(f64),
+    progress: impl FnMut(f64) + Send,
 ) -> Result<StructureDesign, StructureError> {
     design_structure_with(structure, options, &[], &[], progress)
 }
@@ -432,7 +432,7 @@ pub fn design_structure_with(
     options: &StructureOptions,
     tuned_with: &[Filter],
     others: &[Filter],
-    mut progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64) + Send,
 ) -> Result<StructureDesign, StructureError> {
     let nm = structure.modes.len();
     if options.mode == 0 || options.mode > nm {
@@ -812,7 +812,7 @@ pub fn design_structure_modes(
     structure: &Structure,
     modes: &[usize],
     options: &StructureOptions,
-    mut progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64) + Send,
 ) -> Result<Vec<StructureDesign>, StructureError> {
     if modes.is_empty() {
         return Err(StructureError::invalid("mode: give at least one mode"));
