@@ -6,6 +6,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`system`] | the N-DOF second-order system and its nonlinear elements, shared by every solver |
+//! | [`elements`] | the nonlinear element laws: saturation, gap, friction, dampers, Jenkins (one file per family) |
 //! | [`hb`] | multi-harmonic balance: Fourier layout, AFT, residual and analytic Jacobian |
 //! | [`continuation`] | pseudo-arclength continuation in Ω (of any [`continuation::Balance`]) |
 //! | [`condensed`] | condensed harmonic balance of a sparse system: the linear DOFs eliminated exactly per harmonic |
@@ -26,6 +27,7 @@ pub mod bifurcation;
 pub mod condensed;
 pub mod continuation;
 pub mod deflation;
+pub mod elements;
 pub mod error;
 pub mod frf;
 pub mod hb;

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::system::{MechanicalSystem, NonlinearElement, MAX_EXPONENT};
+use crate::system::{MechanicalSystem, NonlinearElement};
 use crate::EngineError;
 
 /// A square sparse matrix in compressed sparse columns: column `j` holds the rows
@@ -257,7 +257,7 @@ pub fn modal_damping(
     SparseMatrix::from_triplets(n, &t)
 }
 
-/// `M q'' + C q' + K q + f_nl(q) = f cos(Ω t)` with sparse `M`, `C`, `K` and polynomial
+/// `M q'' + C q' + K q + f_nl(q, q') = f cos(Ω t)` with sparse `M`, `C`, `K` and placed
 /// nonlinear elements (grounded or between two DOFs), which act on a few DOFs only.
 #[derive(Debug, Clone)]
 pub struct SparseSystem {
@@ -274,7 +274,7 @@ pub struct SparseSystem {
 
 impl SparseSystem {
     /// Checks and builds a system: matrices of one size `N`, forcing of length `N`, every
-    /// value finite, polynomial elements with DOFs in range (custom force laws need the
+    /// value finite, placed elements (every kind but custom) with DOFs in range (custom force laws need the
     /// full [`MechanicalSystem`]).
     pub fn new(
         mass: SparseMatrix,
@@ -310,58 +310,27 @@ impl SparseSystem {
         }
         let mut dofs = Vec::new();
         for (i, e) in nonlinear.iter().enumerate() {
-            match e {
-                NonlinearElement::Polynomial {
-                    dof,
-                    to,
-                    coefficient,
-                    exponent,
-                } => {
-                    if *dof >= n || to.is_some_and(|j| j >= n) {
-                        return Err(EngineError::InvalidInput(format!(
-                            "nonlinear element {i}: DOF index out of range (the system has {n} DOFs, counted from 0)"
-                        )));
-                    }
-                    if *to == Some(*dof) {
-                        return Err(EngineError::InvalidInput(format!(
-                            "nonlinear element {i}: `to` must differ from `dof`"
-                        )));
-                    }
-                    if *exponent > MAX_EXPONENT || !coefficient.is_finite() {
-                        return Err(EngineError::InvalidInput(format!(
-                            "nonlinear element {i}: exponent at most {MAX_EXPONENT} and a finite coefficient required"
-                        )));
-                    }
-                    dofs.push(*dof);
-                    dofs.extend(*to);
-                }
-                NonlinearElement::Custom(_) => {
-                    return Err(EngineError::InvalidInput(format!(
-                        "nonlinear element {i}: a custom force law acts on every DOF; the sparse \
-                         system takes polynomial elements only (use MechanicalSystem)"
-                    )))
-                }
+            let Some((dof, to)) = e.dofs() else {
+                return Err(EngineError::InvalidInput(format!(
+                    "nonlinear element {i}: a custom force law acts on every DOF; the sparse \
+                     system takes placed elements only (use MechanicalSystem)"
+                )));
+            };
+            if dof >= n || to.is_some_and(|j| j >= n) {
+                return Err(EngineError::InvalidInput(format!(
+                    "nonlinear element {i}: DOF index out of range (the system has {n} DOFs, counted from 0)"
+                )));
             }
+            dofs.push(dof);
+            dofs.extend(to);
         }
         dofs.sort_unstable();
         dofs.dedup();
         let local = |d: usize| dofs.binary_search(&d).expect("collected above");
+        // The remaining checks (distinct DOFs, parameters) are MechanicalSystem::new's.
         let renumbered: Vec<NonlinearElement> = nonlinear
             .iter()
-            .map(|e| match e {
-                NonlinearElement::Polynomial {
-                    dof,
-                    to,
-                    coefficient,
-                    exponent,
-                } => NonlinearElement::Polynomial {
-                    dof: local(*dof),
-                    to: to.map(local),
-                    coefficient: *coefficient,
-                    exponent: *exponent,
-                },
-                NonlinearElement::Custom(_) => unreachable!("refused above"),
-            })
+            .map(|e| e.renumbered(local).expect("custom laws refused above"))
             .collect();
         let m = dofs.len().max(1);
         let nonlinear_part = MechanicalSystem::new(

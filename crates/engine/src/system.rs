@@ -1,11 +1,18 @@
 //! The N-DOF second-order system `M q'' + C q' + K q + f_nl(q, q') = f cos(Ω t)`,
 //! one description shared by the harmonic-balance engine and the time integrator.
+//!
+//! The nonlinear forces are a list of [`NonlinearElement`]s, each a law of the
+//! [`crate::elements`] families (or a polynomial spring, or a user law) placed between a
+//! DOF and the ground or between two DOFs. Hysteretic elements ([`NonlinearElement::Jenkins`])
+//! carry an internal state, the slider position `z`: one per such element, in list order
+//! ([`MechanicalSystem::internal_states`]).
 
 use std::fmt;
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
+use crate::elements::{Damper, DamperLaw, Friction, Gap, Jenkins, Saturation};
 use crate::EngineError;
 
 /// A nonlinear force given as a function of displacement and velocity, with its derivatives.
@@ -22,26 +29,64 @@ pub trait NonlinearForce: Send + Sync {
 /// Largest exponent of a polynomial element (the AFT needs `(exponent + 1) H` samples).
 pub const MAX_EXPONENT: u32 = 15;
 
-/// One nonlinear element of a system.
+/// One nonlinear element of a system. Every variant but `Custom` acts along
+/// `r = q[dof]` (grounded, `to = None`) or `r = q[dof] − q[to]`, with the velocity `r'`:
+/// its force `f(r, r')` acts on `dof` and, with opposite sign, on `to`.
 #[derive(Clone)]
 pub enum NonlinearElement {
-    /// A polynomial spring `coefficient * r^exponent` with `r = q[dof]` (grounded) or
-    /// `r = q[dof] - q[to]`; the force acts on `dof` and, with opposite sign, on `to`.
-    /// A cubic spring is `exponent = 3`; a general polynomial stiffness is a sum of these.
+    /// A polynomial spring `coefficient * r^exponent`. A cubic spring is `exponent = 3`;
+    /// a general polynomial stiffness is a sum of these.
     Polynomial {
         dof: usize,
         to: Option<usize>,
         coefficient: f64,
         exponent: u32,
     },
+    /// Actuator force saturation ([`crate::elements::saturation`]).
+    Saturation {
+        dof: usize,
+        to: Option<usize>,
+        law: Saturation,
+    },
+    /// A spring behind a clearance ([`crate::elements::gap`]).
+    Gap {
+        dof: usize,
+        to: Option<usize>,
+        law: Gap,
+    },
+    /// Regularised Coulomb friction ([`crate::elements::friction`]).
+    Friction {
+        dof: usize,
+        to: Option<usize>,
+        law: Friction,
+    },
+    /// A quadratic or cubic damper ([`crate::elements::damper`]).
+    Damper {
+        dof: usize,
+        to: Option<usize>,
+        law: Damper,
+    },
+    /// Elastic dry friction with a slider state ([`crate::elements::jenkins`]).
+    Jenkins {
+        dof: usize,
+        to: Option<usize>,
+        law: Jenkins,
+    },
     /// A user-supplied force law (library API). The AFT samples it as if it were cubic
     /// (`4H + 1` samples per period at least); set `HbOptions::time_samples` for a law
-    /// with higher powers.
+    /// with higher powers or kinks.
     Custom(Arc<dyn NonlinearForce>),
 }
 
 impl fmt::Debug for NonlinearElement {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let placed = |f: &mut fmt::Formatter<'_>, name: &str, dof, to, law: &dyn fmt::Debug| {
+            f.debug_struct(name)
+                .field("dof", dof)
+                .field("to", to)
+                .field("law", law)
+                .finish()
+        };
         match self {
             Self::Polynomial {
                 dof,
@@ -55,8 +100,39 @@ impl fmt::Debug for NonlinearElement {
                 .field("coefficient", coefficient)
                 .field("exponent", exponent)
                 .finish(),
+            Self::Saturation { dof, to, law } => placed(f, "Saturation", dof, to, law),
+            Self::Gap { dof, to, law } => placed(f, "Gap", dof, to, law),
+            Self::Friction { dof, to, law } => placed(f, "Friction", dof, to, law),
+            Self::Damper { dof, to, law } => placed(f, "Damper", dof, to, law),
+            Self::Jenkins { dof, to, law } => placed(f, "Jenkins", dof, to, law),
             Self::Custom(_) => f.write_str("Custom(..)"),
         }
+    }
+}
+
+/// `r = q[dof] − q[to]` (or `q[dof]`).
+fn relative(v: &[f64], dof: usize, to: Option<usize>) -> f64 {
+    v[dof] - to.map_or(0.0, |j| v[j])
+}
+
+/// Adds `f` on `dof` and `−f` on `to`.
+fn add_force(force: &mut [f64], dof: usize, to: Option<usize>, f: f64) {
+    force[dof] += f;
+    if let Some(j) = to {
+        force[j] -= f;
+    }
+}
+
+/// Adds `d (e_dof − e_to)(e_dof − e_to)ᵀ` into the row-major `n × n` matrix `m`.
+fn add_slope(m: &mut [f64], n: usize, dof: usize, to: Option<usize>, d: f64) {
+    if d == 0.0 {
+        return;
+    }
+    m[dof * n + dof] += d;
+    if let Some(j) = to {
+        m[dof * n + j] -= d;
+        m[j * n + dof] -= d;
+        m[j * n + j] += d;
     }
 }
 
@@ -71,48 +147,174 @@ impl NonlinearElement {
         }
     }
 
-    fn eval(&self, q: &[f64], qd: &[f64], force: &mut [f64]) {
+    /// The element's kind, for messages: `polynomial`, `saturation`, `gap`, `friction`,
+    /// `damper`, `jenkins` or `custom`.
+    pub fn kind(&self) -> &'static str {
         match self {
-            Self::Polynomial {
-                dof,
-                to,
-                coefficient,
-                exponent,
-            } => {
-                let r = q[*dof] - to.map_or(0.0, |j| q[j]);
-                let fr = coefficient * r.powi(*exponent as i32);
-                force[*dof] += fr;
-                if let Some(j) = to {
-                    force[*j] -= fr;
-                }
-            }
-            Self::Custom(law) => law.eval(q, qd, force),
+            Self::Polynomial { .. } => "polynomial",
+            Self::Saturation { .. } => "saturation",
+            Self::Gap { .. } => "gap",
+            Self::Friction { .. } => "friction",
+            Self::Damper { .. } => "damper",
+            Self::Jenkins { .. } => "jenkins",
+            Self::Custom(_) => "custom",
         }
     }
 
-    fn jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
-        let n = q.len();
+    /// `(dof, to)` of a placed element; `None` for a custom law (which may act on every DOF).
+    pub fn dofs(&self) -> Option<(usize, Option<usize>)> {
+        match self {
+            Self::Polynomial { dof, to, .. }
+            | Self::Saturation { dof, to, .. }
+            | Self::Gap { dof, to, .. }
+            | Self::Friction { dof, to, .. }
+            | Self::Damper { dof, to, .. }
+            | Self::Jenkins { dof, to, .. } => Some((*dof, *to)),
+            Self::Custom(_) => None,
+        }
+    }
+
+    /// The same element with its DOFs mapped by `map` (the condensed balance's numbering
+    /// of the nonlinear DOFs); `None` for a custom law.
+    pub fn renumbered(&self, map: impl Fn(usize) -> usize) -> Option<Self> {
+        let mut e = self.clone();
+        match &mut e {
+            Self::Polynomial { dof, to, .. }
+            | Self::Saturation { dof, to, .. }
+            | Self::Gap { dof, to, .. }
+            | Self::Friction { dof, to, .. }
+            | Self::Damper { dof, to, .. }
+            | Self::Jenkins { dof, to, .. } => {
+                *dof = map(*dof);
+                *to = to.map(&map);
+            }
+            Self::Custom(_) => return None,
+        }
+        Some(e)
+    }
+
+    /// Whether the force may depend on the velocity (friction, dampers, custom laws).
+    pub fn velocity_dependent(&self) -> bool {
+        matches!(
+            self,
+            Self::Friction { .. } | Self::Damper { .. } | Self::Custom(_)
+        )
+    }
+
+    /// Whether the element has memory (an internal state): the Jenkins element.
+    pub fn is_hysteretic(&self) -> bool {
+        matches!(self, Self::Jenkins { .. })
+    }
+
+    /// The polynomial degree of the force in `(q, q')`, which fixes the AFT samples that
+    /// leave it unaliased: the exponent, 3 for a cubic damper and (by assumption) for a
+    /// custom law; `None` for the non-polynomial laws (saturation, gap, friction,
+    /// quadratic damper, Jenkins), which need the non-smooth default of
+    /// [`crate::hb::HbOptions::time_samples`].
+    pub fn polynomial_degree(&self) -> Option<u32> {
+        match self {
+            Self::Polynomial { exponent, .. } => Some(*exponent),
+            Self::Damper { law, .. } if law.law == DamperLaw::Cubic => Some(3),
+            Self::Custom(_) => Some(3),
+            _ => None,
+        }
+    }
+
+    /// Checks DOFs against `n` and the law's parameters; the message names the field.
+    fn check(&self, n: usize) -> Result<(), String> {
+        let Some((dof, to)) = self.dofs() else {
+            return Ok(());
+        };
+        if dof >= n || to.is_some_and(|j| j >= n) {
+            return Err(format!(
+                "DOF index out of range (the system has {n} DOFs, counted from 0)"
+            ));
+        }
+        if to == Some(dof) {
+            return Err("`to` must differ from `dof`".into());
+        }
         match self {
             Self::Polynomial {
-                dof,
-                to,
                 coefficient,
                 exponent,
+                ..
+            } => {
+                if *exponent > MAX_EXPONENT {
+                    return Err(format!(
+                        "exponent {exponent} is above the supported {MAX_EXPONENT}"
+                    ));
+                }
+                if !coefficient.is_finite() {
+                    return Err("coefficient must be finite".into());
+                }
+                Ok(())
+            }
+            Self::Saturation { law, .. } => law.check(),
+            Self::Gap { law, .. } => law.check(),
+            Self::Friction { law, .. } => law.check(),
+            Self::Damper { law, .. } => law.check(),
+            Self::Jenkins { law, .. } => law.check(),
+            Self::Custom(_) => Ok(()),
+        }
+    }
+
+    /// Adds the force into `force`; `z` is the slider of a Jenkins element (ignored by
+    /// the others).
+    fn eval(&self, q: &[f64], qd: &[f64], z: f64, force: &mut [f64]) {
+        let (dof, to) = match self {
+            Self::Custom(law) => return law.eval(q, qd, force),
+            e => e.dofs().expect("placed element"),
+        };
+        let r = relative(q, dof, to);
+        let f = match self {
+            Self::Polynomial {
+                coefficient,
+                exponent,
+                ..
+            } => coefficient * r.powi(*exponent as i32),
+            Self::Saturation { law, .. } => law.force(r),
+            Self::Gap { law, .. } => law.force(r),
+            Self::Friction { law, .. } => law.force(relative(qd, dof, to)),
+            Self::Damper { law, .. } => law.force(relative(qd, dof, to)),
+            Self::Jenkins { law, .. } => law.force(r, z),
+            Self::Custom(_) => unreachable!("returned above"),
+        };
+        add_force(force, dof, to, f);
+    }
+
+    /// Adds `∂f/∂q` into `dq` and `∂f/∂q'` into `dqd`; `z` as in [`Self::eval`].
+    fn jacobian(&self, q: &[f64], qd: &[f64], z: f64, dq: &mut [f64], dqd: &mut [f64]) {
+        let n = q.len();
+        let (dof, to) = match self {
+            Self::Custom(law) => return law.jacobian(q, qd, dq, dqd),
+            e => e.dofs().expect("placed element"),
+        };
+        let r = relative(q, dof, to);
+        let rd = relative(qd, dof, to);
+        let (dr, drd) = match self {
+            Self::Polynomial {
+                coefficient,
+                exponent,
+                ..
             } => {
                 if *exponent == 0 {
-                    return;
-                }
-                let r = q[*dof] - to.map_or(0.0, |j| q[j]);
-                let dfr = coefficient * f64::from(*exponent) * r.powi(*exponent as i32 - 1);
-                dq[dof * n + dof] += dfr;
-                if let Some(j) = *to {
-                    dq[dof * n + j] -= dfr;
-                    dq[j * n + dof] -= dfr;
-                    dq[j * n + j] += dfr;
+                    (0.0, 0.0)
+                } else {
+                    (
+                        coefficient * f64::from(*exponent) * r.powi(*exponent as i32 - 1),
+                        0.0,
+                    )
                 }
             }
-            Self::Custom(law) => law.jacobian(q, qd, dq, dqd),
-        }
+            Self::Saturation { law, .. } => (law.slope(r), 0.0),
+            Self::Gap { law, .. } => (law.slope(r), 0.0),
+            Self::Friction { law, .. } => (0.0, law.slope(rd)),
+            Self::Damper { law, .. } => (0.0, law.slope(rd)),
+            Self::Jenkins { law, .. } => (law.slope(r, z), 0.0),
+            Self::Custom(_) => unreachable!("returned above"),
+        };
+        add_slope(dq, n, dof, to, dr);
+        add_slope(dqd, n, dof, to, drd);
     }
 }
 
@@ -125,11 +327,13 @@ pub struct MechanicalSystem {
     stiffness: DMatrix<f64>,
     forcing: Vec<f64>,
     nonlinear: Vec<NonlinearElement>,
+    internal_states: usize,
 }
 
 impl MechanicalSystem {
     /// Checks and builds a system. Matrices must be `N × N`, the forcing of length `N`,
-    /// every entry finite, the mass matrix invertible, and element DOFs in range.
+    /// every entry finite, the mass matrix invertible, element DOFs in range and element
+    /// parameters valid (finite, positive where the law says so).
     pub fn new(
         mass: DMatrix<f64>,
         damping: DMatrix<f64>,
@@ -173,34 +377,9 @@ impl MechanicalSystem {
             ));
         }
         for (i, e) in nonlinear.iter().enumerate() {
-            if let NonlinearElement::Polynomial {
-                dof,
-                to,
-                coefficient,
-                exponent,
-            } = e
-            {
-                if *dof >= n || to.is_some_and(|j| j >= n) {
-                    return Err(EngineError::InvalidInput(format!(
-                        "nonlinear element {i}: DOF index out of range (the system has {n} DOFs, counted from 0)"
-                    )));
-                }
-                if *to == Some(*dof) {
-                    return Err(EngineError::InvalidInput(format!(
-                        "nonlinear element {i}: `to` must differ from `dof`"
-                    )));
-                }
-                if *exponent > MAX_EXPONENT {
-                    return Err(EngineError::InvalidInput(format!(
-                        "nonlinear element {i}: exponent {exponent} is above the supported {MAX_EXPONENT}"
-                    )));
-                }
-                if !coefficient.is_finite() {
-                    return Err(EngineError::InvalidInput(format!(
-                        "nonlinear element {i}: coefficient must be finite"
-                    )));
-                }
-            }
+            e.check(n).map_err(|m| {
+                EngineError::InvalidInput(format!("nonlinear element {i} ({}): {m}", e.kind()))
+            })?;
         }
         let mass_inverse = mass
             .clone()
@@ -211,6 +390,7 @@ impl MechanicalSystem {
                 "mass: the mass matrix is singular".into(),
             ));
         }
+        let internal_states = nonlinear.iter().filter(|e| e.is_hysteretic()).count();
         Ok(Self {
             mass,
             mass_inverse,
@@ -218,6 +398,7 @@ impl MechanicalSystem {
             stiffness,
             forcing,
             nonlinear,
+            internal_states,
         })
     }
 
@@ -249,29 +430,102 @@ impl MechanicalSystem {
     pub fn is_linear(&self) -> bool {
         self.nonlinear.is_empty()
     }
+    /// Number of internal states `z` (one slider position per Jenkins element, in the
+    /// order of [`Self::nonlinear`]); the time integrator's state is `[q, q', z]`.
+    pub fn internal_states(&self) -> usize {
+        self.internal_states
+    }
 
-    /// Sets `force = f_nl(q, q')` at one instant.
+    /// Sets `force = f_nl(q, q')` at one instant, every Jenkins slider at rest at `z = 0`
+    /// (the virgin element: `clamp(k r, −μN, μN)`). With hysteretic elements use
+    /// [`Self::nonlinear_force_with_state`].
     pub fn nonlinear_force(&self, q: &[f64], qd: &[f64], force: &mut [f64]) {
         force.fill(0.0);
         for e in &self.nonlinear {
-            e.eval(q, qd, force);
+            e.eval(q, qd, 0.0, force);
         }
     }
 
-    /// Sets `dq = ∂f_nl/∂q` and `dqd = ∂f_nl/∂q'` (row-major `N × N`) at one instant.
+    /// Sets `force = f_nl(q, q', z)` with the internal states `z`
+    /// ([`Self::internal_states`] values).
+    pub fn nonlinear_force_with_state(&self, q: &[f64], qd: &[f64], z: &[f64], force: &mut [f64]) {
+        force.fill(0.0);
+        let mut next = 0;
+        for e in &self.nonlinear {
+            let zi = if e.is_hysteretic() {
+                next += 1;
+                z[next - 1]
+            } else {
+                0.0
+            };
+            e.eval(q, qd, zi, force);
+        }
+    }
+
+    /// Sets `dz = z'`, the rates of the internal states ([`crate::elements::Jenkins::slider_rate`]).
+    pub fn internal_rates(&self, q: &[f64], qd: &[f64], z: &[f64], dz: &mut [f64]) {
+        let mut next = 0;
+        for e in &self.nonlinear {
+            if let NonlinearElement::Jenkins { dof, to, law } = e {
+                dz[next] = law.slider_rate(relative(q, *dof, *to), relative(qd, *dof, *to), z[next]);
+                next += 1;
+            }
+        }
+    }
+
+    /// Sets `dq = ∂f_nl/∂q` and `dqd = ∂f_nl/∂q'` (row-major `N × N`) at one instant, every
+    /// Jenkins slider held at `z = 0`.
     pub fn nonlinear_jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
         dq.fill(0.0);
         dqd.fill(0.0);
         for e in &self.nonlinear {
-            e.jacobian(q, qd, dq, dqd);
+            e.jacobian(q, qd, 0.0, dq, dqd);
+        }
+    }
+
+    /// Sets `force` to the forces of the memoryless elements alone (every element but
+    /// Jenkins): what the AFT evaluates sample by sample.
+    pub(crate) fn memoryless_force(&self, q: &[f64], qd: &[f64], force: &mut [f64]) {
+        force.fill(0.0);
+        for e in self.nonlinear.iter().filter(|e| !e.is_hysteretic()) {
+            e.eval(q, qd, 0.0, force);
+        }
+    }
+
+    /// The derivatives of [`Self::memoryless_force`].
+    pub(crate) fn memoryless_jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+        dq.fill(0.0);
+        dqd.fill(0.0);
+        for e in self.nonlinear.iter().filter(|e| !e.is_hysteretic()) {
+            e.jacobian(q, qd, 0.0, dq, dqd);
         }
     }
 
     /// Acceleration `q'' = M⁻¹ (s f − C q' − K q − f_nl(q, q'))` for a forcing scale `s`
-    /// (`s = cos(Ω t)` for harmonic forcing). `work` holds `N` scratch values.
+    /// (`s = cos(Ω t)` for harmonic forcing), Jenkins sliders at `z = 0`. `work` holds `N`
+    /// scratch values.
     pub fn acceleration(&self, q: &[f64], qd: &[f64], s: f64, work: &mut [f64], qdd: &mut [f64]) {
-        let n = self.dofs();
         self.nonlinear_force(q, qd, work);
+        self.finish_acceleration(q, qd, s, work, qdd);
+    }
+
+    /// [`Self::acceleration`] with the internal states `z`.
+    pub fn acceleration_with_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        z: &[f64],
+        s: f64,
+        work: &mut [f64],
+        qdd: &mut [f64],
+    ) {
+        self.nonlinear_force_with_state(q, qd, z, work);
+        self.finish_acceleration(q, qd, s, work, qdd);
+    }
+
+    /// `qdd = M⁻¹ (s f − C q' − K q − work)`, `work` holding `f_nl` on entry.
+    fn finish_acceleration(&self, q: &[f64], qd: &[f64], s: f64, work: &mut [f64], qdd: &mut [f64]) {
+        let n = self.dofs();
         for i in 0..n {
             let mut r = s * self.forcing[i] - work[i];
             for j in 0..n {

@@ -7,7 +7,11 @@
 //! The nonlinear forces are evaluated by the alternating frequency-time (AFT) method:
 //! coefficients → time samples by an inverse real FFT, `f_nl` sample by sample, back to
 //! coefficients by a forward real FFT. The Jacobian is analytic: the Galerkin projection of
-//! `∂f_nl/∂q` and `∂f_nl/∂q'` evaluated at the same samples. No method allocates.
+//! `∂f_nl/∂q` and `∂f_nl/∂q'` evaluated at the same samples. Hysteretic (Jenkins) elements
+//! are evaluated along the samples in order ([`crate::elements::Jenkins::periodic_loop`]);
+//! their force at a sticking sample also depends on the displacement at the last slip, a
+//! term of the Jacobian off the time diagonal that is projected separately. No method
+//! allocates.
 
 mod signal;
 
@@ -19,11 +23,20 @@ use std::sync::Arc;
 use num_complex::Complex;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 
+use crate::elements::SLIPPING;
 use crate::system::{MechanicalSystem, NonlinearElement};
 use crate::EngineError;
 
 /// Largest number of harmonics accepted.
 pub const MAX_HARMONICS: usize = 64;
+
+/// Default AFT samples per coefficient slot (`2H + 1` slots) when some element is not a
+/// polynomial (saturation, gap, friction, quadratic damper, Jenkins): their forces have
+/// kinks or steep slopes, so their harmonics decay slowly and fold back onto the kept ones
+/// unless the period is sampled finely. 16 per slot (256 samples at `H = 5`, 1024 at
+/// `H = 25`, after rounding up to a power of two) keeps the aliased part of a kinked force
+/// (harmonics decaying as `1/k²`) below about `1e-3` of the first harmonic.
+pub const NON_SMOOTH_SAMPLES_PER_SLOT: usize = 16;
 
 /// Options of the harmonic balance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,7 +44,8 @@ pub struct HbOptions {
     /// Highest harmonic `H` (the paper uses 5).
     pub harmonics: usize,
     /// Time samples per period for the AFT; `None` chooses the smallest power of two that
-    /// leaves the products of the polynomial elements unaliased.
+    /// leaves the products of the polynomial elements unaliased, and at least
+    /// [`NON_SMOOTH_SAMPLES_PER_SLOT`]` (2H + 1)` when an element is not polynomial.
     pub time_samples: Option<usize>,
 }
 
@@ -85,6 +99,13 @@ pub struct HarmonicBalance<'a> {
     qd_j: Vec<f64>,
     f_j: Vec<f64>,
     weights: Vec<f64>,
+    /// Hysteretic elements: relative displacement and force samples of one element, the
+    /// anchors of every Jenkins element (`[e * ns + j]`), and the `slots × slots` memory
+    /// block of one element's Jacobian.
+    hyst_r: Vec<f64>,
+    hyst_f: Vec<f64>,
+    anchors: Vec<usize>,
+    memory: Vec<f64>,
     nonlinear_scale: f64,
 }
 
@@ -101,17 +122,18 @@ impl<'a> HarmonicBalance<'a> {
                 "harmonics: at most {MAX_HARMONICS} (the dense Hill eigenproblem grows as H³)"
             )));
         }
-        let degree = system
-            .nonlinear()
-            .iter()
-            .map(|e| match e {
-                NonlinearElement::Polynomial { exponent, .. } => *exponent as usize,
-                NonlinearElement::Custom(_) => 3,
-            })
-            .max()
-            .unwrap_or(1)
-            .max(1);
-        let needed = (degree + 1) * h + 1;
+        let mut degree = 1;
+        let mut polynomial = true;
+        for e in system.nonlinear() {
+            match e.polynomial_degree() {
+                Some(d) => degree = degree.max(d as usize),
+                None => polynomial = false,
+            }
+        }
+        let mut needed = (degree + 1) * h + 1;
+        if !polynomial {
+            needed = needed.max(NON_SMOOTH_SAMPLES_PER_SLOT * (2 * h + 1));
+        }
         let ns = match options.time_samples {
             Some(ns) if ns < 2 * h + 2 => {
                 return Err(EngineError::InvalidInput(format!(
@@ -162,6 +184,10 @@ impl<'a> HarmonicBalance<'a> {
             qd_j: vec![0.0; n],
             f_j: vec![0.0; n],
             weights: vec![0.0; ns],
+            hyst_r: vec![0.0; ns],
+            hyst_f: vec![0.0; ns],
+            anchors: vec![SLIPPING; system.internal_states() * ns],
+            memory: vec![0.0; if system.internal_states() > 0 { slots * slots } else { 0 }],
             nonlinear_scale: 1.0,
         })
     }
@@ -311,7 +337,7 @@ impl<'a> HarmonicBalance<'a> {
                 self.qd_j[i] = self.qd_t[i * ns + j];
             }
             self.system
-                .nonlinear_force(&self.q_j, &self.qd_j, &mut self.f_j);
+                .memoryless_force(&self.q_j, &self.qd_j, &mut self.f_j);
             for i in 0..n {
                 self.f_t[i * ns + j] = self.nonlinear_scale * self.f_j[i];
             }
@@ -322,10 +348,97 @@ impl<'a> HarmonicBalance<'a> {
                     &mut self.dqd_t[j * nn..(j + 1) * nn],
                 );
                 self.system
-                    .nonlinear_jacobian(&self.q_j, &self.qd_j, dq, dqd);
+                    .memoryless_jacobian(&self.q_j, &self.qd_j, dq, dqd);
                 if self.nonlinear_scale != 1.0 {
                     let c = self.nonlinear_scale;
                     dq.iter_mut().chain(dqd.iter_mut()).for_each(|v| *v *= c);
+                }
+            }
+        }
+        if self.system.internal_states() > 0 {
+            self.hysteretic_samples(jacobian);
+        }
+    }
+
+    /// Adds the forces of the Jenkins elements, each run along the period in order, into
+    /// `f_t`, their anchors into `anchors` and (with `jacobian`) the time-diagonal part of
+    /// their derivatives, `k` at every sticking sample, into `dq_t`.
+    fn hysteretic_samples(&mut self, jacobian: bool) {
+        let sys = self.system;
+        let n = sys.dofs();
+        let (ns, nn) = (self.ns, n * n);
+        let scale = self.nonlinear_scale;
+        let mut index = 0;
+        for e in sys.nonlinear() {
+            let NonlinearElement::Jenkins { dof, to, law } = e else {
+                continue;
+            };
+            let (dof, to) = (*dof, *to);
+            for j in 0..ns {
+                self.hyst_r[j] = self.q_t[dof * ns + j] - to.map_or(0.0, |t| self.q_t[t * ns + j]);
+            }
+            let anchors = &mut self.anchors[index * ns..(index + 1) * ns];
+            index += 1;
+            law.periodic_loop(&self.hyst_r, &mut self.hyst_f, anchors);
+            for j in 0..ns {
+                let f = scale * self.hyst_f[j];
+                self.f_t[dof * ns + j] += f;
+                if let Some(t) = to {
+                    self.f_t[t * ns + j] -= f;
+                }
+                if jacobian && anchors[j] != SLIPPING {
+                    let d = scale * law.stiffness;
+                    let dq = &mut self.dq_t[j * nn..(j + 1) * nn];
+                    dq[dof * n + dof] += d;
+                    if let Some(t) = to {
+                        dq[dof * n + t] -= d;
+                        dq[t * n + dof] -= d;
+                        dq[t * n + t] += d;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds the off-diagonal (memory) part of the Jenkins elements' Jacobian into `jx`: a
+    /// sticking sample `j` anchored at the slip sample `s` has `∂f_j/∂r_s = −k`, whose
+    /// Galerkin projection is `(c_c / ns) Σ_j φ_c(j) (−k) φ_m(s_j)` for the rows of `dof`
+    /// and `to` (signs of `r = q[dof] − q[to]`). Must follow [`Self::nonlinear_samples`].
+    fn add_memory_jacobian(&mut self, jx: &mut [f64]) {
+        let sys = self.system;
+        let n = sys.dofs();
+        let (ns, len, slots) = (self.ns, self.len(), 2 * self.h + 1);
+        let mut index = 0;
+        for e in sys.nonlinear() {
+            let NonlinearElement::Jenkins { dof, to, law } = e else {
+                continue;
+            };
+            let anchors = &self.anchors[index * ns..(index + 1) * ns];
+            index += 1;
+            if !anchors.iter().any(|&s| s < ns) {
+                continue;
+            }
+            let kk = -self.nonlinear_scale * law.stiffness;
+            for c in 0..slots {
+                let ck = if c == 0 { 1.0 } else { 2.0 } / ns as f64;
+                for m in 0..slots {
+                    let mut sum = 0.0;
+                    for (j, &s) in anchors.iter().enumerate() {
+                        if s < ns {
+                            sum += self.phi[c * ns + j] * self.phi[m * ns + s];
+                        }
+                    }
+                    self.memory[c * slots + m] = ck * kk * sum;
+                }
+            }
+            let sides = [(*dof, 1.0), (to.unwrap_or(usize::MAX), -1.0)];
+            for &(i, si) in sides.iter().filter(|s| s.0 < n) {
+                for &(l, sl) in sides.iter().filter(|s| s.0 < n) {
+                    for c in 0..slots {
+                        for m in 0..slots {
+                            jx[(c * n + i) * len + m * n + l] += si * sl * self.memory[c * slots + m];
+                        }
+                    }
                 }
             }
         }
@@ -410,6 +523,9 @@ impl<'a> HarmonicBalance<'a> {
                     }
                 }
             }
+        }
+        if self.system.internal_states() > 0 {
+            self.add_memory_jacobian(jx);
         }
     }
 

@@ -133,13 +133,14 @@ impl<'a> Family<'a> {
         }
     }
 
-    /// Whether a force law may depend on `q'` (custom laws), which makes `Δ1` depend on `X`.
+    /// Whether a force law may depend on `q'` (friction, dampers, custom laws), which makes
+    /// `Δ1` depend on `X`.
     pub(crate) fn velocity_dependent(&self) -> bool {
         let custom = |hb: &HarmonicBalance<'_>| {
             hb.system()
                 .nonlinear()
                 .iter()
-                .any(|e| matches!(e, crate::system::NonlinearElement::Custom(_)))
+                .any(crate::system::NonlinearElement::velocity_dependent)
         };
         match &self.kind {
             Kind::Scale(hb) => custom(hb),
