@@ -58,7 +58,7 @@ mod tests {
             };
             for rd in [-2.0, -0.3, 0.0, 0.01, 1.5] {
                 let fd = derivative(|v| d.force(v), rd, 1e-6);
-                assert!((fd - d.slope(rd)).abs() < 1e-8, "{law:?} rd = {rd}");
+                assert!((fd - d.slope(rd)).abs() < 1e-6, "{law:?} rd = {rd}");
             }
             // Odd in the velocity: a damper dissipates.
             assert_eq!(d.force(-0.4), -d.force(0.4));

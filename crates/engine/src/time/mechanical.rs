@@ -1,4 +1,5 @@
-//! First-order form `y = [q, q']` of a forced [`MechanicalSystem`].
+//! First-order form `y = [q, q', z]` of a forced [`MechanicalSystem`], `z` the internal
+//! states of its hysteretic elements (none for most systems: then `y = [q, q']`).
 
 use super::OdeSystem;
 use crate::system::MechanicalSystem;
@@ -27,8 +28,13 @@ impl<F: Fn(f64) -> f64> Forcing for F {
     }
 }
 
-/// `M q'' + C q' + K q + f_nl(q, q') = s(t) f` as `y' = [q', M⁻¹(s(t) f − C q' − K q − f_nl)]`
-/// with `y = [q, q']` of length `2N`.
+/// `M q'' + C q' + K q + f_nl(q, q', z) = s(t) f` as
+/// `y' = [q', M⁻¹(s(t) f − C q' − K q − f_nl), z']` with `y = [q, q', z]` of length
+/// `2N + J`: `z` holds the slider positions of the `J` Jenkins elements
+/// ([`MechanicalSystem::internal_states`], in element order), advanced by
+/// [`MechanicalSystem::internal_rates`] (`z' = r'` while slipping, else 0), so the
+/// integrator carries the hysteresis as an ordinary augmented state. `z = 0` is the
+/// elements' virgin state.
 pub struct ForcedOde<'a, F> {
     system: &'a MechanicalSystem,
     forcing: F,
@@ -58,16 +64,24 @@ impl<'a, F: Forcing> ForcedOde<'a, F> {
 
 impl<F: Forcing> OdeSystem for ForcedOde<'_, F> {
     fn dim(&self) -> usize {
-        2 * self.system.dofs()
+        2 * self.system.dofs() + self.system.internal_states()
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let n = self.system.dofs();
-        let (q, qd) = y.split_at(n);
-        let (dq, dqd) = dydt.split_at_mut(n);
+        let (q, rest) = y.split_at(n);
+        let (qd, z) = rest.split_at(n);
+        let (dq, rest) = dydt.split_at_mut(n);
+        let (dqd, dz) = rest.split_at_mut(n);
         dq.copy_from_slice(qd);
         let s = self.forcing.scale(t);
-        self.system.acceleration(q, qd, s, &mut self.work, dqd);
+        if z.is_empty() {
+            self.system.acceleration(q, qd, s, &mut self.work, dqd);
+        } else {
+            self.system
+                .acceleration_with_state(q, qd, z, s, &mut self.work, dqd);
+            self.system.internal_rates(q, qd, z, dz);
+        }
     }
 }
 

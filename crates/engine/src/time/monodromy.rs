@@ -39,6 +39,13 @@ pub fn monodromy(
             "omega: must be finite and positive, got {omega}"
         )));
     }
+    if system.internal_states() > 0 {
+        return Err(EngineError::InvalidInput(
+            "monodromy: a system with hysteretic (jenkins) elements has no smooth variational \
+             equations"
+                .into(),
+        ));
+    }
     if q0.len() != n || qd0.len() != n {
         return Err(EngineError::InvalidInput(format!(
             "q0, qd0: expected {n} values each, got {} and {}",

@@ -327,7 +327,9 @@ pub struct SteadyState {
 }
 
 /// The steady state of `system` under `f cos(Ω t)` reached from `initial_state = [q, q']`
-/// at `t = 0`.
+/// at `t = 0`, or `[q, q', z]` for a system with internal states (hysteretic elements; a
+/// `[q, q']` start puts every slider at `z = 0`). The section points and `final_state`
+/// are the full state `[q, q', z]`.
 ///
 /// The transient is integrated in whole periods, with the section point at each `t = n T`
 /// from the dense output, until the section settles ([`SteadyStateOptions::tolerance`]) or
@@ -354,16 +356,23 @@ pub fn steady_state(
     options: &SteadyStateOptions,
 ) -> Result<SteadyState, EngineError> {
     let n = system.dofs();
-    let dim = 2 * n;
+    let dim = 2 * n + system.internal_states();
     options.validate(n)?;
     if !(omega > 0.0 && omega.is_finite()) {
         return Err(EngineError::InvalidInput(format!(
             "omega: must be finite and positive, got {omega}"
         )));
     }
-    if initial_state.len() != dim || initial_state.iter().any(|v| !v.is_finite()) {
+    if !(initial_state.len() == dim || initial_state.len() == 2 * n)
+        || initial_state.iter().any(|v| !v.is_finite())
+    {
+        let what = if dim > 2 * n {
+            format!("{} or {dim} finite values [q, q'] or [q, q', z]", 2 * n)
+        } else {
+            format!("{dim} finite values [q, q']")
+        };
         return Err(EngineError::InvalidInput(format!(
-            "initial_state: expected {dim} finite values [q, q'], got {}",
+            "initial_state: expected {what}, got {}",
             initial_state.len()
         )));
     }
@@ -384,6 +393,7 @@ pub fn steady_state(
     let mut ode = HarmonicOde::new(system, Harmonic { omega });
     let mut stats = Dop853Stats::default();
     let mut y = initial_state.to_vec();
+    y.resize(dim, 0.0);
 
     // Transient: the last max_subharmonic + 1 section points in a ring, and for each k the
     // number of consecutive periods whose k-return distance passed the tolerance.

@@ -182,11 +182,14 @@ pub fn linear_sweep<P: FnMut(f64)>(
     }
     let samples = last as usize + 1;
 
-    let mut solver = Dop853::new(2 * n, options.integrator)?;
+    // Hysteretic elements' sliders (if any) start at rest: y = [q, q', 0].
+    let dim = 2 * n + system.internal_states();
+    let mut solver = Dop853::new(dim, options.integrator)?;
     let mut ode = ForcedOde::new(system, move |t: f64| {
         (TAU * (f_start * t + 0.5 * r * t * t)).cos()
     });
     let mut y = initial_state.to_vec();
+    y.resize(dim, 0.0);
     let mut time = Vec::with_capacity(samples);
     let mut frequency = Vec::with_capacity(samples);
     let mut response: Vec<Vec<f64>> = options
