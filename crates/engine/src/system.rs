@@ -467,7 +467,8 @@ impl MechanicalSystem {
         let mut next = 0;
         for e in &self.nonlinear {
             if let NonlinearElement::Jenkins { dof, to, law } = e {
-                dz[next] = law.slider_rate(relative(q, *dof, *to), relative(qd, *dof, *to), z[next]);
+                dz[next] =
+                    law.slider_rate(relative(q, *dof, *to), relative(qd, *dof, *to), z[next]);
                 next += 1;
             }
         }
@@ -493,7 +494,13 @@ impl MechanicalSystem {
     }
 
     /// The derivatives of [`Self::memoryless_force`].
-    pub(crate) fn memoryless_jacobian(&self, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+    pub(crate) fn memoryless_jacobian(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        dq: &mut [f64],
+        dqd: &mut [f64],
+    ) {
         dq.fill(0.0);
         dqd.fill(0.0);
         for e in self.nonlinear.iter().filter(|e| !e.is_hysteretic()) {
@@ -524,7 +531,14 @@ impl MechanicalSystem {
     }
 
     /// `qdd = M⁻¹ (s f − C q' − K q − work)`, `work` holding `f_nl` on entry.
-    fn finish_acceleration(&self, q: &[f64], qd: &[f64], s: f64, work: &mut [f64], qdd: &mut [f64]) {
+    fn finish_acceleration(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        s: f64,
+        work: &mut [f64],
+        qdd: &mut [f64],
+    ) {
         let n = self.dofs();
         for i in 0..n {
             let mut r = s * self.forcing[i] - work[i];

@@ -49,6 +49,11 @@ mod tests {
         }
         assert!((f.force(1.0) - 0.4).abs() < 1e-12);
         assert!((f.slope(0.0) - 40.0).abs() < 1e-12);
-        assert!(Friction { regularisation: 0.0, ..f }.check().is_err());
+        assert!(Friction {
+            regularisation: 0.0,
+            ..f
+        }
+        .check()
+        .is_err());
     }
 }

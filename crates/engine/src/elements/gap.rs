@@ -98,6 +98,11 @@ mod tests {
         assert_eq!(down.force(0.3), 0.0);
         assert!(Gap { gap: -0.1, ..both }.check().is_err());
         assert!(Gap { gap: 0.0, ..both }.check().is_ok());
-        assert!(Gap { stiffness: 0.0, ..both }.check().is_err());
+        assert!(Gap {
+            stiffness: 0.0,
+            ..both
+        }
+        .check()
+        .is_err());
     }
 }

@@ -153,10 +153,7 @@ mod tests {
                 })
                 .sum();
             let exact = e.dissipated_per_cycle(a);
-            assert!(
-                (w - exact).abs() < 1e-5 * exact,
-                "a = {a}: {w} vs {exact}"
-            );
+            assert!((w - exact).abs() < 1e-5 * exact, "a = {a}: {w} vs {exact}");
         }
         // Below the slip amplitude the loop closes: no dissipation.
         let r = samples(512, |t| 0.1 * t.cos());
@@ -209,10 +206,19 @@ mod tests {
                 let fd = (fp[j] - fm[j]) / (2.0 * h);
                 let analytic = match anchors[j] {
                     SLIPPING => 0.0,
-                    UNANCHORED => if j == m { 1.5 } else { 0.0 },
+                    UNANCHORED => {
+                        if j == m {
+                            1.5
+                        } else {
+                            0.0
+                        }
+                    }
                     s => (if j == m { 1.5 } else { 0.0 }) - if s == m { 1.5 } else { 0.0 },
                 };
-                assert!((fd - analytic).abs() < 1e-6, "df{j}/dr{m}: {fd} vs {analytic}");
+                assert!(
+                    (fd - analytic).abs() < 1e-6,
+                    "df{j}/dr{m}: {fd} vs {analytic}"
+                );
             }
         }
         let _ = f;

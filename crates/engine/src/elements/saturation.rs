@@ -88,6 +88,11 @@ mod tests {
         assert!((hard.force(0.1) - 0.3).abs() < 1e-15);
         assert_eq!(hard.force(0.5), 0.6);
         assert!(Saturation { limit: 0.0, ..hard }.check().is_err());
-        assert!(Saturation { stiffness: f64::NAN, ..hard }.check().is_err());
+        assert!(Saturation {
+            stiffness: f64::NAN,
+            ..hard
+        }
+        .check()
+        .is_err());
     }
 }

@@ -187,7 +187,14 @@ impl<'a> HarmonicBalance<'a> {
             hyst_r: vec![0.0; ns],
             hyst_f: vec![0.0; ns],
             anchors: vec![SLIPPING; system.internal_states() * ns],
-            memory: vec![0.0; if system.internal_states() > 0 { slots * slots } else { 0 }],
+            memory: vec![
+                0.0;
+                if system.internal_states() > 0 {
+                    slots * slots
+                } else {
+                    0
+                }
+            ],
             nonlinear_scale: 1.0,
         })
     }
@@ -436,7 +443,8 @@ impl<'a> HarmonicBalance<'a> {
                 for &(l, sl) in sides.iter().filter(|s| s.0 < n) {
                     for c in 0..slots {
                         for m in 0..slots {
-                            jx[(c * n + i) * len + m * n + l] += si * sl * self.memory[c * slots + m];
+                            jx[(c * n + i) * len + m * n + l] +=
+                                si * sl * self.memory[c * slots + m];
                         }
                     }
                 }

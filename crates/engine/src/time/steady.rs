@@ -304,7 +304,8 @@ pub struct SteadyState {
     pub drift: f64,
     /// Forcing periods integrated before the recorded window.
     pub transient_periods: usize,
-    /// The recorded section: `[q, q']` at the start of each recorded period and at the end.
+    /// The recorded section: the state `[q, q']` (`[q, q', z]` with hysteretic elements)
+    /// at the start of each recorded period and at the end.
     pub section: Vec<Vec<f64>>,
     /// Dominant frequencies of the output DOF's recorded displacement (cycles per unit
     /// time; [`SpectralPeak::angular`] compares with Ω), largest first.
@@ -319,8 +320,9 @@ pub struct SteadyState {
     pub time: Vec<f64>,
     /// `displacements[i][j] = q_i(time[j])` (empty unless `keep_time_series`).
     pub displacements: Vec<Vec<f64>>,
-    /// `[q, q']` at the end of the recorded window, a whole number of periods from `t = 0`
-    /// (the start of a next run at the same forcing phase).
+    /// The state `[q, q']` (`[q, q', z]` with hysteretic elements) at the end of the
+    /// recorded window, a whole number of periods from `t = 0` (the start of a next run at
+    /// the same forcing phase).
     pub final_state: Vec<f64>,
     /// Work of the integrator over the whole run.
     pub stats: Dop853Stats,
