@@ -25,7 +25,49 @@
 //! harmonics = 5                         # nppf frf: H, 1 to 64 (--harmonics)
 //! omega = [0.6, 1.5]                    # nppf frf: [start, end] (--omega)
 //! output_dof = 0                        # nppf frf and simulate (--output-dof)
+//! time_samples = 512                    # nppf frf: AFT samples per period (optional)
 //! ```
+//!
+//! **Other nonlinear elements** (each optional and repeatable, with `dof` and the optional
+//! `to` as for `[[cubic]]`, laws in `nppf_engine::elements`; `r` and `r'` are the relative
+//! displacement and velocity):
+//!
+//! ```toml
+//! [[saturation]]      # actuator force limit
+//! dof = 0
+//! k = 0.5             # initial stiffness (> 0)
+//! limit = 0.2         # F_max (> 0)
+//! shape = "smooth"    # "smooth": F_max tanh(k r / F_max) (default); "hard": clamp(k r, -F_max, F_max)
+//!
+//! [[gap]]             # clearance / contact spring
+//! dof = 0
+//! k = 2.0             # contact stiffness (> 0)
+//! gap = 0.1           # clearance (>= 0)
+//! sides = "both"      # "both": k (|r| - gap) sign(r) beyond the gap (default);
+//!                     # "positive": one stop, k (r - gap) for r > gap;
+//!                     # "negative": one stop, k (r + gap) for r < -gap
+//!
+//! [[friction]]        # Coulomb friction regularised: limit tanh(r' / regularisation)
+//! dof = 0
+//! limit = 0.1         # mu N, the sliding force (> 0)
+//! regularisation = 0.01 # epsilon, a velocity (> 0)
+//!
+//! [[jenkins]]         # elastic dry friction: spring k in series with a slider of limit mu N
+//! dof = 0
+//! k = 1.0             # spring (> 0)
+//! limit = 0.1         # mu N (> 0)
+//!
+//! [[damper]]          # nonlinear damper
+//! dof = 0
+//! c = 0.3             # coefficient (> 0)
+//! law = "quadratic"   # "quadratic": c |r'| r'; "cubic": c r'^3
+//! ```
+//!
+//! With any element that is not a polynomial (all of these but the cubic damper) the
+//! harmonic balance samples the period more finely by default
+//! (`nppf_engine::hb::NON_SMOOTH_SAMPLES_PER_SLOT` samples per harmonic slot, a power of
+//! two: 256 at `H = 5`); `analysis.time_samples` sets the number (from 8 to 65536, and at
+//! least `2H + 2`). A Jenkins element's slider starts at rest at 0 in `nppf simulate`.
 //!
 //! `nppf simulate` reads only `output_dof` from `[analysis]`: its frequencies come from
 //! its own `--omega`. The PPF system's flags (`--controller`, `--g`, ...) are refused
@@ -38,12 +80,17 @@
 //! stiffness symmetric positive semi-definite (no energy source, no negative spring;
 //! [`MechanicalSystem::check_passive`]), unless `allow_non_symmetric = true`, when only
 //! their symmetric parts must be semi-definite; springs on existing, distinct DOFs with
-//! finite coefficients and exponents up to [`MAX_EXPONENT`]; the analysis settings in
-//! their ranges.
+//! finite coefficients and exponents up to [`MAX_EXPONENT`]; the other elements on
+//! existing, distinct DOFs with finite, positive parameters (a non-negative `gap`) and
+//! known `shape`, `sides` and `law` names (e.g. `jenkins[0].limit: ...`); the analysis
+//! settings in their ranges.
 
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
+use nppf_engine::elements::{
+    Damper, DamperLaw, Friction, Gap, GapSides, Jenkins, Saturation, SaturationShape,
+};
 use nppf_engine::nalgebra::DMatrix;
 use nppf_engine::sparse::{modal_damping, SparseMatrix, SparseSystem};
 use nppf_engine::system::{MechanicalSystem, NonlinearElement, MAX_EXPONENT};
@@ -61,6 +108,16 @@ struct SystemFile {
     cubic: Vec<Spring>,
     #[serde(default)]
     polynomial: Vec<PolynomialSpring>,
+    #[serde(default)]
+    saturation: Vec<SaturationEntry>,
+    #[serde(default)]
+    gap: Vec<GapEntry>,
+    #[serde(default)]
+    friction: Vec<FrictionEntry>,
+    #[serde(default)]
+    jenkins: Vec<JenkinsEntry>,
+    #[serde(default)]
+    damper: Vec<DamperEntry>,
     #[serde(default)]
     analysis: AnalysisTable,
     #[serde(default)]
@@ -84,6 +141,53 @@ struct PolynomialSpring {
     exponent: u32,
 }
 
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SaturationEntry {
+    dof: usize,
+    to: Option<usize>,
+    k: f64,
+    limit: f64,
+    shape: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GapEntry {
+    dof: usize,
+    to: Option<usize>,
+    k: f64,
+    gap: f64,
+    sides: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrictionEntry {
+    dof: usize,
+    to: Option<usize>,
+    limit: f64,
+    regularisation: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JenkinsEntry {
+    dof: usize,
+    to: Option<usize>,
+    k: f64,
+    limit: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DamperEntry {
+    dof: usize,
+    to: Option<usize>,
+    c: f64,
+    law: String,
+}
+
 /// The largest number of harmonics `nppf frf` accepts (larger H takes minutes).
 pub const MAX_HARMONICS: usize = 64;
 
@@ -95,7 +199,11 @@ struct AnalysisTable {
     harmonics: Option<usize>,
     omega: Option<Vec<f64>>,
     output_dof: Option<usize>,
+    time_samples: Option<usize>,
 }
+
+/// The range of `analysis.time_samples`.
+pub const TIME_SAMPLES: std::ops::RangeInclusive<usize> = 8..=65536;
 
 /// The optional `[analysis]` table, checked.
 #[derive(Debug, Default, Clone, PartialEq)]
@@ -106,6 +214,9 @@ pub struct Analysis {
     pub omega: Option<[f64; 2]>,
     /// Output DOF, below the number of DOFs.
     pub output_dof: Option<usize>,
+    /// AFT samples per period, in [`TIME_SAMPLES`] (the harmonic balance checks it against
+    /// `2H + 2`).
+    pub time_samples: Option<usize>,
 }
 
 impl AnalysisTable {
@@ -146,10 +257,26 @@ impl AnalysisTable {
                 );
             }
         }
+        if let Some(ns) = self.time_samples {
+            if !TIME_SAMPLES.contains(&ns) {
+                bail!(
+                    "analysis.time_samples: must be from {} to {}, got {ns}",
+                    TIME_SAMPLES.start(),
+                    TIME_SAMPLES.end()
+                );
+            }
+            if let Some(h) = self.harmonics.filter(|&h| ns < 2 * h + 2) {
+                bail!(
+                    "analysis.time_samples: {ns} samples cannot resolve {h} harmonics (need at least {})",
+                    2 * h + 2
+                );
+            }
+        }
         Ok(Analysis {
             harmonics: self.harmonics,
             omega,
             output_dof: self.output_dof,
+            time_samples: self.time_samples,
         })
     }
 }
@@ -183,9 +310,18 @@ fn matrix(name: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>> {
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
 }
 
-/// Checks a spring's DOFs, coefficient and exponent against `dofs`, naming `key`
+/// Checks a spring's DOFs and coefficient against `dofs`, naming `key`
 /// (`cubic[0]`, `polynomial[2]`).
 fn check_spring(key: &str, dof: usize, to: Option<usize>, k: f64, dofs: usize) -> Result<()> {
+    check_dofs(key, dof, to, dofs)?;
+    if !k.is_finite() {
+        bail!("{key}.k: must be a finite number, got {k}");
+    }
+    Ok(())
+}
+
+/// Checks an element's `dof` and `to` against `dofs`, naming `key`.
+fn check_dofs(key: &str, dof: usize, to: Option<usize>, dofs: usize) -> Result<()> {
     for (field, d) in [("dof", Some(dof)), ("to", to)] {
         if let Some(d) = d.filter(|&d| d >= dofs) {
             bail!(
@@ -194,12 +330,152 @@ fn check_spring(key: &str, dof: usize, to: Option<usize>, k: f64, dofs: usize) -
         }
     }
     if to == Some(dof) {
-        bail!("{key}.to: must differ from dof ({dof}); leave it out for a grounded spring");
-    }
-    if !k.is_finite() {
-        bail!("{key}.k: must be a finite number, got {k}");
+        bail!("{key}.to: must differ from dof ({dof}); leave it out for a grounded element");
     }
     Ok(())
+}
+
+/// Checks that the parameter `key.field` is finite and positive (or non-negative with
+/// `zero_ok`).
+fn check_positive(key: &str, field: &str, v: f64, zero_ok: bool) -> Result<()> {
+    if !(v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0))) {
+        let what = if zero_ok { "non-negative" } else { "positive" };
+        bail!(
+            "{key}.{field}: must be a finite, {what} number, got {}",
+            num(v)
+        );
+    }
+    Ok(())
+}
+
+/// The variant of a named choice `key.field` among `options` (`(name, value)`), or the
+/// default when absent.
+fn choice<T: Copy>(
+    key: &str,
+    field: &str,
+    given: Option<&str>,
+    options: &[(&str, T)],
+) -> Result<T> {
+    let Some(name) = given else {
+        return Ok(options[0].1);
+    };
+    match options.iter().find(|(n, _)| *n == name) {
+        Some((_, v)) => Ok(*v),
+        None => bail!(
+            "{key}.{field}: expected {}, got \"{name}\"",
+            options
+                .iter()
+                .map(|(n, _)| format!("\"{n}\""))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ),
+    }
+}
+
+/// The elements of the `[[saturation]]`, `[[gap]]`, `[[friction]]`, `[[jenkins]]` and
+/// `[[damper]]` tables, checked against `n` DOFs.
+fn other_elements(file: &SystemFile, n: usize) -> Result<Vec<NonlinearElement>> {
+    let mut out = Vec::new();
+    for (i, e) in file.saturation.iter().enumerate() {
+        let key = format!("saturation[{i}]");
+        check_dofs(&key, e.dof, e.to, n)?;
+        check_positive(&key, "k", e.k, false)?;
+        check_positive(&key, "limit", e.limit, false)?;
+        let shape = choice(
+            &key,
+            "shape",
+            e.shape.as_deref(),
+            &[
+                ("smooth", SaturationShape::Smooth),
+                ("hard", SaturationShape::Hard),
+            ],
+        )?;
+        out.push(NonlinearElement::Saturation {
+            dof: e.dof,
+            to: e.to,
+            law: Saturation {
+                stiffness: e.k,
+                limit: e.limit,
+                shape,
+            },
+        });
+    }
+    for (i, e) in file.gap.iter().enumerate() {
+        let key = format!("gap[{i}]");
+        check_dofs(&key, e.dof, e.to, n)?;
+        check_positive(&key, "k", e.k, false)?;
+        check_positive(&key, "gap", e.gap, true)?;
+        let sides = choice(
+            &key,
+            "sides",
+            e.sides.as_deref(),
+            &[
+                ("both", GapSides::Both),
+                ("positive", GapSides::Positive),
+                ("negative", GapSides::Negative),
+            ],
+        )?;
+        out.push(NonlinearElement::Gap {
+            dof: e.dof,
+            to: e.to,
+            law: Gap {
+                stiffness: e.k,
+                gap: e.gap,
+                sides,
+            },
+        });
+    }
+    for (i, e) in file.friction.iter().enumerate() {
+        let key = format!("friction[{i}]");
+        check_dofs(&key, e.dof, e.to, n)?;
+        check_positive(&key, "limit", e.limit, false)?;
+        check_positive(&key, "regularisation", e.regularisation, false)?;
+        out.push(NonlinearElement::Friction {
+            dof: e.dof,
+            to: e.to,
+            law: Friction {
+                limit: e.limit,
+                regularisation: e.regularisation,
+            },
+        });
+    }
+    for (i, e) in file.jenkins.iter().enumerate() {
+        let key = format!("jenkins[{i}]");
+        check_dofs(&key, e.dof, e.to, n)?;
+        check_positive(&key, "k", e.k, false)?;
+        check_positive(&key, "limit", e.limit, false)?;
+        out.push(NonlinearElement::Jenkins {
+            dof: e.dof,
+            to: e.to,
+            law: Jenkins {
+                stiffness: e.k,
+                limit: e.limit,
+            },
+        });
+    }
+    for (i, e) in file.damper.iter().enumerate() {
+        let key = format!("damper[{i}]");
+        check_dofs(&key, e.dof, e.to, n)?;
+        check_positive(&key, "c", e.c, false)?;
+        let law = choice(
+            &key,
+            "law",
+            Some(&e.law),
+            &[
+                ("quadratic", DamperLaw::Quadratic),
+                ("cubic", DamperLaw::Cubic),
+            ],
+        )?;
+        out.push(NonlinearElement::Damper {
+            dof: e.dof,
+            to: e.to,
+            law: Damper {
+                coefficient: e.c,
+                law,
+            },
+        });
+    }
+    Ok(out)
 }
 
 /// An engine error's message without its kind, so that it starts with the key.
@@ -361,6 +637,7 @@ fn parse_parts(text: &str, base: &Path) -> Result<Parsed> {
             );
         }
     }
+    let others = other_elements(&file, n)?;
     let elements = file
         .cubic
         .iter()
@@ -375,6 +652,7 @@ fn parse_parts(text: &str, base: &Path) -> Result<Parsed> {
                     exponent: p.exponent,
                 }),
         )
+        .chain(others)
         .collect();
     let analysis = file.analysis.check(n)?;
     Ok(Parsed {
@@ -652,6 +930,218 @@ output_dof = 0
         );
     }
 
+    const ELEMENTS: &str = r#"
+mass = [[1.0, 0.0], [0.0, 1.0]]
+damping = [[0.02, 0.0], [0.0, 0.02]]
+stiffness = [[2.0, -1.0], [-1.0, 1.0]]
+force = [0.1, 0.0]
+
+[[saturation]]
+dof = 0
+k = 0.5
+limit = 0.2
+shape = "hard"
+
+[[gap]]
+dof = 1
+to = 0
+k = 2.0
+gap = 0.1
+sides = "positive"
+
+[[friction]]
+dof = 1
+limit = 0.05
+regularisation = 0.01
+
+[[jenkins]]
+dof = 0
+k = 1.0
+limit = 0.1
+
+[[damper]]
+dof = 0
+to = 1
+c = 0.3
+law = "quadratic"
+
+[analysis]
+harmonics = 7
+time_samples = 512
+"#;
+
+    #[test]
+    fn parses_every_element_kind() {
+        use nppf_engine::elements::*;
+        let loaded = parse(ELEMENTS).unwrap();
+        let e = loaded.system.nonlinear();
+        assert_eq!(e.len(), 5);
+        assert_eq!(loaded.analysis.time_samples, Some(512));
+        assert_eq!(loaded.system.internal_states(), 1);
+        assert!(matches!(
+            e[0],
+            NonlinearElement::Saturation { dof: 0, to: None, law: Saturation { stiffness, limit, shape: SaturationShape::Hard } }
+                if stiffness == 0.5 && limit == 0.2
+        ));
+        assert!(matches!(
+            e[1],
+            NonlinearElement::Gap {
+                dof: 1,
+                to: Some(0),
+                law: Gap {
+                    sides: GapSides::Positive,
+                    ..
+                }
+            }
+        ));
+        assert!(matches!(
+            e[2],
+            NonlinearElement::Friction { dof: 1, to: None, law: Friction { limit, regularisation } }
+                if limit == 0.05 && regularisation == 0.01
+        ));
+        assert!(
+            matches!(e[3], NonlinearElement::Jenkins { dof: 0, law: Jenkins { stiffness, limit }, .. } if stiffness == 1.0 && limit == 0.1)
+        );
+        assert!(matches!(
+            e[4],
+            NonlinearElement::Damper {
+                dof: 0,
+                to: Some(1),
+                law: Damper {
+                    law: DamperLaw::Quadratic,
+                    ..
+                }
+            }
+        ));
+        // The defaults: a smooth saturation, a two-sided gap.
+        let defaults = ELEMENTS
+            .replace("shape = \"hard\"\n", "")
+            .replace("sides = \"positive\"\n", "");
+        let e = parse(&defaults).unwrap().system.nonlinear().to_vec();
+        assert!(matches!(
+            e[0],
+            NonlinearElement::Saturation {
+                law: Saturation {
+                    shape: SaturationShape::Smooth,
+                    ..
+                },
+                ..
+            }
+        ));
+        assert!(matches!(
+            e[1],
+            NonlinearElement::Gap {
+                law: Gap {
+                    sides: GapSides::Both,
+                    ..
+                },
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn element_errors_name_the_key() {
+        let err = |from: &str, to: &str| {
+            let text = ELEMENTS.replace(from, to);
+            assert_ne!(text, ELEMENTS, "{from}");
+            format!("{:#}", parse(&text).err().expect(to))
+        };
+        for (from, to, needle) in [
+            (
+                "k = 0.5",
+                "k = -0.5",
+                "saturation[0].k: must be a finite, positive number, got -0.5",
+            ),
+            (
+                "limit = 0.2",
+                "limit = 0",
+                "saturation[0].limit: must be a finite, positive number, got 0",
+            ),
+            (
+                "shape = \"hard\"",
+                "shape = \"soft\"",
+                "saturation[0].shape: expected \"smooth\" or \"hard\", got \"soft\"",
+            ),
+            (
+                "gap = 0.1",
+                "gap = -0.1",
+                "gap[0].gap: must be a finite, non-negative number, got -0.1",
+            ),
+            (
+                "k = 2.0\ngap",
+                "k = nan\ngap",
+                "gap[0].k: must be a finite, positive number, got NaN",
+            ),
+            (
+                "sides = \"positive\"",
+                "sides = \"up\"",
+                "gap[0].sides: expected \"both\" or \"positive\" or \"negative\", got \"up\"",
+            ),
+            (
+                "dof = 1\nto = 0",
+                "dof = 1\nto = 1",
+                "gap[0].to: must differ from dof (1)",
+            ),
+            (
+                "limit = 0.05",
+                "limit = inf",
+                "friction[0].limit: must be a finite, positive number, got inf",
+            ),
+            (
+                "regularisation = 0.01",
+                "regularisation = 0.0",
+                "friction[0].regularisation: must be a finite, positive number, got 0",
+            ),
+            (
+                "dof = 1\nlimit",
+                "dof = 4\nlimit",
+                "friction[0].dof: 4 is out of range",
+            ),
+            (
+                "k = 1.0\nlimit = 0.1",
+                "k = 1.0\nlimit = -1",
+                "jenkins[0].limit: must be a finite, positive number, got -1",
+            ),
+            (
+                "k = 1.0\nlimit = 0.1",
+                "k = 0\nlimit = 0.1",
+                "jenkins[0].k: must be a finite, positive number, got 0",
+            ),
+            (
+                "c = 0.3",
+                "c = -0.3",
+                "damper[0].c: must be a finite, positive number, got -0.3",
+            ),
+            (
+                "law = \"quadratic\"",
+                "law = \"linear\"",
+                "damper[0].law: expected \"quadratic\" or \"cubic\", got \"linear\"",
+            ),
+            (
+                "time_samples = 512",
+                "time_samples = 4",
+                "analysis.time_samples: must be from 8 to 65536, got 4",
+            ),
+            (
+                "time_samples = 512",
+                "time_samples = 10",
+                "analysis.time_samples: 10 samples cannot resolve 7 harmonics (need at least 16)",
+            ),
+        ] {
+            let e = err(from, to);
+            assert!(e.starts_with(needle), "{to}: {e}");
+        }
+        // A missing required key and an unknown one.
+        let e = err("c = 0.3\n", "");
+        assert!(e.contains("missing field `c`"), "{e}");
+        let e = err(
+            "regularisation = 0.01",
+            "regularisation = 0.01\nepsilon = 0.01",
+        );
+        assert!(e.contains("unknown field `epsilon`"), "{e}");
+    }
+
     #[test]
     fn toml_errors_report_the_line_where_they_start() {
         // A duplicate key at the start of line 5.
@@ -766,13 +1256,18 @@ output_dof = 0
             })
         }
 
-        const KEYS: [&str; 9] = [
+        const KEYS: [&str; 14] = [
             "mass",
             "damping",
             "stiffness",
             "force",
             "cubic[",
             "polynomial[",
+            "saturation[",
+            "gap[",
+            "friction[",
+            "jenkins[",
+            "damper[",
             "analysis.",
             "line ",
             "nonlinear",

@@ -81,6 +81,8 @@ pub struct Problem {
     pub omega: [f64; 2],
     pub output_dof: usize,
     pub description: Value,
+    /// AFT samples per period (the file's `analysis.time_samples`), else the default.
+    pub time_samples: Option<usize>,
 }
 
 impl Problem {
@@ -108,6 +110,7 @@ impl Problem {
             crate::output::warnln!("{w}");
         }
         let omega = omega_flag.or(choice.analysis.omega).unwrap_or([0.6, 1.5]);
+        let time_samples = choice.analysis.time_samples;
         let SystemChoice {
             system,
             dof_names,
@@ -121,11 +124,14 @@ impl Problem {
             omega,
             output_dof,
             description,
+            time_samples,
         })
     }
 
     pub fn frf_options(&self, max_step: f64) -> Result<FrfOptions> {
-        Self::options(self.harmonics, self.omega, max_step)
+        let mut options = Self::options(self.harmonics, self.omega, max_step)?;
+        options.hb.time_samples = self.time_samples;
+        Ok(options)
     }
 
     /// The analysis options for `harmonics`, the range `omega` and `--max-step`.

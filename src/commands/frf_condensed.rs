@@ -83,7 +83,8 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
             "--output-dof: {output_dof} is out of range (the system has {n} DOFs, counted from 0)"
         );
     }
-    let options = Problem::options(harmonics, omega, args.max_step)?;
+    let mut options = Problem::options(harmonics, omega, args.max_step)?;
+    options.hb.time_samples = loaded.analysis.time_samples;
     if !options.skip_stability && n * (2 * harmonics + 1) > FULL_STABILITY_LIMIT {
         crate::output::warnln!(
             "note: stability not computed: the full system ({n} DOFs, H = {harmonics}: {} \
