@@ -300,3 +300,47 @@ fn a_sticking_jenkins_element_is_its_spring() {
     // No higher harmonics.
     assert!(x[3..].iter().all(|v| v.abs() < 1e-14), "{x:?}");
 }
+
+#[test]
+fn the_sparse_system_renumbers_every_kind_onto_its_nonlinear_dofs() {
+    use nppf_engine::sparse::SparseSystem;
+    // Five DOFs, elements on 1, 2 and 3 only: the condensed balance's AFT sees them as
+    // local DOFs 0, 1, 2 with the same forces.
+    let n = 5;
+    let elements = vec![
+        jenkins(3, Some(1), 1.0, 0.1),
+        gap(2, None, 2.0, 0.05, GapSides::Negative),
+        friction(1, Some(2), 0.05, 0.05),
+        saturation(3, None, 0.8, 0.15, SaturationShape::Hard),
+        damper(2, Some(3), 0.3, DamperLaw::Quadratic),
+    ];
+    let full = MechanicalSystem::new(
+        DMatrix::identity(n, n),
+        DMatrix::identity(n, n) * 0.01,
+        DMatrix::identity(n, n),
+        vec![1.0; n],
+        elements,
+    )
+    .unwrap();
+    let sparse = SparseSystem::from_dense(&full).unwrap();
+    assert_eq!(sparse.nonlinear_dofs(), &[1, 2, 3]);
+    let part = sparse.nonlinear_part();
+    assert_eq!(part.internal_states(), 1);
+    let q = [0.7, -0.2, -0.3, 0.25, 0.9];
+    let qd = [0.1, 0.4, -0.6, 0.2, -1.0];
+    let mut f = vec![0.0; n];
+    full.nonlinear_force(&q, &qd, &mut f);
+    let mut local = vec![0.0; 3];
+    part.nonlinear_force(&q[1..4], &qd[1..4], &mut local);
+    assert_eq!(&f[1..4], &local[..]);
+    assert!(f[0] == 0.0 && f[4] == 0.0 && f[1..4].iter().all(|v| *v != 0.0), "{f:?}");
+    // A custom law is refused, and an element out of range named.
+    let bad = SparseSystem::new(
+        nppf_engine::sparse::SparseMatrix::identity(2),
+        nppf_engine::sparse::SparseMatrix::identity(2),
+        nppf_engine::sparse::SparseMatrix::identity(2),
+        vec![1.0; 2],
+        vec![jenkins(0, Some(2), 1.0, 0.1)],
+    );
+    assert!(matches!(bad, Err(nppf_engine::EngineError::InvalidInput(m)) if m.contains("out of range")));
+}
