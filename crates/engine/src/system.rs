@@ -709,6 +709,116 @@ mod tests {
     }
 
     #[test]
+    fn placed_elements_have_their_jacobians_and_act_between_dofs() {
+        use crate::elements::*;
+        let three = |elements| {
+            MechanicalSystem::new(
+                DMatrix::identity(3, 3),
+                DMatrix::zeros(3, 3),
+                DMatrix::identity(3, 3),
+                vec![1.0, 0.0, 0.0],
+                elements,
+            )
+            .unwrap()
+        };
+        let sys = three(vec![
+            NonlinearElement::Saturation {
+                dof: 0,
+                to: Some(2),
+                law: Saturation {
+                    stiffness: 2.0,
+                    limit: 0.3,
+                    shape: SaturationShape::Smooth,
+                },
+            },
+            NonlinearElement::Gap {
+                dof: 1,
+                to: None,
+                law: Gap {
+                    stiffness: 3.0,
+                    gap: 0.1,
+                    sides: GapSides::Both,
+                },
+            },
+            NonlinearElement::Friction {
+                dof: 2,
+                to: Some(1),
+                law: Friction {
+                    limit: 0.2,
+                    regularisation: 0.5,
+                },
+            },
+            NonlinearElement::Damper {
+                dof: 1,
+                to: Some(0),
+                law: Damper {
+                    coefficient: 0.4,
+                    law: DamperLaw::Quadratic,
+                },
+            },
+            NonlinearElement::Jenkins {
+                dof: 0,
+                to: None,
+                law: Jenkins {
+                    stiffness: 1.0,
+                    limit: 0.5,
+                },
+            },
+        ]);
+        assert_eq!(sys.internal_states(), 1);
+        let q = [0.3, -0.45, 0.1];
+        let qd = [0.2, -0.1, 0.35];
+        let (mut dq, mut dqd) = ([0.0; 9], [0.0; 9]);
+        sys.nonlinear_jacobian(&q, &qd, &mut dq, &mut dqd);
+        let h = 1e-7;
+        for j in 0..3 {
+            for (v, jac) in [(0, &dq), (1, &dqd)] {
+                let (mut p, mut m) = ([q, qd], [q, qd]);
+                p[v][j] += h;
+                m[v][j] -= h;
+                let (mut fp, mut fm) = ([0.0; 3], [0.0; 3]);
+                sys.nonlinear_force(&p[0], &p[1], &mut fp);
+                sys.nonlinear_force(&m[0], &m[1], &mut fm);
+                for i in 0..3 {
+                    let fd = (fp[i] - fm[i]) / (2.0 * h);
+                    assert!((fd - jac[i * 3 + j]).abs() < 1e-6, "d f{i} / d {v}{j}");
+                }
+            }
+        }
+        // Every placed element is internal: the forces sum to zero except the grounded ones
+        // (gap on DOF 1: 3 (0.45 − 0.1) pushing back; Jenkins on DOF 0 at rest: k r = 0.3).
+        let mut f = [0.0; 3];
+        sys.nonlinear_force(&q, &qd, &mut f);
+        assert!(
+            (f.iter().sum::<f64>() - (-1.05 + 0.3)).abs() < 1e-14,
+            "{f:?}"
+        );
+        // With the slider at z = 0.1 the Jenkins force is 1.0 (0.3 − 0.1) = 0.2.
+        let mut g = [0.0; 3];
+        sys.nonlinear_force_with_state(&q, &qd, &[0.1], &mut g);
+        assert!((g[0] - f[0] + 0.1).abs() < 1e-14);
+        // Parameters are checked, naming the element and the field.
+        let bad = MechanicalSystem::new(
+            DMatrix::identity(1, 1),
+            DMatrix::zeros(1, 1),
+            DMatrix::identity(1, 1),
+            vec![1.0],
+            vec![NonlinearElement::Jenkins {
+                dof: 0,
+                to: None,
+                law: Jenkins {
+                    stiffness: 1.0,
+                    limit: -0.5,
+                },
+            }],
+        );
+        assert!(
+            matches!(&bad, Err(EngineError::InvalidInput(m)) if m == "nonlinear element 0 (jenkins): limit: must be finite and positive, got -0.5"),
+            "{bad:?}"
+        );
+    }
+
+    #[test]
     fn rejects_bad_systems() {
         assert!(two_dof(vec![NonlinearElement::cubic(2, None, 1.0)]).is_err());
         let huge = NonlinearElement::Polynomial {

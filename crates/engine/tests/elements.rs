@@ -333,7 +333,10 @@ fn the_sparse_system_renumbers_every_kind_onto_its_nonlinear_dofs() {
     let mut local = vec![0.0; 3];
     part.nonlinear_force(&q[1..4], &qd[1..4], &mut local);
     assert_eq!(&f[1..4], &local[..]);
-    assert!(f[0] == 0.0 && f[4] == 0.0 && f[1..4].iter().all(|v| *v != 0.0), "{f:?}");
+    assert!(
+        f[0] == 0.0 && f[4] == 0.0 && f[1..4].iter().all(|v| *v != 0.0),
+        "{f:?}"
+    );
     // A custom law is refused, and an element out of range named.
     let bad = SparseSystem::new(
         nppf_engine::sparse::SparseMatrix::identity(2),
@@ -342,5 +345,7 @@ fn the_sparse_system_renumbers_every_kind_onto_its_nonlinear_dofs() {
         vec![1.0; 2],
         vec![jenkins(0, Some(2), 1.0, 0.1)],
     );
-    assert!(matches!(bad, Err(nppf_engine::EngineError::InvalidInput(m)) if m.contains("out of range")));
+    assert!(
+        matches!(bad, Err(nppf_engine::EngineError::InvalidInput(m)) if m.contains("out of range"))
+    );
 }
