@@ -241,7 +241,9 @@ fn compare(name: &str, sys: &MechanicalSystem, h: usize, omegas: &[f64], toleran
 // smooth law (tanh, cubic damper) converges fast in H: 1e-5 at H = 7. A law with kinks
 // (hard saturation, gap, Jenkins) or a C¹ one (quadratic damper) has force harmonics
 // decaying as 1/k² to 1/k³ and displacement harmonics as 1/k⁴ or faster: at H = 9 with
-// the non-smooth default of 16 samples per slot the first harmonic is within 1e-3.
+// the non-smooth default of 16 samples per slot the first harmonic is within 1e-3
+// (measured: at most 1e-4, for the Jenkins element at Ω = 1.1; 2e-5 for the gaps and the
+// hard saturation).
 
 #[test]
 fn smooth_laws_agree_with_time_integration() {

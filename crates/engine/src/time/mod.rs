@@ -1,6 +1,6 @@
 //! Direct time integration: the adaptive explicit integrator [`Dop853`] with dense output,
 //! the first-order form of a forced [`MechanicalSystem`](crate::system::MechanicalSystem)
-//! ([`ForcedOde`], [`HarmonicOde`]), and the monodromy matrix and Floquet multipliers of a
+//! ([`ForcedOde`], [`HarmonicOde`]; the sliders of hysteretic elements are extra states), and the monodromy matrix and Floquet multipliers of a
 //! periodic response ([`monodromy()`]); on top of these, steady states with their
 //! classification ([`steady_state`]) and frequency sweeps ([`stepped_sweep`],
 //! [`linear_sweep`]), and what an integration will cost ([`estimated_steps`]).
