@@ -44,6 +44,13 @@ pub fn monodromy(hb: &HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floq
             x.len()
         )));
     }
+    if sys.internal_states() > 0 {
+        return Err(EngineError::InvalidInput(
+            "monodromy stability: a system with hysteretic (jenkins) elements has no smooth \
+             variational equation along the orbit; use Hill's method"
+                .into(),
+        ));
+    }
     let mut ode = AlongOrbit::new(sys, x, hb.harmonics(), omega, hb.nonlinear_scale());
     let mut phi = vec![0.0; 4 * n * n];
     for c in 0..2 * n {
