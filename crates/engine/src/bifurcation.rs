@@ -7,11 +7,13 @@
 //!   points. If `k` exponents are unstable on the more stable side, the test function is
 //!   the `(k+1)`-th largest real part, which is continuous along the branch even where two
 //!   exponents collide (a complex pair meeting on the axis `Im λ = Ω/2`, as on the way to
-//!   a period doubling). At the located zero the critical exponent tells the kind:
-//!   `|Im λ| = Ω/2` (a multiplier through −1) is a period doubling, `0 < |Im λ| < Ω/2` (a
-//!   complex pair through the unit circle) a Neimark-Sacker point; a real exponent (a
-//!   multiplier through +1) belongs to a fold, reported by its tangent, or to a branch
-//!   point, which is not classified here.
+//!   a period doubling). At the located zero the critical multiplier `μ = e^{λT}` tells
+//!   the kind, by its argument (which, unlike `Im λ`, does not depend on which copy
+//!   `λ + ikΩ` the stability method returned): `arg μ = π` (through −1) is a period
+//!   doubling, `0 < |arg μ| < π` (a complex pair through the unit circle) a Neimark-Sacker
+//!   point; `μ = +1` belongs to a fold, reported by its tangent, or to a branch point,
+//!   which is not classified here. A located bifurcation carries its critical
+//!   multipliers (`μ`, and `μ̄` for a Neimark-Sacker pair), on the unit circle.
 //!
 //! Each sign change between two consecutive points is located by the Illinois variant of
 //! regula falsi on the arclength `s` from the first point: each trial point is a
@@ -22,7 +24,8 @@
 
 use num_complex::Complex;
 
-use crate::continuation::{BranchPoint, Corrector};
+use crate::continuation::{Balance, BranchPoint, Corrector};
+use crate::hb::HarmonicBalance;
 use crate::stability::{hill, Floquet, STABILITY_TOLERANCE};
 use crate::EngineError;
 
@@ -63,9 +66,10 @@ pub struct Bifurcation {
     pub located: bool,
 }
 
-/// Width, as a fraction of Ω, of the band around `Im λ = 0` and `|Im λ| = Ω/2` within
-/// which an exponent counts as real or as a period-doubling one.
-const IMAG_BAND: f64 = 1e-6;
+/// Width (radians) of the bands around `arg μ = 0` and `|arg μ| = π` within which a
+/// critical multiplier counts as `+1` or `−1`: truncated Hill spectra place a real negative
+/// multiplier's exponent at `Im λ = Ω/2` only to the truncation error.
+const ANGLE_BAND: f64 = 1e-3;
 
 /// Number of exponents with real part above `STABILITY_TOLERANCE · Ω`.
 fn unstable_count(f: &Floquet, omega: f64) -> usize {
@@ -75,11 +79,25 @@ fn unstable_count(f: &Floquet, omega: f64) -> usize {
         .count()
 }
 
-/// The multipliers closest to the unit circle.
-fn critical(f: &Floquet) -> Vec<Complex<f64>> {
+/// The critical multipliers of a stability change through exponent `k`: `μ_k`, and its
+/// conjugate for a complex pair (Neimark-Sacker).
+fn critical(f: &Floquet, k: usize) -> Vec<Complex<f64>> {
+    let Some(&mu) = f.multipliers.get(k) else {
+        return Vec::new();
+    };
+    let angle = mu.arg().abs();
+    if angle < ANGLE_BAND || angle > std::f64::consts::PI - ANGLE_BAND {
+        vec![mu]
+    } else {
+        vec![mu, mu.conj()]
+    }
+}
+
+/// The multipliers closest to the unit circle (the critical ones of a fold).
+fn nearest_circle(f: &Floquet) -> Vec<Complex<f64>> {
     let mut m = f.multipliers.clone();
     m.sort_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()));
-    m.truncate(2.min(m.len()));
+    m.truncate(1.min(m.len()));
     m
 }
 
@@ -94,12 +112,26 @@ enum Test {
 
 /// Finds every fold and every change of stability by a complex pair or a multiplier −1
 /// between consecutive points of a branch (`floquet[i]` belongs to `points[i]`), and
-/// locates each.
+/// locates each, with Hill's method on the full balance.
 pub fn detect_and_locate(
     corrector: &mut Corrector<'_, '_>,
     points: &[BranchPoint],
     floquet: &[Floquet],
 ) -> Vec<Bifurcation> {
+    detect_and_locate_with(corrector, points, floquet, |hb: &mut HarmonicBalance<'_>, x, omega| {
+        hill(hb, x, omega)
+    })
+}
+
+/// [`detect_and_locate`] for any [`Balance`], with `stability(balance, x, Ω)` the Floquet
+/// data of a solution of it (as `floquet` was computed).
+pub fn detect_and_locate_with<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    points: &[BranchPoint],
+    floquet: &[Floquet],
+    mut stability: impl FnMut(&mut B, &[f64], f64) -> Result<Floquet, EngineError>,
+) -> Vec<Bifurcation> {
+    let stability = &mut stability;
     let mut found = Vec::new();
     for i in 0..points.len().saturating_sub(1) {
         let (a, b) = (&points[i], &points[i + 1]);
@@ -107,11 +139,10 @@ pub fn detect_and_locate(
         if a.omega_slope() * b.omega_slope() < 0.0 {
             found.push(locate_or_bracket(
                 corrector,
+                stability,
                 i,
-                a,
-                b,
-                fa,
-                fb,
+                (a, b),
+                (fa, fb),
                 Test::Fold,
                 Some(BifurcationKind::Fold),
             ));
@@ -120,9 +151,17 @@ pub fn detect_and_locate(
         if na != nb {
             let k = na.min(nb);
             if k < fa.exponents.len() {
-                // The kind is read off the critical exponent once located; a real one is a
+                // The kind is read off the critical multiplier once located; +1 is a
                 // fold's (reported above) or a branch point's, and is left out.
-                let bif = locate_or_bracket(corrector, i, a, b, fa, fb, Test::RealPart(k), None);
+                let bif = locate_or_bracket(
+                    corrector,
+                    stability,
+                    i,
+                    (a, b),
+                    (fa, fb),
+                    Test::RealPart(k),
+                    None,
+                );
                 if bif.kind != BifurcationKind::Fold {
                     found.push(bif);
                 }
@@ -139,12 +178,12 @@ fn value(test: Test, p_slope: f64, f: &Floquet, omega: f64) -> f64 {
     }
 }
 
-/// The kind of a stability change from its critical exponent `λ_k`.
-fn classify(f: &Floquet, k: usize, omega: f64) -> BifurcationKind {
-    let im = f.exponents.get(k).map_or(0.0, |l| l.im.abs());
-    if im < IMAG_BAND * omega {
+/// The kind of a stability change from the argument of its critical multiplier `μ_k`.
+fn classify(f: &Floquet, k: usize) -> BifurcationKind {
+    let angle = f.multipliers.get(k).map_or(0.0, |m| m.arg().abs());
+    if angle < ANGLE_BAND {
         BifurcationKind::Fold
-    } else if im > (0.5 - IMAG_BAND) * omega {
+    } else if angle > std::f64::consts::PI - ANGLE_BAND {
         BifurcationKind::PeriodDoubling
     } else {
         BifurcationKind::NeimarkSacker
@@ -152,9 +191,10 @@ fn classify(f: &Floquet, k: usize, omega: f64) -> BifurcationKind {
 }
 
 /// Test value and Floquet data at a converged point (for a fold only the tangent is
-/// needed, so Hill's method runs only for stability changes).
-fn evaluate(
-    corrector: &mut Corrector<'_, '_>,
+/// needed, so the stability method runs only for stability changes).
+fn evaluate<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    stability: &mut impl FnMut(&mut B, &[f64], f64) -> Result<Floquet, EngineError>,
     x: &[f64],
     omega: f64,
     reference_tangent: &[f64],
@@ -164,20 +204,18 @@ fn evaluate(
         let t = corrector.tangent(x, omega, reference_tangent)?;
         return Ok((*t.last().unwrap_or(&0.0), None));
     }
-    let floquet = hill(corrector.hb(), x, omega)?;
+    let floquet = stability(corrector.hb(), x, omega)?;
     Ok((value(test, 0.0, &floquet, omega), Some(floquet)))
 }
 
 /// The located bifurcation, or, if location fails, the bracketing point nearer to it.
-/// `kind` is given for folds; for stability changes it is read off the critical exponent.
-#[allow(clippy::too_many_arguments)]
-fn locate_or_bracket(
-    corrector: &mut Corrector<'_, '_>,
+/// `kind` is given for folds; for stability changes it is read off the critical multiplier.
+fn locate_or_bracket<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    stability: &mut impl FnMut(&mut B, &[f64], f64) -> Result<Floquet, EngineError>,
     index: usize,
-    a: &BranchPoint,
-    b: &BranchPoint,
-    fa: &Floquet,
-    fb: &Floquet,
+    (a, b): (&BranchPoint, &BranchPoint),
+    (fa, fb): (&Floquet, &Floquet),
     test: Test,
     kind: Option<BifurcationKind>,
 ) -> Bifurcation {
@@ -185,18 +223,22 @@ fn locate_or_bracket(
         value(test, a.omega_slope(), fa, a.omega),
         value(test, b.omega_slope(), fb, b.omega),
     );
-    let kind_at = |f: &Floquet, omega: f64| match (kind, test) {
+    let kind_at = |f: &Floquet| match (kind, test) {
         (Some(k), _) => k,
-        (None, Test::RealPart(k)) => classify(f, k, omega),
+        (None, Test::RealPart(k)) => classify(f, k),
         (None, Test::Fold) => BifurcationKind::Fold,
     };
-    match locate(corrector, a, ga, gb, b.step, test) {
+    let critical_at = |f: &Floquet| match test {
+        Test::RealPart(k) => critical(f, k),
+        Test::Fold => nearest_circle(f),
+    };
+    match locate(corrector, stability, a, ga, gb, b.step, test) {
         Ok((x, omega, g, f)) => Bifurcation {
-            kind: kind_at(&f, omega),
+            kind: kind_at(&f),
             omega,
             x,
             after_point: index,
-            critical_multipliers: critical(&f),
+            critical_multipliers: critical_at(&f),
             residual: g.abs(),
             located: true,
         },
@@ -207,11 +249,11 @@ fn locate_or_bracket(
                 (b, fb, gb)
             };
             Bifurcation {
-                kind: kind_at(f, p.omega),
+                kind: kind_at(f),
                 omega: p.omega,
                 x: p.x.clone(),
                 after_point: index,
-                critical_multipliers: critical(f),
+                critical_multipliers: critical_at(f),
                 residual: g.abs(),
                 located: false,
             }
@@ -221,8 +263,9 @@ fn locate_or_bracket(
 
 /// Illinois regula falsi on the arclength `s ∈ (0, ds)` from `a`, with test values
 /// `g_a` at `a` and `g_b` at the end. Returns the point, its test value and Floquet data.
-fn locate(
-    corrector: &mut Corrector<'_, '_>,
+fn locate<B: Balance>(
+    corrector: &mut Corrector<'_, '_, B>,
+    stability: &mut impl FnMut(&mut B, &[f64], f64) -> Result<Floquet, EngineError>,
     a: &BranchPoint,
     g_a: f64,
     g_b: f64,
@@ -240,7 +283,7 @@ fn locate(
             0.5 * (s_lo + s_hi)
         };
         let (x, omega, _) = corrector.step(&a.x, a.omega, &a.tangent, s)?;
-        let (g, f) = evaluate(corrector, &x, omega, &a.tangent, test)?;
+        let (g, f) = evaluate(corrector, stability, &x, omega, &a.tangent, test)?;
         let done = g.abs() < 1e-10 || (s_hi - s_lo).abs() < 1e-9 * ds;
         if best.as_ref().map_or(true, |b| g.abs() < b.2.abs()) {
             best = Some((x, omega, g, f));
@@ -272,7 +315,7 @@ fn locate(
     }
     let f = match f {
         Some(f) => f,
-        None => hill(corrector.hb(), &x, omega)?,
+        None => stability(corrector.hb(), &x, omega)?,
     };
     Ok((x, omega, g, f))
 }
@@ -302,14 +345,19 @@ mod tests {
         let omega = 1.0;
         // A complex pair on the circle: Neimark-Sacker.
         let ns = floquet(&[(0.0, 0.2), (0.0, -0.2), (-0.3, 0.0)]);
-        assert_eq!(classify(&ns, 0, omega), BifurcationKind::NeimarkSacker);
+        assert_eq!(classify(&ns, 0), BifurcationKind::NeimarkSacker);
+        assert_eq!(critical(&ns, 0).len(), 2);
+        // The same pair returned as a copy shifted by iΩ (|Im λ| > Ω/2): still Neimark-Sacker.
+        let shifted = floquet(&[(0.0, 1.2), (0.0, -1.2), (-0.3, 0.0)]);
+        assert_eq!(classify(&shifted, 0), BifurcationKind::NeimarkSacker);
         // An exponent at Im = Ω/2 (multiplier −1): period doubling.
         let pd = floquet(&[(0.0, 0.5), (-0.2, 0.5)]);
-        assert_eq!(classify(&pd, 0, omega), BifurcationKind::PeriodDoubling);
+        assert_eq!(classify(&pd, 0), BifurcationKind::PeriodDoubling);
+        assert_eq!(critical(&pd, 0).len(), 1);
         assert!(pd.multipliers[0].re < -0.999);
         // A real exponent (multiplier +1): the fold's own.
         let fold = floquet(&[(0.0, 0.0), (-0.2, 0.0)]);
-        assert_eq!(classify(&fold, 0, omega), BifurcationKind::Fold);
+        assert_eq!(classify(&fold, 0), BifurcationKind::Fold);
         // Neutral exponents (rounding-level real parts) do not count as unstable.
         let neutral = floquet(&[(1e-16, 0.3), (1e-16, -0.3)]);
         assert_eq!(unstable_count(&neutral, omega), 0);
@@ -317,6 +365,6 @@ mod tests {
             unstable_count(&floquet(&[(0.01, 0.3), (0.01, -0.3)]), omega),
             2
         );
-        assert_eq!(critical(&fold).len(), 2);
+        assert_eq!(nearest_circle(&fold).len(), 1);
     }
 }

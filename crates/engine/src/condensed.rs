@@ -27,13 +27,14 @@ use faer::{Conj, MatMut};
 use nalgebra::DMatrix;
 use num_complex::Complex;
 
-use crate::bifurcation::{detect_and_locate, Bifurcation};
+use crate::bifurcation::{detect_and_locate, detect_and_locate_with, Bifurcation};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
 use crate::frf::{refine_peaks, FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
+use crate::stability::reduced::{CraigBampton, ReducedHill, ReducedOptions};
 use crate::stability::{hill, Floquet};
 use crate::EngineError;
 
@@ -448,6 +449,14 @@ impl<'a> CondensedBalance<'a> {
 }
 
 impl CondensedBalance<'_> {
+    /// The boundary dynamic stiffness `S_k(Ω) = (H_k)_nn⁻¹`, `k = 0..H` (complex `m × m`;
+    /// the linear part of the condensed residual, module doc).
+    pub fn boundary_stiffness(&mut self, omega: f64) -> Result<Vec<DMatrix<C64>>, EngineError> {
+        self.prepare(omega)?;
+        let rec = self.cache.as_ref().expect("prepared");
+        Ok(rec.harmonics.iter().map(|h| h.s.clone()).collect())
+    }
+
     /// An estimate of the condition number of the linear part: `‖K‖∞ / min M_ii` over the
     /// smallest eigenvalue of `K q = λ M q` (30 steps of inverse iteration with the
     /// factor of `D_0 = K`). The condensed solution is determined by the rounded matrices
@@ -548,17 +557,40 @@ impl Balance for CondensedBalance<'_> {
     }
 }
 
-/// Largest full size `N (2H + 1)` for which the condensed response's stability is
-/// computed by Hill's method on the full system (dense, `O((N(2H+1))³)` per point).
-pub const FULL_STABILITY_LIMIT: usize = 400;
+/// How the stability of a condensed response was computed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StabilityMethod {
+    /// Hill's method on a Craig-Bampton model ([`crate::stability::reduced`]).
+    Reduced {
+        /// Fixed-interface modes kept, and the cut-off frequency.
+        modes: usize,
+        cutoff: f64,
+        /// The check model of the error estimate.
+        check_modes: usize,
+        check_cutoff: f64,
+    },
+    /// Hill's method on the full system ([`full_stability`]).
+    Full,
+}
 
-/// Stability of a condensed response computed on the full system.
+/// Stability of a condensed response.
 #[derive(Debug, Clone)]
-pub struct FullStability {
+pub struct Stability {
+    pub method: StabilityMethod,
     /// Floquet data per branch point.
     pub floquet: Vec<Floquet>,
-    /// Located bifurcations; their `x` holds the full coefficients (all `N` DOFs).
+    /// Located bifurcations. Their `x` holds the nonlinear DOFs' coefficients (the full
+    /// coefficients, all `N` DOFs, for [`StabilityMethod::Full`]).
     pub bifurcations: Vec<Bifurcation>,
+    /// Error estimate of the reduction: the largest difference, over the points, of the
+    /// largest real part of the exponents between the model and the check model, divided
+    /// by Ω (0 for the full method).
+    pub exponent_error: f64,
+    /// Points whose stability flag differs between the model and the check model.
+    pub flag_disagreements: usize,
+    /// Per bifurcation: `|ΔΩ|` to the same kind located with the check model (`None`
+    /// when the check model has no such bifurcation in the same interval).
+    pub omega_errors: Vec<Option<f64>>,
 }
 
 /// A condensed frequency response.
@@ -567,8 +599,8 @@ pub struct CondensedResponse {
     pub harmonics: usize,
     /// The branch; each point's `x` holds the nonlinear DOFs' coefficients.
     pub branch: Branch,
-    /// `None` when skipped or when the full system is above [`FULL_STABILITY_LIMIT`].
-    pub stability: Option<FullStability>,
+    /// `None` when skipped.
+    pub stability: Option<Stability>,
     /// The Newton tolerance used: the requested one, or `10 ε κ` when larger
     /// ([`CondensedBalance::condition_estimate`]).
     pub tolerance: f64,
@@ -587,29 +619,135 @@ impl CondensedResponse {
     }
 }
 
+/// What [`frequency_response_observed`] reports while it runs.
+#[derive(Debug, Clone, Copy)]
+pub enum Event<'p> {
+    /// A branch point was accepted (its index and the point).
+    Point(usize, &'p BranchPoint),
+    /// Stability of `done` points out of `total` computed.
+    Stability { done: usize, total: usize },
+    /// Locating the bifurcations.
+    Bifurcations,
+}
+
 /// The frequency response of `system` by the condensed balance and pseudo-arclength
-/// continuation; unless `options.skip_stability`, Hill stability and located bifurcations
-/// on the full system at the recovered coefficients when `N (2H + 1) ≤`
-/// [`FULL_STABILITY_LIMIT`] (otherwise `stability` is `None`).
+/// continuation; unless `options.skip_stability`, Hill stability on a Craig-Bampton model
+/// ([`crate::stability::reduced`], default cut-offs) and located bifurcations.
 pub fn frequency_response(
     system: &SparseSystem,
     options: &FrfOptions,
-    on_point: impl FnMut(&BranchPoint),
+    mut on_point: impl FnMut(&BranchPoint),
+) -> Result<CondensedResponse, EngineError> {
+    frequency_response_observed(system, options, ReducedOptions::default(), |e| {
+        if let Event::Point(_, p) = e {
+            on_point(p)
+        }
+    })
+}
+
+/// [`frequency_response`] with the reduced models' cut-offs given, and every
+/// [`Event`] reported to `observe` (progress).
+pub fn frequency_response_observed(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    reduced: ReducedOptions,
+    mut observe: impl FnMut(Event<'_>),
 ) -> Result<CondensedResponse, EngineError> {
     let mut balance = CondensedBalance::new(system, options.hb)?;
     let continuation = attainable(&mut balance, options.continuation);
-    let branch = trace_branch(&mut balance, continuation, on_point)?;
-    let full_size = system.dofs() * (2 * options.hb.harmonics + 1);
-    let stability = if options.skip_stability || full_size > FULL_STABILITY_LIMIT {
+    let mut count = 0;
+    let branch = trace_branch(&mut balance, continuation, |p| {
+        observe(Event::Point(count, p));
+        count += 1;
+    })?;
+    let stability = if options.skip_stability {
         None
     } else {
-        Some(full_stability(&mut balance, options, &branch)?)
+        Some(reduced_stability(
+            &mut balance,
+            options,
+            continuation,
+            reduced,
+            &branch,
+            &mut observe,
+        )?)
     };
     Ok(CondensedResponse {
         harmonics: options.hb.harmonics,
         branch,
         stability,
         tolerance: continuation.tolerance,
+    })
+}
+
+/// Hill stability on two Craig-Bampton models (the model and the check model of the error
+/// estimate) along a condensed branch, and the bifurcations located with each.
+fn reduced_stability(
+    balance: &mut CondensedBalance<'_>,
+    options: &FrfOptions,
+    continuation: ContinuationOptions,
+    reduced: ReducedOptions,
+    branch: &Branch,
+    observe: &mut impl FnMut(Event<'_>),
+) -> Result<Stability, EngineError> {
+    if !(reduced.check_safety > 0.0 && reduced.check_safety <= reduced.safety) {
+        return Err(EngineError::InvalidInput(format!(
+            "reduced stability: need 0 < check_safety <= safety, got {} and {}",
+            reduced.check_safety, reduced.safety
+        )));
+    }
+    let system = balance.system();
+    let top = options
+        .continuation
+        .omega_start
+        .max(options.continuation.omega_end)
+        * (options.hb.harmonics + 1) as f64;
+    let fine = CraigBampton::new(system, reduced.safety * top)?;
+    let coarse = CraigBampton::new(system, reduced.check_safety * top)?;
+    let mut hill_fine = ReducedHill::new(&fine, options.hb)?;
+    let mut hill_coarse = ReducedHill::new(&coarse, options.hb)?;
+    let total = branch.points.len();
+    let (mut floquet, mut check) = (Vec::with_capacity(total), Vec::with_capacity(total));
+    for (i, p) in branch.points.iter().enumerate() {
+        floquet.push(hill_fine.floquet(balance, &p.x, p.omega)?);
+        check.push(hill_coarse.floquet(balance, &p.x, p.omega)?);
+        observe(Event::Stability { done: i + 1, total });
+    }
+    let (mut exponent_error, mut flag_disagreements) = (0.0f64, 0);
+    for ((f, c), p) in floquet.iter().zip(&check).zip(&branch.points) {
+        exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / p.omega);
+        flag_disagreements += usize::from(f.stable != c.stable);
+    }
+    observe(Event::Bifurcations);
+    let mut corrector = Corrector::new(&mut *balance, continuation)?;
+    let bifurcations = detect_and_locate_with(&mut corrector, &branch.points, &floquet, |b, x, w| {
+        hill_fine.floquet(b, x, w)
+    });
+    let checked = detect_and_locate_with(&mut corrector, &branch.points, &check, |b, x, w| {
+        hill_coarse.floquet(b, x, w)
+    });
+    let omega_errors = bifurcations
+        .iter()
+        .map(|b| {
+            checked
+                .iter()
+                .filter(|c| c.kind == b.kind && c.after_point == b.after_point)
+                .map(|c| (c.omega - b.omega).abs())
+                .min_by(f64::total_cmp)
+        })
+        .collect();
+    Ok(Stability {
+        method: StabilityMethod::Reduced {
+            modes: fine.modes(),
+            cutoff: fine.cutoff(),
+            check_modes: coarse.modes(),
+            check_cutoff: coarse.cutoff(),
+        },
+        floquet,
+        bifurcations,
+        exponent_error,
+        flag_disagreements,
+        omega_errors,
     })
 }
 
@@ -625,12 +763,23 @@ fn attainable(
     options
 }
 
-/// Hill's method and bifurcation location on the full system along a condensed branch.
-fn full_stability(
+/// Hill's method and bifurcation location on the full (dense) system at the recovered
+/// coefficients along a condensed branch: `O((N(2H+1))³)` per point, the reference that
+/// [`frequency_response`]'s reduced stability is checked against at small `N`.
+pub fn full_stability(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    branch: &Branch,
+) -> Result<Stability, EngineError> {
+    let mut balance = CondensedBalance::new(system, options.hb)?;
+    full_stability_of(&mut balance, options, branch)
+}
+
+fn full_stability_of(
     balance: &mut CondensedBalance<'_>,
     options: &FrfOptions,
     branch: &Branch,
-) -> Result<FullStability, EngineError> {
+) -> Result<Stability, EngineError> {
     let system = balance.system();
     let n = system.dofs();
     let all: Vec<usize> = (0..n).collect();
@@ -684,9 +833,13 @@ fn full_stability(
         });
     }
     let bifurcations = detect_and_locate(&mut corrector, &points, &floquet);
-    Ok(FullStability {
+    Ok(Stability {
+        method: StabilityMethod::Full,
+        omega_errors: vec![Some(0.0); bifurcations.len()],
         floquet,
         bifurcations,
+        exponent_error: 0.0,
+        flag_disagreements: 0,
     })
 }
 

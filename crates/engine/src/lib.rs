@@ -11,7 +11,8 @@
 //! | [`condensed`] | condensed harmonic balance of a sparse system: the linear DOFs eliminated exactly per harmonic |
 //! | [`sparse`] | sparse matrices and the sparse system with local nonlinearities |
 //! | [`matrix_market`] | Matrix Market coordinate files |
-//! | [`stability`] | Floquet exponents and multipliers (Hill's method) |
+//! | [`modal`] | lowest modes of large sparse structures (shift-invert Lanczos) |
+//! | [`stability`] | Floquet exponents and multipliers (Hill's method; on a reduced model at large `N`) |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
 //! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
 //! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and a parameter the system is affine in) |
@@ -33,6 +34,7 @@ pub mod isola;
 pub mod linalg;
 pub mod locus;
 pub mod matrix_market;
+pub mod modal;
 pub mod poly;
 pub mod signal;
 pub mod sparse;

@@ -6,15 +6,20 @@
 //! `[0 I; −Δ2⁻¹ J  −Δ2⁻¹ Δ1]` of size `2N(2H+1)`.
 //!
 //! **Selection rule.** The Hill spectrum holds each Floquet exponent `λ` of the `2N`-dim
-//! first-order system together with its copies `λ + i k Ω`, `k = −H..H`; truncation
-//! disturbs the copies with large `|k|` most. The `2N` eigenvalues with the smallest
-//! `|Im λ|` are kept: they are the copies with `k` near zero, whose eigenvectors are
-//! dominated by the low harmonics that the truncation resolves best (the rule of
-//! Detroux et al. 2015, the paper's ref. \[37\]), with one refinement: an eigenvalue that is
-//! a copy `± iΩ` of one already kept is skipped, so each exponent counts once even at
-//! `|Im λ| = Ω/2`, where both copies are equally near (a negative real multiplier).
-//! Imaginary parts are thus in `[−Ω/2, Ω/2]`, and the Floquet multipliers are `e^{λT}`,
-//! `T = 2π/Ω`.
+//! first-order system together with its copies `λ + i k Ω`, `k = −H..H`; the copy shifted
+//! by `k` has an eigenvector whose harmonic content is shifted by `k` harmonics, and the
+//! truncation disturbs the copies with large `|k|` most. The `2N` eigenvalues whose
+//! eigenvectors are the most central are kept: those with the smallest mean harmonic
+//! index `Σ_j j w_j / Σ_j w_j`, `w_j` the squared norm of the eigenvector's displacement
+//! coefficients of harmonic `j` (the criterion of Lazarus & Thomas 2010, C. R. Mécanique
+//! 338, 510-517, in the real cos/sin layout). A rule on `|Im λ|` alone (Detroux et al. 2015,
+//! the paper's ref. \[37\]) fails when a mode of the linear structure lies above the
+//! harmonic window (`ω_j > (H + ½) Ω`): none of its copies falls in `|Im λ| ≤ Ω/2`, and a
+//! badly resolved copy of a low mode is kept in its place. One refinement: an eigenvalue
+//! that is a copy `± iΩ` of one already kept is skipped, so each exponent counts once even
+//! at `|Im λ| = Ω/2`, where both copies are equally central (a negative real multiplier).
+//! The kept exponents are then shifted by multiples of `iΩ` into `[−Ω/2, Ω/2]` (the
+//! multipliers `e^{λT}`, `T = 2π/Ω`, do not change).
 
 use nalgebra::DMatrix;
 use num_complex::Complex;
@@ -26,11 +31,23 @@ use crate::EngineError;
 /// Floquet exponents of the periodic solution `X` at `Ω` by Hill's method.
 pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floquet, EngineError> {
     let len = hb.len();
-    let n = hb.system().dofs();
     let mut r = vec![0.0; len];
     let mut jx = vec![0.0; len * len];
     let mut jo = vec![0.0; len];
     hb.residual_jacobian(x, omega, &mut r, &mut jx, &mut jo);
+    hill_with_jacobian(hb, &jx, omega)
+}
+
+/// Hill's method with the Jacobian `∂R/∂X` given (row-major, `len × len`) instead of
+/// computed by `hb` at a solution: `Δ1` and `Δ2` come from `hb` (its nonlinear damping
+/// terms at the solution of the last [`HarmonicBalance::residual_jacobian`] call).
+pub fn hill_with_jacobian(
+    hb: &mut HarmonicBalance<'_>,
+    jx: &[f64],
+    omega: f64,
+) -> Result<Floquet, EngineError> {
+    let len = hb.len();
+    let n = hb.system().dofs();
     let mut d1 = vec![0.0; len * len];
     let mut d2 = vec![0.0; len * len];
     hb.hill_matrices(omega, &mut d1, &mut d2);
@@ -53,22 +70,52 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
     for i in 0..len {
         a[(i, len + i)] = 1.0;
     }
-    apply_minv(&jx, &mut a, 0);
+    apply_minv(jx, &mut a, 0);
     apply_minv(&d1, &mut a, len);
     if a.iter().any(|v| !v.is_finite()) {
         return Err(EngineError::Diverged(format!(
             "non-finite Hill matrix at Omega = {omega:.6e}"
         )));
     }
-    balance(&mut a);
-    let all = crate::linalg::eigenvalues(a).map_err(|e| match e {
-        EngineError::Diverged(m) => EngineError::Diverged(format!(
+    let scale = balance(&mut a);
+    let diverged = |m: String| {
+        EngineError::Diverged(format!(
             "Hill's stability at Omega = {omega:.6e}: {m}; skip the stability analysis or rescale the system"
-        )),
-        other => other,
-    })?;
-    let mut exponents = select(all, 2 * n, omega);
-    exponents.sort_by(|p, q| q.re.total_cmp(&p.re));
+        ))
+    };
+    let eigen = faer::linalg::solvers::Eigen::new_from_real(
+        faer::MatRef::from_column_major_slice(a.as_slice(), 2 * len, 2 * len),
+    )
+    .map_err(|e| diverged(format!("the eigenvalue iteration failed ({e:?})")))?;
+    let (values, vectors) = (eigen.S().column_vector(), eigen.U());
+    let mut candidates = Vec::with_capacity(2 * len);
+    for e in 0..2 * len {
+        let v = values[e];
+        let l = Complex::new(v.re, v.im);
+        if !(l.re.is_finite() && l.im.is_finite()) {
+            return Err(diverged("a non-finite eigenvalue".into()));
+        }
+        // Harmonic weights of the displacement part, the balancing undone (v = D v').
+        let (mut total, mut moment) = (0.0, 0.0);
+        for s in 0..slots {
+            let j = s.div_ceil(2) as f64;
+            let w: f64 = (0..n)
+                .map(|i| {
+                    let z = vectors[(s * n + i, e)];
+                    (z.re * z.re + z.im * z.im) * scale[s * n + i] * scale[s * n + i]
+                })
+                .sum();
+            total += w;
+            moment += j * w;
+        }
+        let centre = if total > 0.0 { moment / total } else { f64::MAX };
+        candidates.push((l, centre));
+    }
+    let mut exponents = select(candidates, 2 * n, omega);
+    for l in &mut exponents {
+        l.im -= omega * (l.im / omega).round();
+    }
+    exponents.sort_by(|p, q| q.re.total_cmp(&p.re).then(q.im.total_cmp(&p.im)));
     let period = std::f64::consts::TAU / omega;
     let multipliers = exponents.iter().map(|l| (l * period).exp()).collect();
     let stable = exponents.iter().all(|l| l.re < STABILITY_TOLERANCE * omega);
@@ -79,15 +126,23 @@ pub fn hill(hb: &mut HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floqu
     })
 }
 
-/// The `count` exponents of the Hill spectrum `all` that belong to the solution: by
-/// increasing `|Im λ|`, skipping any eigenvalue that is a copy `λ ± iΩ` of one already kept.
-/// At `|Im λ| = Ω/2` (a real negative multiplier) the spectrum holds `σ + iΩ/2` and
+/// Relative tolerance (of Ω, and of `1 + |Re λ|`) within which two eigenvalues are copies
+/// `λ ± iΩ` of one exponent.
+const COPY_TOLERANCE: f64 = 1e-5;
+
+/// The `count` exponents of the Hill spectrum (eigenvalue, mean harmonic index of its
+/// eigenvector) that belong to the solution: by increasing mean harmonic index (ties by
+/// `|Im λ|`), skipping any eigenvalue that is a copy `λ ± iΩ` of one already kept. At
+/// `|Im λ| = Ω/2` (a real negative multiplier) the spectrum holds `σ + iΩ/2` and
 /// `σ − iΩ/2`, one exponent twice; without the copy test a second such exponent could be
 /// crowded out. If fewer than `count` survive (coincident exponents), the nearest copies
 /// fill up.
-fn select(mut all: Vec<Complex<f64>>, count: usize, omega: f64) -> Vec<Complex<f64>> {
-    all.sort_by(|p, q| p.im.abs().total_cmp(&q.im.abs()));
-    let tol = 1e-6 * omega;
+fn select(mut all: Vec<(Complex<f64>, f64)>, count: usize, omega: f64) -> Vec<Complex<f64>> {
+    all.sort_by(|p, q| {
+        p.1.total_cmp(&q.1)
+            .then(p.0.im.abs().total_cmp(&q.0.im.abs()))
+    });
+    let tol = COPY_TOLERANCE * omega;
     let is_copy = |l: &Complex<f64>, kept: &[Complex<f64>]| {
         kept.iter().any(|k| {
             (l.re - k.re).abs() < tol * (1.0 + k.re.abs())
@@ -96,7 +151,7 @@ fn select(mut all: Vec<Complex<f64>>, count: usize, omega: f64) -> Vec<Complex<f
     };
     let mut kept: Vec<Complex<f64>> = Vec::with_capacity(count);
     let mut skipped = Vec::new();
-    for l in all {
+    for (l, _) in all {
         if kept.len() == count {
             break;
         }
@@ -121,9 +176,11 @@ const BALANCE_MAX_FACTOR: f64 = 1.0e100;
 /// Diagonal similarity scaling by powers of two that equalises row and column norms
 /// (Parlett and Reinsch 1969): eigenvalues unchanged, the QR iteration better conditioned.
 /// Bounded: at most [`BALANCE_SWEEPS`] sweeps, each factor within
-/// `[1 / BALANCE_MAX_FACTOR, BALANCE_MAX_FACTOR]`.
-fn balance(a: &mut DMatrix<f64>) {
+/// `[1 / BALANCE_MAX_FACTOR, BALANCE_MAX_FACTOR]`. Returns the diagonal `D` of the
+/// scaling `A ← D⁻¹ A D` (an eigenvector `v'` of the result is `D⁻¹ v`).
+fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
     let n = a.nrows();
+    let mut d = vec![1.0; n];
     let mut converged = false;
     let mut sweeps = 0;
     while !converged && sweeps < BALANCE_SWEEPS {
@@ -154,6 +211,7 @@ fn balance(a: &mut DMatrix<f64>) {
             }
             if (c * f + r / f) < 0.95 * s {
                 converged = false;
+                d[i] *= f;
                 for j in 0..n {
                     a[(i, j)] /= f;
                     a[(j, i)] *= f;
@@ -161,6 +219,7 @@ fn balance(a: &mut DMatrix<f64>) {
             }
         }
     }
+    d
 }
 
 #[cfg(test)]

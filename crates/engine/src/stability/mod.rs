@@ -3,10 +3,12 @@
 //! | module | method |
 //! |---|---|
 //! | [`hill`](mod@hill) | Hill's method on the harmonic-balance Jacobian (the paper's, sec. 2) |
+//! | [`reduced`] | Hill's method at large `N`: a Craig-Bampton model, exact at `λ = 0`, at condensed solutions |
 
 pub mod hill;
+pub mod reduced;
 
-pub use hill::hill;
+pub use hill::{hill, hill_with_jacobian};
 
 use num_complex::Complex;
 
