@@ -6,7 +6,8 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, FULL_STABILITY_LIMIT};
+use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityMethod};
+use nppf_engine::stability::reduced::ReducedOptions;
 use nppf_engine::frf::Peak;
 use nppf_engine::hb::{amplitude_h1, max_abs};
 use nppf_engine::sparse::SparseSystem;
@@ -84,19 +85,18 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
         );
     }
     let options = Problem::options(harmonics, omega, args.max_step)?;
-    if !options.skip_stability && n * (2 * harmonics + 1) > FULL_STABILITY_LIMIT {
-        crate::output::warnln!(
-            "note: stability not computed: the full system ({n} DOFs, H = {harmonics}: {} \
-             unknowns) is above the {FULL_STABILITY_LIMIT} of Hill's method on the condensed \
-             path; the `stable` column is empty",
-            n * (2 * harmonics + 1)
-        );
-    }
     let mut progress = Progress::spinner("continuation (condensed)");
-    let response = condensed::frequency_response(sys, &options, |p| {
-        progress.set_message(format!("Omega = {}", num(p.omega)))
-    })
-    .map_err(engine_error)?;
+    let response =
+        condensed::frequency_response_observed(sys, &options, ReducedOptions::default(), |e| {
+            progress.set_message(match e {
+                Event::Point(i, p) => format!("point {}, Omega = {}", i + 1, num(p.omega)),
+                Event::Stability { done, total } => {
+                    format!("stability (reduced Hill): point {done} of {total}")
+                }
+                Event::Bifurcations => "locating bifurcations".into(),
+            })
+        })
+        .map_err(engine_error)?;
     progress.finish();
     let peaks =
         condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_error)?;
@@ -157,6 +157,8 @@ struct Output {
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
     recovered: Vec<Vec<f64>>,
+    /// Per located bifurcation: `max |q|` of the output DOF.
+    bifurcation_amplitudes: Vec<f64>,
     reported: Vec<usize>,
     /// Index of the output DOF among the reported ones.
     out: usize,
@@ -190,10 +192,18 @@ impl Output {
             .iter()
             .position(|&d| d == output_dof)
             .expect("the output DOF is reported");
+        let bifurcation_amplitudes = response
+            .stability
+            .iter()
+            .flat_map(|s| &s.bifurcations)
+            .map(|b| condensed::dof_amplitude(&mut balance, &b.x, b.omega, output_dof))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(engine_error)?;
         Ok(Self {
             response,
             peaks,
             recovered,
+            bifurcation_amplitudes,
             out,
             h: hb.harmonics,
             n: sys.dofs(),
@@ -227,13 +237,15 @@ impl Output {
             .response
             .stability
             .iter()
-            .flat_map(|s| &s.bifurcations)
-            .map(|b| {
+            .flat_map(|s| s.bifurcations.iter().zip(&s.omega_errors))
+            .zip(&self.bifurcation_amplitudes)
+            .map(|((b, err), amplitude)| {
                 json!({
                     "kind": b.kind.name(),
                     "branch": 0,
                     "omega": b.omega,
-                    "amplitude": max_abs(&b.x, self.n, h, output_dof),
+                    "omega_error_estimate": err,
+                    "amplitude": amplitude,
                     "located": b.located,
                     "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
                 })
@@ -253,6 +265,7 @@ impl Output {
             "nonlinear_dofs": self.nonlinear.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
             "reported_dofs": self.reported.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
             "stability_computed": self.response.stability.is_some(),
+            "stability_method": self.stability_method(),
             "branches": [{
                 "id": 0,
                 "isola": false,
@@ -264,6 +277,30 @@ impl Output {
             "peaks": peaks,
             "maximum": self.maximum(),
         })
+    }
+
+    /// How stability was computed: the reduced models and the error estimate.
+    fn stability_method(&self) -> Value {
+        match self.response.stability.as_ref() {
+            None => Value::Null,
+            Some(s) => match &s.method {
+                StabilityMethod::Reduced {
+                    modes,
+                    cutoff,
+                    check_modes,
+                    check_cutoff,
+                } => json!({
+                    "method": "hill_craig_bampton",
+                    "fixed_interface_modes": modes,
+                    "cutoff": cutoff,
+                    "check_modes": check_modes,
+                    "check_cutoff": check_cutoff,
+                    "exponent_error_estimate": s.exponent_error,
+                    "flag_disagreements": s.flag_disagreements,
+                }),
+                StabilityMethod::Full => json!({ "method": "hill_full" }),
+            },
+        }
     }
 
     /// As [`super::frf`]'s `maximum`: the highest peak, or a range end still rising.

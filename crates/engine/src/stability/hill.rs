@@ -16,8 +16,9 @@
 //! the paper's ref. \[37\]) fails when a mode of the linear structure lies above the
 //! harmonic window (`ω_j > (H + ½) Ω`): none of its copies falls in `|Im λ| ≤ Ω/2`, and a
 //! badly resolved copy of a low mode is kept in its place. One refinement: an eigenvalue
-//! that is a copy `± iΩ` of one already kept is skipped, so each exponent counts once even
-//! at `|Im λ| = Ω/2`, where both copies are equally central (a negative real multiplier).
+//! that is a copy `λ + ijΩ` (`j ≠ 0`) of one already kept is skipped, so each exponent
+//! counts once: the real layout cannot tell the shifts `+j` and `−j` apart, and at
+//! `|Im λ| = Ω/2` (a negative real multiplier) both copies are equally central.
 //! The kept exponents are then shifted by multiples of `iΩ` into `[−Ω/2, Ω/2]` (the
 //! multipliers `e^{λT}`, `T = 2π/Ω`, do not change).
 
@@ -126,13 +127,15 @@ pub fn hill_with_jacobian(
     })
 }
 
-/// Relative tolerance (of Ω, and of `1 + |Re λ|`) within which two eigenvalues are copies
-/// `λ ± iΩ` of one exponent.
-const COPY_TOLERANCE: f64 = 1e-5;
+/// Relative tolerance (of Ω, and of `Ω + |Re λ|` for the real parts) within which two
+/// eigenvalues are copies `λ + ijΩ`, `j ≠ 0`, of one exponent (copies at different `j`
+/// are disturbed differently by the truncation).
+const COPY_TOLERANCE: f64 = 1e-4;
 
 /// The `count` exponents of the Hill spectrum (eigenvalue, mean harmonic index of its
 /// eigenvector) that belong to the solution: by increasing mean harmonic index (ties by
-/// `|Im λ|`), skipping any eigenvalue that is a copy `λ ± iΩ` of one already kept. At
+/// `|Im λ|`), skipping any eigenvalue that is a copy `λ + ijΩ` (`j ≠ 0`) of one already
+/// kept (the real-form copies `λ ± ijΩ` of one exponent are equally central). At
 /// `|Im λ| = Ω/2` (a real negative multiplier) the spectrum holds `σ + iΩ/2` and
 /// `σ − iΩ/2`, one exponent twice; without the copy test a second such exponent could be
 /// crowded out. If fewer than `count` survive (coincident exponents), the nearest copies
@@ -145,8 +148,10 @@ fn select(mut all: Vec<(Complex<f64>, f64)>, count: usize, omega: f64) -> Vec<Co
     let tol = COPY_TOLERANCE * omega;
     let is_copy = |l: &Complex<f64>, kept: &[Complex<f64>]| {
         kept.iter().any(|k| {
-            (l.re - k.re).abs() < tol * (1.0 + k.re.abs())
-                && ((l.im - k.im).abs() - omega).abs() < tol
+            let shift = ((l.im - k.im) / omega).round();
+            shift != 0.0
+                && (l.re - k.re).abs() < tol * (1.0 + k.re.abs() / omega)
+                && (l.im - k.im - shift * omega).abs() < tol
         })
     };
     let mut kept: Vec<Complex<f64>> = Vec::with_capacity(count);

@@ -1,0 +1,260 @@
+//! Hill's method on the Craig-Bampton model (stability::reduced) along condensed branches,
+//! checked against independent references: the condensed balance's own Jacobian (the
+//! reduction is exact at λ = 0), Hill's method on the full dense system (N ≤ 20), and the
+//! monodromy matrix of the full system integrated over one period (N = 100).
+
+use nppf_engine::condensed::{self, CondensedBalance, StabilityMethod};
+use nppf_engine::continuation::{Balance, ContinuationOptions};
+use nppf_engine::frf::FrfOptions;
+use nppf_engine::hb::{sin_slot, time_value, HbOptions};
+use nppf_engine::nalgebra::DMatrix;
+use nppf_engine::sparse::{SparseMatrix, SparseSystem};
+use nppf_engine::stability::reduced::{CraigBampton, ReducedHill};
+use nppf_engine::system::NonlinearElement;
+use nppf_engine::time::{monodromy, Dop853Options};
+
+/// Issue 13's rod (examples/rod_chain.rs): `n` unit masses, fixed-free, ω₁ = 1, Rayleigh
+/// damping 0.02 M + 0.01 K, a cubic spring and the forcing at the free end (DOF 0).
+fn rod(n: usize, force: f64, cubic: f64) -> SparseSystem {
+    let s = (std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
+    let k = 1.0 / (4.0 * s * s);
+    let mut e = Vec::new();
+    for i in 0..n {
+        e.push((i, i, if i == 0 { k } else { 2.0 * k }));
+        if i + 1 < n {
+            e.push((i, i + 1, -k));
+            e.push((i + 1, i, -k));
+        }
+    }
+    let stiffness = SparseMatrix::from_triplets(n, &e).unwrap();
+    let mass = SparseMatrix::identity(n);
+    let damping = SparseMatrix::combination(0.02, &mass, 0.01, &stiffness).unwrap();
+    let mut f = vec![0.0; n];
+    f[0] = force;
+    SparseSystem::new(
+        mass,
+        damping,
+        stiffness,
+        f,
+        vec![NonlinearElement::cubic(0, None, cubic)],
+    )
+    .unwrap()
+}
+
+fn options(lo: f64, hi: f64) -> FrfOptions {
+    FrfOptions {
+        hb: HbOptions::default(),
+        continuation: ContinuationOptions {
+            omega_start: lo,
+            omega_end: hi,
+            ..Default::default()
+        },
+        skip_stability: false,
+    }
+}
+
+#[test]
+fn the_corrected_reduced_jacobian_condenses_to_the_condensed_one() {
+    // Condensing the modal coordinates out of the corrected reduced Jacobian gives the
+    // condensed balance's analytic Jacobian (exactness at λ = 0), at a nonlinear state.
+    let sys = rod(30, 0.1, 1.0);
+    let hb = HbOptions::default();
+    let model = CraigBampton::new(&sys, 9.0).unwrap();
+    assert!(model.modes() > 0 && model.modes() < 29);
+    let mut balance = CondensedBalance::new(&sys, hb).unwrap();
+    let mut hill = ReducedHill::new(&model, hb).unwrap();
+    let slots = 2 * hb.harmonics + 1;
+    let x: Vec<f64> = (0..slots).map(|c| 0.7 / (1.0 + c as f64)).collect();
+    let omega = 1.13;
+    let jr = hill.jacobian(&mut balance, &x, omega).unwrap().to_vec();
+    let nr = model.system().dofs();
+    let len = nr * slots;
+    let bnd: Vec<usize> = (0..slots).map(|c| c * nr).collect();
+    let inner: Vec<usize> = (0..len).filter(|i| i % nr != 0).collect();
+    let pick = |rows: &[usize], cols: &[usize]| {
+        DMatrix::from_fn(rows.len(), cols.len(), |i, j| jr[rows[i] * len + cols[j]])
+    };
+    let schur = pick(&bnd, &bnd)
+        - pick(&bnd, &inner)
+            * pick(&inner, &inner)
+                .lu()
+                .solve(&pick(&inner, &bnd))
+                .unwrap();
+    let (mut r, mut jx, mut jo) = (vec![0.0; slots], vec![0.0; slots * slots], vec![0.0; slots]);
+    balance.residual_jacobian(&x, omega, &mut r, &mut jx, &mut jo);
+    let scale = jx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..slots {
+        for j in 0..slots {
+            let d = (schur[(i, j)] - jx[i * slots + j]).abs();
+            assert!(d < 1e-9 * scale, "({i}, {j}): {} vs {}", schur[(i, j)], jx[i * slots + j]);
+        }
+    }
+}
+
+/// Compares the reduced stability of the rod's condensed response with Hill's method on
+/// the full system: the same flag at every point, the same bifurcations (kind, Ω within
+/// 1e-4), and every located bifurcation's critical multipliers on the unit circle.
+fn compare_with_full_hill(n: usize, force: f64) -> usize {
+    let sys = rod(n, force, 1.0);
+    let opts = options(0.6, 1.5);
+    let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    let reduced = response.stability.as_ref().unwrap();
+    assert!(matches!(reduced.method, StabilityMethod::Reduced { .. }));
+    let full = condensed::full_stability(&sys, &opts, &response.branch).unwrap();
+    let points = response.points();
+    assert_eq!(reduced.floquet.len(), points.len());
+    for (i, (a, b)) in reduced.floquet.iter().zip(&full.floquet).enumerate() {
+        // Near a stability change both are close to neutral; compare the sign there only
+        // where the full method's largest real part is clearly away from zero.
+        if b.max_real().abs() > 1e-6 * points[i].omega {
+            assert_eq!(
+                a.stable, b.stable,
+                "N = {n}, point {i} at Omega = {}: reduced {} vs full {}",
+                points[i].omega,
+                a.max_real(),
+                b.max_real()
+            );
+        }
+        assert!(
+            (a.max_real() - b.max_real()).abs() < 1e-5 * points[i].omega,
+            "N = {n}, Omega = {}: {} vs {}",
+            points[i].omega,
+            a.max_real(),
+            b.max_real()
+        );
+    }
+    let (a, b) = (&reduced.bifurcations, &full.bifurcations);
+    assert_eq!(
+        a.iter().map(|x| x.kind).collect::<Vec<_>>(),
+        b.iter().map(|x| x.kind).collect::<Vec<_>>(),
+        "N = {n}: {a:#?}\n{b:#?}"
+    );
+    for (p, q) in a.iter().zip(b) {
+        assert!(p.located && q.located, "N = {n}: {} {}", p.omega, q.omega);
+        assert!((p.omega - q.omega).abs() < 1e-4, "N = {n}: {} vs {}", p.omega, q.omega);
+        for bif in [p, q] {
+            assert!(!bif.critical_multipliers.is_empty());
+            for mu in &bif.critical_multipliers {
+                assert!(
+                    (mu.norm() - 1.0).abs() < 1e-6,
+                    "N = {n}: {:?} at Omega = {}: |mu| = {}",
+                    bif.kind,
+                    bif.omega,
+                    mu.norm()
+                );
+            }
+        }
+    }
+    // The error estimate is small and agrees with the flags.
+    assert!(reduced.exponent_error < 1e-4, "{}", reduced.exponent_error);
+    a.len()
+}
+
+#[test]
+fn reduced_stability_matches_full_hill_n2_n8() {
+    assert!(compare_with_full_hill(2, 0.03) >= 2);
+    assert!(compare_with_full_hill(8, 0.08) >= 2);
+}
+
+#[test]
+fn reduced_stability_matches_full_hill_n20() {
+    // Issue 13's case: force 0.1, with a Neimark-Sacker interval near Ω = 1.05.
+    assert!(compare_with_full_hill(20, 0.1) >= 2);
+}
+
+/// `q(0)`, `q'(0)` of the harmonic coefficients `x` (`n` DOFs).
+fn initial_state(x: &[f64], n: usize, h: usize, omega: f64) -> (Vec<f64>, Vec<f64>) {
+    let q = (0..n).map(|i| time_value(x, n, h, i, 0.0)).collect();
+    let qd = (0..n)
+        .map(|i| {
+            (1..=h)
+                .map(|k| k as f64 * omega * x[sin_slot(k) * n + i])
+                .sum()
+        })
+        .collect();
+    (q, qd)
+}
+
+#[test]
+fn reduced_multipliers_match_time_integration_n100() {
+    // At a stable and an unstable point of the N = 100 rod, the largest Floquet multiplier
+    // of the reduced Hill equals the monodromy matrix's (the full 100-DOF system
+    // integrated over one period from the recovered state), and the flags agree.
+    let n = 100;
+    let sys = rod(n, 0.1, 1.0);
+    let opts = options(0.9, 1.3);
+    let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    let st = response.stability.as_ref().unwrap();
+    let points = response.points();
+    let pick = |want: bool| {
+        let idx: Vec<usize> = (0..points.len())
+            .filter(|&i| st.floquet[i].stable == want && st.floquet[i].max_real().abs() > 1e-3)
+            .collect();
+        idx[idx.len() / 2]
+    };
+    let dense = sys.to_dense().unwrap();
+    let all: Vec<usize> = (0..n).collect();
+    let mut balance = CondensedBalance::new(&sys, opts.hb).unwrap();
+    let h = opts.hb.harmonics;
+    for i in [pick(true), pick(false)] {
+        let p = &points[i];
+        let x = balance.recover(&p.x, p.omega, &all).unwrap();
+        let (q, qd) = initial_state(&x, n, h, p.omega);
+        let m = monodromy(
+            &dense,
+            p.omega,
+            &q,
+            &qd,
+            &Dop853Options::default().with_tolerances(1e-10, 1e-12),
+        )
+        .unwrap();
+        let largest = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, f64::max);
+        let mono = largest(&mut m.multipliers.iter().map(|z| z.norm()));
+        let hill = largest(&mut st.floquet[i].multipliers.iter().map(|z| z.norm()));
+        assert!(
+            (mono - hill).abs() < 1e-4 * mono,
+            "Omega = {}: monodromy {mono} vs reduced Hill {hill}",
+            p.omega
+        );
+        assert_eq!(st.floquet[i].stable, mono < 1.0);
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_print() {
+    use nppf_engine::stability::reduced::ReducedOptions;
+    let n: usize = std::env::var("DBG_N").map(|s| s.parse().unwrap()).unwrap_or(20);
+    let sys = rod(n, 0.1, 1.0);
+    let opts = options(0.6, 1.5);
+    let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    let st = response.stability.as_ref().unwrap();
+    println!("{:?} err {} dis {}", st.method, st.exponent_error, st.flag_disagreements);
+    let coarse = condensed::frequency_response_observed(&sys, &opts, ReducedOptions { safety: 1.25, check_safety: 1.25 }, |_| {}).unwrap();
+    let full = if n <= 20 { Some(condensed::full_stability(&sys, &opts, &response.branch).unwrap()) } else { None };
+    for (i, p) in response.points().iter().enumerate() {
+        let f = &st.floquet[i];
+        let c = &coarse.stability.as_ref().unwrap().floquet.get(i);
+        println!("{i} {:.5} fine {:+.3e} {:?} coarse {:+.3e} full {:+.3e} {:?}", p.omega, f.max_real(), f.exponents.first(), c.map_or(0.0, |c| c.max_real()), full.as_ref().map_or(0.0, |x| x.floquet[i].max_real()), full.as_ref().map(|x| x.floquet[i].exponents[0]));
+    }
+    for b in &st.bifurcations { println!("{:?} {} {} {:?}", b.kind, b.omega, b.located, b.critical_multipliers); }
+    if let Some(full) = &full { for b in &full.bifurcations { println!("full {:?} {} {} {:?}", b.kind, b.omega, b.located, b.critical_multipliers); } }
+}
+
+#[test]
+#[ignore]
+fn debug_point() {
+    let sys = rod(20, 0.1, 1.0);
+    let opts = options(0.6, 1.5);
+    let mut response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    response.stability = None;
+    let p = &response.points()[45];
+    let mut balance = CondensedBalance::new(&sys, opts.hb).unwrap();
+    for cut in [11.25, 18.0] {
+        let model = CraigBampton::new(&sys, cut).unwrap();
+        let mut hill = ReducedHill::new(&model, opts.hb).unwrap();
+        let f = hill.floquet(&mut balance, &p.x, p.omega).unwrap();
+        println!("cut {cut}: {:?}", model.frequencies());
+        for l in &f.exponents { println!("  {:+.6} {:+.6}", l.re, l.im); }
+    }
+}
