@@ -34,7 +34,7 @@ use crate::continuation::{
 use crate::frf::{refine_peaks, FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
-use crate::stability::reduced::{CraigBampton, ReducedHill, ReducedOptions};
+use crate::stability::reduced::{CraigBampton, ReducedHill, ReducedOptions, CHECK_EVERY};
 use crate::stability::{hill, Floquet};
 use crate::EngineError;
 
@@ -582,11 +582,12 @@ pub struct Stability {
     /// Located bifurcations. Their `x` holds the nonlinear DOFs' coefficients (the full
     /// coefficients, all `N` DOFs, for [`StabilityMethod::Full`]).
     pub bifurcations: Vec<Bifurcation>,
-    /// Error estimate of the reduction: the largest difference, over the points, of the
-    /// largest real part of the exponents between the model and the check model, divided
-    /// by Ω (0 for the full method).
+    /// Error estimate of the reduction: the largest difference of the largest real part
+    /// of the exponents between the model and the check model, divided by Ω, over every
+    /// [`CHECK_EVERY`]-th point and the points around each change of stability (0 for the
+    /// full method).
     pub exponent_error: f64,
-    /// Points whose stability flag differs between the model and the check model.
+    /// Checked points whose stability flag differs between the model and the check model.
     pub flag_disagreements: usize,
     /// Per bifurcation: `|ΔΩ|` to the same kind located with the check model (`None`
     /// when the check model has no such bifurcation in the same interval).
@@ -707,14 +708,22 @@ fn reduced_stability(
     let mut hill_fine = ReducedHill::new(&fine, options.hb)?;
     let mut hill_coarse = ReducedHill::new(&coarse, options.hb)?;
     let total = branch.points.len();
-    let (mut floquet, mut check) = (Vec::with_capacity(total), Vec::with_capacity(total));
+    let mut floquet = Vec::with_capacity(total);
     for (i, p) in branch.points.iter().enumerate() {
         floquet.push(hill_fine.floquet(balance, &p.x, p.omega)?);
-        check.push(hill_coarse.floquet(balance, &p.x, p.omega)?);
         observe(Event::Stability { done: i + 1, total });
     }
+    // The check model at every CHECK_EVERY-th point and on both sides of every change.
+    let changes: Vec<usize> = (1..total)
+        .filter(|&i| floquet[i].stable != floquet[i - 1].stable)
+        .collect();
+    let checked_at = |i: usize| {
+        i % CHECK_EVERY == 0 || changes.iter().any(|&c| i + 1 == c || i == c)
+    };
     let (mut exponent_error, mut flag_disagreements) = (0.0f64, 0);
-    for ((f, c), p) in floquet.iter().zip(&check).zip(&branch.points) {
+    for (i, p) in branch.points.iter().enumerate().filter(|(i, _)| checked_at(*i)) {
+        let c = hill_coarse.floquet(balance, &p.x, p.omega)?;
+        let f = &floquet[i];
         exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / p.omega);
         flag_disagreements += usize::from(f.stable != c.stable);
     }
@@ -723,9 +732,22 @@ fn reduced_stability(
     let bifurcations = detect_and_locate_with(&mut corrector, &branch.points, &floquet, |b, x, w| {
         hill_fine.floquet(b, x, w)
     });
-    let checked = detect_and_locate_with(&mut corrector, &branch.points, &check, |b, x, w| {
-        hill_coarse.floquet(b, x, w)
-    });
+    // The check model's bifurcations, each located from the same brackets.
+    let mut checked = Vec::new();
+    for b in &bifurcations {
+        let i = b.after_point;
+        let pair = &branch.points[i..i + 2];
+        let fl = [
+            hill_coarse.floquet(corrector.hb(), &pair[0].x, pair[0].omega)?,
+            hill_coarse.floquet(corrector.hb(), &pair[1].x, pair[1].omega)?,
+        ];
+        for mut c in detect_and_locate_with(&mut corrector, pair, &fl, |b, x, w| {
+            hill_coarse.floquet(b, x, w)
+        }) {
+            c.after_point += i;
+            checked.push(c);
+        }
+    }
     let omega_errors = bifurcations
         .iter()
         .map(|b| {

@@ -258,3 +258,33 @@ fn debug_point() {
         for l in &f.exponents { println!("  {:+.6} {:+.6}", l.re, l.im); }
     }
 }
+
+#[test]
+#[ignore]
+fn debug_timing() {
+    use std::time::Instant;
+    let n: usize = std::env::var("DBG_N").map(|s| s.parse().unwrap()).unwrap_or(20);
+    let sys = rod(n, 0.1, 1.0);
+    let mut opts = options(0.6, 1.5);
+    opts.skip_stability = true;
+    let t = Instant::now();
+    let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    println!("continuation {:?} ({} points)", t.elapsed(), response.points().len());
+    let mut balance = CondensedBalance::new(&sys, opts.hb).unwrap();
+    for cut in [11.25, 18.0] {
+        let t = Instant::now();
+        let model = CraigBampton::new(&sys, cut).unwrap();
+        println!("model {cut}: {:?}", t.elapsed());
+        let mut hill = ReducedHill::new(&model, opts.hb).unwrap();
+        let t = Instant::now();
+        for p in response.points() {
+            hill.jacobian(&mut balance, &p.x, p.omega).unwrap();
+        }
+        println!("  jacobians {:?}", t.elapsed());
+        let t = Instant::now();
+        for p in response.points() {
+            hill.floquet(&mut balance, &p.x, p.omega).unwrap();
+        }
+        println!("  floquet {:?}", t.elapsed());
+    }
+}

@@ -9,10 +9,11 @@
 //! first-order system together with its copies `λ + i k Ω`, `k = −H..H`; the copy shifted
 //! by `k` has an eigenvector whose harmonic content is shifted by `k` harmonics, and the
 //! truncation disturbs the copies with large `|k|` most. The `2N` eigenvalues whose
-//! eigenvectors are the most central are kept: those with the smallest mean harmonic
-//! index `Σ_j j w_j / Σ_j w_j`, `w_j` the squared norm of the eigenvector's displacement
-//! coefficients of harmonic `j` (the criterion of Lazarus & Thomas 2010, C. R. Mécanique
-//! 338, 510-517, in the real cos/sin layout). A rule on `|Im λ|` alone (Detroux et al. 2015,
+//! eigenvectors are the most central are kept: those with the smallest `|Σ_j j w_j| /
+//! Σ_j w_j`, `w_j` the squared norm of the eigenvector's displacement coefficients of the
+//! exponential harmonic `e^{ijΩt}`, `j = −H..H` (the criterion of Lazarus & Thomas 2010,
+//! C. R. Mécanique 338, 510-517; the real cos/sin pair of the complex eigenvector is split
+//! into `j = ±k`, so shifts `+k` and `−k` are told apart). A rule on `|Im λ|` alone (Detroux et al. 2015,
 //! the paper's ref. \[37\]) fails when a mode of the linear structure lies above the
 //! harmonic window (`ω_j > (H + ½) Ω`): none of its copies falls in `|Im λ| ≤ Ω/2`, and a
 //! badly resolved copy of a low mode is kept in its place. One refinement: an eigenvalue
@@ -26,7 +27,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex;
 
 use super::{Floquet, STABILITY_TOLERANCE};
-use crate::hb::HarmonicBalance;
+use crate::hb::{cos_slot, sin_slot, HarmonicBalance};
 use crate::EngineError;
 
 /// Floquet exponents of the periodic solution `X` at `Ω` by Hill's method.
@@ -96,20 +97,32 @@ pub fn hill_with_jacobian(
         if !(l.re.is_finite() && l.im.is_finite()) {
             return Err(diverged("a non-finite eigenvalue".into()));
         }
-        // Harmonic weights of the displacement part, the balancing undone (v = D v').
+        // Weights of the displacement part's exponential harmonics `c_j`, `j = −H..H`
+        // (the balancing undone, v = D v'): a cos + b sin = (a − ib)/2 e^{iθ} + (a + ib)/2 e^{−iθ}.
+        let at = |slot: usize, i: usize| {
+            let z = vectors[(slot * n + i, e)];
+            Complex::new(z.re, z.im) * scale[slot * n + i]
+        };
         let (mut total, mut moment) = (0.0, 0.0);
-        for s in 0..slots {
-            let j = s.div_ceil(2) as f64;
-            let w: f64 = (0..n)
-                .map(|i| {
-                    let z = vectors[(s * n + i, e)];
-                    (z.re * z.re + z.im * z.im) * scale[s * n + i] * scale[s * n + i]
-                })
-                .sum();
-            total += w;
-            moment += j * w;
+        for i in 0..n {
+            total += at(0, i).norm_sqr();
         }
-        let centre = if total > 0.0 { moment / total } else { f64::MAX };
+        for k in 1..slots.div_ceil(2) {
+            let (mut plus, mut minus) = (0.0, 0.0);
+            for i in 0..n {
+                let (a, b) = (at(cos_slot(k), i), at(sin_slot(k), i));
+                let ib = Complex::new(-b.im, b.re);
+                plus += (a - ib).norm_sqr() / 4.0;
+                minus += (a + ib).norm_sqr() / 4.0;
+            }
+            total += plus + minus;
+            moment += k as f64 * (plus - minus);
+        }
+        let centre = if total > 0.0 {
+            (moment / total).abs()
+        } else {
+            f64::MAX
+        };
         candidates.push((l, centre));
     }
     let mut exponents = select(candidates, 2 * n, omega);

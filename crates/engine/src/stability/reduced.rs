@@ -22,9 +22,14 @@
 //! **Cut-off and error estimate.** `ω_c = safety · (H + 1) · Ω_max` ([`ReducedOptions`]):
 //! every harmonic that Hill's matrix holds lies below the truncated modes. The error is
 //! estimated by a second model with a lower cut-off (`check_safety`): the difference of
-//! the largest real parts of the exponents, and of located bifurcation frequencies,
-//! between the two models bounds, in practice, the error of the coarser one and so that
-//! of the finer (truncation errors fall with the cut-off).
+//! the largest real parts of the exponents (at every [`CHECK_EVERY`]-th point and at both
+//! ends of every stability change), and of located bifurcation frequencies, between the
+//! two models bounds, in practice, the error of the coarser one and so that of the finer
+//! (truncation errors fall with the cut-off).
+
+/// The check model runs at every `CHECK_EVERY`-th branch point (and around every change
+/// of stability): its Hill matrix is smaller but not free.
+pub const CHECK_EVERY: usize = 4;
 
 use nalgebra::DMatrix;
 use num_complex::Complex;
@@ -52,8 +57,8 @@ pub struct ReducedOptions {
 impl Default for ReducedOptions {
     fn default() -> Self {
         Self {
-            safety: 2.0,
-            check_safety: 1.25,
+            safety: 1.5,
+            check_safety: 1.0,
         }
     }
 }
