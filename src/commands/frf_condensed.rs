@@ -7,10 +7,10 @@ use std::path::Path;
 use anyhow::{bail, Result};
 use clap::ValueEnum;
 use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityMethod};
-use nppf_engine::stability::reduced::ReducedOptions;
 use nppf_engine::frf::Peak;
 use nppf_engine::hb::{amplitude_h1, max_abs};
 use nppf_engine::sparse::SparseSystem;
+use nppf_engine::stability::reduced::ReducedOptions;
 use serde_json::{json, Value};
 
 use super::frf::{engine_error, termination, FrfArgs, Problem};

@@ -118,9 +118,12 @@ pub fn detect_and_locate(
     points: &[BranchPoint],
     floquet: &[Floquet],
 ) -> Vec<Bifurcation> {
-    detect_and_locate_with(corrector, points, floquet, |hb: &mut HarmonicBalance<'_>, x, omega| {
-        hill(hb, x, omega)
-    })
+    detect_and_locate_with(
+        corrector,
+        points,
+        floquet,
+        |hb: &mut HarmonicBalance<'_>, x, omega| hill(hb, x, omega),
+    )
 }
 
 /// [`detect_and_locate`] for any [`Balance`], with `stability(balance, x, Ω)` the Floquet

@@ -717,11 +717,15 @@ fn reduced_stability(
     let changes: Vec<usize> = (1..total)
         .filter(|&i| floquet[i].stable != floquet[i - 1].stable)
         .collect();
-    let checked_at = |i: usize| {
-        i % CHECK_EVERY == 0 || changes.iter().any(|&c| i + 1 == c || i == c)
-    };
+    let checked_at =
+        |i: usize| i % CHECK_EVERY == 0 || changes.iter().any(|&c| i + 1 == c || i == c);
     let (mut exponent_error, mut flag_disagreements) = (0.0f64, 0);
-    for (i, p) in branch.points.iter().enumerate().filter(|(i, _)| checked_at(*i)) {
+    for (i, p) in branch
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| checked_at(*i))
+    {
         let c = hill_coarse.floquet(balance, &p.x, p.omega)?;
         let f = &floquet[i];
         exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / p.omega);
@@ -729,9 +733,10 @@ fn reduced_stability(
     }
     observe(Event::Bifurcations);
     let mut corrector = Corrector::new(&mut *balance, continuation)?;
-    let bifurcations = detect_and_locate_with(&mut corrector, &branch.points, &floquet, |b, x, w| {
-        hill_fine.floquet(b, x, w)
-    });
+    let bifurcations =
+        detect_and_locate_with(&mut corrector, &branch.points, &floquet, |b, x, w| {
+            hill_fine.floquet(b, x, w)
+        });
     // The check model's bifurcations, each located from the same brackets.
     let mut checked = Vec::new();
     for b in &bifurcations {

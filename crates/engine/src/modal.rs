@@ -67,11 +67,9 @@ impl RealLu {
         );
         let symbolic = SymbolicLu::try_new(pattern.as_ref())
             .map_err(|e| EngineError::InvalidInput(format!("sparse LU analysis failed: {e:?}")))?;
-        let lu = Lu::try_new_with_symbolic(
-            symbolic,
-            SparseColMatRef::new(pattern.as_ref(), a.values()),
-        )
-        .map_err(|_| EngineError::Singular(format!("{what} is singular")))?;
+        let lu =
+            Lu::try_new_with_symbolic(symbolic, SparseColMatRef::new(pattern.as_ref(), a.values()))
+                .map_err(|_| EngineError::Singular(format!("{what} is singular")))?;
         Ok(Self { lu, n })
     }
 
@@ -287,7 +285,8 @@ mod tests {
     }
 
     fn exact(n: usize, k: f64, r: usize) -> f64 {
-        2.0 * k.sqrt() * ((2 * r - 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin()
+        2.0 * k.sqrt()
+            * ((2 * r - 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin()
     }
 
     #[test]
@@ -330,8 +329,9 @@ mod tests {
         assert_eq!(two.frequencies.len(), 2);
         assert!(lowest_modes(&kk, &mm, ModeRequest::Below(-1.0)).is_err());
         // A free structure (singular K) is refused with a message, not a panic.
-        let free = SparseMatrix::from_triplets(2, &[(0, 0, 1.0), (0, 1, -1.0), (1, 0, -1.0), (1, 1, 1.0)])
-            .unwrap();
+        let free =
+            SparseMatrix::from_triplets(2, &[(0, 0, 1.0), (0, 1, -1.0), (1, 0, -1.0), (1, 1, 1.0)])
+                .unwrap();
         assert!(lowest_modes(&free, &SparseMatrix::identity(2), ModeRequest::Lowest(1)).is_err());
     }
 }

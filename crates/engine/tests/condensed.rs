@@ -262,10 +262,7 @@ fn stability_and_bifurcations_match_the_full_balance() {
         let options = frf_options(false);
         let reference = frf::frequency_response(&full, &options, |_| {}).unwrap();
         let response = condensed::frequency_response(&sparse, &options, |_| {}).unwrap();
-        let stability = response
-            .stability
-            .as_ref()
-            .expect("small enough for the full Hill");
+        let stability = response.stability.as_ref().expect("stability computed");
         assert_eq!(stability.floquet.len(), response.points().len());
         let (a, b) = (&reference.bifurcations, &stability.bifurcations);
         assert!(!a.is_empty());
@@ -276,9 +273,9 @@ fn stability_and_bifurcations_match_the_full_balance() {
             assert!((p.omega - q.omega).abs() < 1e-6, "{} {}", p.omega, q.omega);
         }
     }
-    // Above the limit stability is not computed.
+    // Skipped when asked.
     let big = SparseSystem::from_dense(&chain(40, 1.0, 0.03)).unwrap();
-    let mut quick = frf_options(false);
+    let mut quick = frf_options(true);
     quick.continuation.omega_end = 0.7;
     let r = condensed::frequency_response(&big, &quick, |_| {}).unwrap();
     assert!(r.stability.is_none() && r.stable(0).is_none());

@@ -85,9 +85,11 @@ pub fn hill_with_jacobian(
             "Hill's stability at Omega = {omega:.6e}: {m}; skip the stability analysis or rescale the system"
         ))
     };
-    let eigen = faer::linalg::solvers::Eigen::new_from_real(
-        faer::MatRef::from_column_major_slice(a.as_slice(), 2 * len, 2 * len),
-    )
+    let eigen = faer::linalg::solvers::Eigen::new_from_real(faer::MatRef::from_column_major_slice(
+        a.as_slice(),
+        2 * len,
+        2 * len,
+    ))
     .map_err(|e| diverged(format!("the eigenvalue iteration failed ({e:?})")))?;
     let (values, vectors) = (eigen.S().column_vector(), eigen.U());
     let mut candidates = Vec::with_capacity(2 * len);

@@ -265,8 +265,7 @@ impl<'m> ReducedHill<'m> {
         let m = self.model.boundary();
         let nr = self.model.system.dofs();
         let slots = 2 * self.h + 1;
-        if balance.harmonics() != self.h || balance.nonlinear_dofs() != m || x.len() != m * slots
-        {
+        if balance.harmonics() != self.h || balance.nonlinear_dofs() != m || x.len() != m * slots {
             return Err(EngineError::InvalidInput(format!(
                 "reduced Hill: the condensed balance ({} nonlinear DOFs, H = {}) and its \
                  solution ({} values) do not match the model ({m} boundary DOFs, H = {})",
