@@ -63,9 +63,6 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     if args.all {
         bail!("--all: the isola search needs the full balance (--solver full)");
     }
-    if args.plot.is_some() {
-        bail!("--plot: not available with the condensed balance yet (use --solver full)");
-    }
     let omega_flag = args
         .omega
         .as_deref()
@@ -138,6 +135,9 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
                     .map(|&v| ("a harmonic coefficient", v)),
             ),
     )?;
+    if let Some(file) = &args.plot {
+        crate::plots::save(&out.figure(), file)?;
+    }
     // As the full path: --out is the CSV file, --json what stdout holds.
     if let Some(file) = &args.out {
         out.csv(Some(file))?;
@@ -157,8 +157,8 @@ struct Output {
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
     recovered: Vec<Vec<f64>>,
-    /// Per located bifurcation: `max |q|` of the output DOF.
-    bifurcation_amplitudes: Vec<f64>,
+    /// Per located bifurcation: the output DOF's coefficients.
+    bifurcation_coefficients: Vec<Vec<f64>>,
     reported: Vec<usize>,
     /// Index of the output DOF among the reported ones.
     out: usize,
@@ -192,18 +192,18 @@ impl Output {
             .iter()
             .position(|&d| d == output_dof)
             .expect("the output DOF is reported");
-        let bifurcation_amplitudes = response
+        let bifurcation_coefficients = response
             .stability
             .iter()
             .flat_map(|s| &s.bifurcations)
-            .map(|b| condensed::dof_amplitude(&mut balance, &b.x, b.omega, output_dof))
+            .map(|b| balance.recover(&b.x, b.omega, &[output_dof]))
             .collect::<Result<Vec<_>, _>>()
             .map_err(engine_error)?;
         Ok(Self {
             response,
             peaks,
             recovered,
-            bifurcation_amplitudes,
+            bifurcation_coefficients,
             out,
             h: hb.harmonics,
             n: sys.dofs(),
@@ -238,14 +238,14 @@ impl Output {
             .stability
             .iter()
             .flat_map(|s| s.bifurcations.iter().zip(&s.omega_errors))
-            .zip(&self.bifurcation_amplitudes)
-            .map(|((b, err), amplitude)| {
+            .zip(&self.bifurcation_coefficients)
+            .map(|((b, err), coefficients)| {
                 json!({
                     "kind": b.kind.name(),
                     "branch": 0,
                     "omega": b.omega,
                     "omega_error_estimate": err,
-                    "amplitude": amplitude,
+                    "amplitude": max_abs(coefficients, 1, h, 0),
                     "located": b.located,
                     "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
                 })
@@ -277,6 +277,43 @@ impl Output {
             "peaks": peaks,
             "maximum": self.maximum(),
         })
+    }
+
+    /// The output DOF's response against Ω with its stability and bifurcations, as the
+    /// full path draws it.
+    fn figure(&self) -> nppf_plot::Figure {
+        let (nr, h, d) = (self.reported.len(), self.h, self.out);
+        // The output DOF's coefficients alone (one DOF), points and bifurcations.
+        let own = |x: &[f64]| -> Vec<f64> { (0..2 * h + 1).map(|c| x[c * nr + d]).collect() };
+        let mut branch = self.response.branch.clone();
+        for (p, x) in branch.points.iter_mut().zip(&self.recovered) {
+            p.x = own(x);
+        }
+        let (floquet, bifurcations) = match &self.response.stability {
+            Some(s) => (
+                s.floquet.clone(),
+                s.bifurcations
+                    .iter()
+                    .zip(&self.bifurcation_coefficients)
+                    .map(|(b, x)| nppf_engine::bifurcation::Bifurcation {
+                        x: x.clone(),
+                        ..b.clone()
+                    })
+                    .collect(),
+            ),
+            None => (vec![], vec![]),
+        };
+        let response = nppf_engine::frf::FrequencyResponse {
+            harmonics: h,
+            branch,
+            floquet,
+            bifurcations,
+        };
+        let name = format!("q{}", self.reported[d]);
+        let mut plot =
+            crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(&name)));
+        plot.add_response(&response, |x| max_abs(x, 1, h, 0), &format!("H = {h}"));
+        plot.finish()
     }
 
     /// How stability was computed: the reduced models and the error estimate.

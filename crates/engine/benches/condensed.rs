@@ -1,12 +1,15 @@
 //! Condensed harmonic balance: one residual + Jacobian of issue 13's rod (N unit masses,
 //! a cubic spring at the free end, H = 5) at a new Ω (sparse LU of every harmonic's
-//! dynamic stiffness included) and at the cached Ω (the AFT and the small dense part).
+//! dynamic stiffness included) and at the cached Ω (the AFT and the small dense part);
+//! the reduced Hill stability of one point (Craig-Bampton model of the default cut-off,
+//! `1.5 (H + 1) Ω_max` with Ω_max = 1.5) and the model's construction (Lanczos included).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nppf_engine::condensed::CondensedBalance;
 use nppf_engine::continuation::Balance;
 use nppf_engine::hb::HbOptions;
 use nppf_engine::sparse::{SparseMatrix, SparseSystem};
+use nppf_engine::stability::reduced::{CraigBampton, ReducedHill};
 use nppf_engine::system::NonlinearElement;
 use std::hint::black_box;
 
@@ -57,6 +60,15 @@ fn bench(c: &mut Criterion) {
             &format!("condensed_residual_jacobian_cached_omega_n{n}"),
             |b| b.iter(|| cb.residual_jacobian(black_box(&x), omega, &mut r, &mut jx, &mut jo)),
         );
+        let cutoff = 1.5 * 6.0 * 1.5;
+        c.bench_function(&format!("craig_bampton_model_n{n}"), |b| {
+            b.iter(|| CraigBampton::new(black_box(&sys), cutoff).unwrap())
+        });
+        let model = CraigBampton::new(&sys, cutoff).unwrap();
+        let mut hill = ReducedHill::new(&model, HbOptions::default()).unwrap();
+        c.bench_function(&format!("reduced_hill_point_n{n}"), |b| {
+            b.iter(|| hill.floquet(&mut cb, black_box(&x), omega).unwrap())
+        });
     }
 }
 

@@ -312,8 +312,9 @@ mod tests {
                 .zip(&col)
                 .map(|(a, b)| (a - w * w * b).abs())
                 .fold(0.0, f64::max);
-            let scale = kp.iter().map(|v| v.abs()).fold(0.0, f64::max);
-            assert!(err < 1e-8 * scale, "mode {r}: {err} vs {scale}");
+            // Backward error: against ‖K‖∞ ‖φ‖∞ (= 4k ‖φ‖∞ for the chain).
+            let scale = 4.0 * k * col.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!(err < 1e-10 * scale, "mode {r}: {err} vs {scale}");
         }
     }
 

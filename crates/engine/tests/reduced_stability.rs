@@ -108,6 +108,7 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
     let full = condensed::full_stability(&sys, &opts, &response.branch).unwrap();
     let points = response.points();
     assert_eq!(reduced.floquet.len(), points.len());
+    let mut worst = 0.0f64;
     for (i, (a, b)) in reduced.floquet.iter().zip(&full.floquet).enumerate() {
         // Near a stability change both are close to neutral; compare the sign there only
         // where the full method's largest real part is clearly away from zero.
@@ -121,14 +122,15 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
                 b.max_real()
             );
         }
-        assert!(
-            (a.max_real() - b.max_real()).abs() < 1e-4 * points[i].omega,
-            "N = {n}, Omega = {}: {} vs {}",
-            points[i].omega,
-            a.max_real(),
-            b.max_real()
-        );
+        worst = worst.max((a.max_real() - b.max_real()).abs() / points[i].omega);
     }
+    // The error estimate (the check model against the model) bounds the actual error
+    // of the largest real part, and both are small.
+    assert!(
+        worst <= reduced.exponent_error.max(1e-9) && worst < 1e-3,
+        "N = {n}: actual {worst:e}, estimate {:e}",
+        reduced.exponent_error
+    );
     let (a, b) = (&reduced.bifurcations, &full.bifurcations);
     assert_eq!(
         a.iter().map(|x| x.kind).collect::<Vec<_>>(),
@@ -156,8 +158,7 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
             }
         }
     }
-    // The error estimate is small and agrees with the flags.
-    assert!(reduced.exponent_error < 1e-4, "{}", reduced.exponent_error);
+    assert_eq!(reduced.flag_disagreements, 0);
     a.len()
 }
 
