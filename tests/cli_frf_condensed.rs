@@ -89,8 +89,15 @@ fn condensed_and_full_agree_on_a_rod_from_matrix_market_files() {
                 "{a:?} {b:?}"
             );
         }
-        // 6 DOFs x 11 coefficients = 66 <= 400: stability on the full system.
+        // Stability on the Craig-Bampton model, with its error estimate.
         assert_eq!(c["stability_computed"], true);
+        assert_eq!(c["stability_method"]["method"], "hill_craig_bampton");
+        assert!(
+            c["stability_method"]["exponent_error_estimate"]
+                .as_f64()
+                .unwrap()
+                < 1e-3
+        );
         let stable = |v: &Value| {
             v["branches"][0]["points"]
                 .as_array()
@@ -101,6 +108,26 @@ fn condensed_and_full_agree_on_a_rod_from_matrix_market_files() {
         };
         assert_eq!(stable(&c) > 0, stable(&f) > 0);
     }
+    // --plot draws the condensed response.
+    let svg = dir.join("rod.svg");
+    let out = nppf(&[
+        "frf",
+        "--system",
+        &file,
+        "--plot",
+        &svg.display().to_string(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("<svg") && text.contains("max |q₀|"),
+        "{}",
+        &text[..200.min(text.len())]
+    );
     let csv = nppf(&["frf", "--system", &file]);
     assert!(csv.status.success());
     let text = String::from_utf8(csv.stdout).unwrap();
