@@ -6,10 +6,11 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, FULL_STABILITY_LIMIT};
+use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityMethod};
 use nppf_engine::frf::Peak;
 use nppf_engine::hb::{amplitude_h1, max_abs};
 use nppf_engine::sparse::SparseSystem;
+use nppf_engine::stability::reduced::ReducedOptions;
 use serde_json::{json, Value};
 
 use super::frf::{engine_error, termination, FrfArgs, Problem};
@@ -62,9 +63,6 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     if args.all {
         bail!("--all: the isola search needs the full balance (--solver full)");
     }
-    if args.plot.is_some() {
-        bail!("--plot: not available with the condensed balance yet (use --solver full)");
-    }
     let omega_flag = args
         .omega
         .as_deref()
@@ -85,19 +83,18 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     }
     let mut options = Problem::options(harmonics, omega, args.max_step)?;
     options.hb.time_samples = loaded.analysis.time_samples;
-    if !options.skip_stability && n * (2 * harmonics + 1) > FULL_STABILITY_LIMIT {
-        crate::output::warnln!(
-            "note: stability not computed: the full system ({n} DOFs, H = {harmonics}: {} \
-             unknowns) is above the {FULL_STABILITY_LIMIT} of Hill's method on the condensed \
-             path; the `stable` column is empty",
-            n * (2 * harmonics + 1)
-        );
-    }
     let mut progress = Progress::spinner("continuation (condensed)");
-    let response = condensed::frequency_response(sys, &options, |p| {
-        progress.set_message(format!("Omega = {}", num(p.omega)))
-    })
-    .map_err(engine_error)?;
+    let response =
+        condensed::frequency_response_observed(sys, &options, ReducedOptions::default(), |e| {
+            progress.set_message(match e {
+                Event::Point(i, p) => format!("point {}, Omega = {}", i + 1, num(p.omega)),
+                Event::Stability { done, total } => {
+                    format!("stability (reduced Hill): point {done} of {total}")
+                }
+                Event::Bifurcations => "locating bifurcations".into(),
+            })
+        })
+        .map_err(engine_error)?;
     progress.finish();
     let peaks =
         condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_error)?;
@@ -139,6 +136,9 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
                     .map(|&v| ("a harmonic coefficient", v)),
             ),
     )?;
+    if let Some(file) = &args.plot {
+        crate::plots::save(&out.figure(), file)?;
+    }
     // As the full path: --out is the CSV file, --json what stdout holds.
     if let Some(file) = &args.out {
         out.csv(Some(file))?;
@@ -158,6 +158,8 @@ struct Output {
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
     recovered: Vec<Vec<f64>>,
+    /// Per located bifurcation: the output DOF's coefficients.
+    bifurcation_coefficients: Vec<Vec<f64>>,
     reported: Vec<usize>,
     /// Index of the output DOF among the reported ones.
     out: usize,
@@ -191,10 +193,18 @@ impl Output {
             .iter()
             .position(|&d| d == output_dof)
             .expect("the output DOF is reported");
+        let bifurcation_coefficients = response
+            .stability
+            .iter()
+            .flat_map(|s| &s.bifurcations)
+            .map(|b| balance.recover(&b.x, b.omega, &[output_dof]))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(engine_error)?;
         Ok(Self {
             response,
             peaks,
             recovered,
+            bifurcation_coefficients,
             out,
             h: hb.harmonics,
             n: sys.dofs(),
@@ -228,13 +238,15 @@ impl Output {
             .response
             .stability
             .iter()
-            .flat_map(|s| &s.bifurcations)
-            .map(|b| {
+            .flat_map(|s| s.bifurcations.iter().zip(&s.omega_errors))
+            .zip(&self.bifurcation_coefficients)
+            .map(|((b, err), coefficients)| {
                 json!({
                     "kind": b.kind.name(),
                     "branch": 0,
                     "omega": b.omega,
-                    "amplitude": max_abs(&b.x, self.n, h, output_dof),
+                    "omega_error_estimate": err,
+                    "amplitude": max_abs(coefficients, 1, h, 0),
                     "located": b.located,
                     "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
                 })
@@ -254,6 +266,7 @@ impl Output {
             "nonlinear_dofs": self.nonlinear.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
             "reported_dofs": self.reported.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
             "stability_computed": self.response.stability.is_some(),
+            "stability_method": self.stability_method(),
             "branches": [{
                 "id": 0,
                 "isola": false,
@@ -265,6 +278,67 @@ impl Output {
             "peaks": peaks,
             "maximum": self.maximum(),
         })
+    }
+
+    /// The output DOF's response against Ω with its stability and bifurcations, as the
+    /// full path draws it.
+    fn figure(&self) -> nppf_plot::Figure {
+        let (nr, h, d) = (self.reported.len(), self.h, self.out);
+        // The output DOF's coefficients alone (one DOF), points and bifurcations.
+        let own = |x: &[f64]| -> Vec<f64> { (0..2 * h + 1).map(|c| x[c * nr + d]).collect() };
+        let mut branch = self.response.branch.clone();
+        for (p, x) in branch.points.iter_mut().zip(&self.recovered) {
+            p.x = own(x);
+        }
+        let (floquet, bifurcations) = match &self.response.stability {
+            Some(s) => (
+                s.floquet.clone(),
+                s.bifurcations
+                    .iter()
+                    .zip(&self.bifurcation_coefficients)
+                    .map(|(b, x)| nppf_engine::bifurcation::Bifurcation {
+                        x: x.clone(),
+                        ..b.clone()
+                    })
+                    .collect(),
+            ),
+            None => (vec![], vec![]),
+        };
+        let response = nppf_engine::frf::FrequencyResponse {
+            harmonics: h,
+            branch,
+            floquet,
+            bifurcations,
+        };
+        let name = format!("q{}", self.reported[d]);
+        let mut plot =
+            crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(&name)));
+        plot.add_response(&response, |x| max_abs(x, 1, h, 0), &format!("H = {h}"));
+        plot.finish()
+    }
+
+    /// How stability was computed: the reduced models and the error estimate.
+    fn stability_method(&self) -> Value {
+        match self.response.stability.as_ref() {
+            None => Value::Null,
+            Some(s) => match &s.method {
+                StabilityMethod::Reduced {
+                    modes,
+                    cutoff,
+                    check_modes,
+                    check_cutoff,
+                } => json!({
+                    "method": "hill_craig_bampton",
+                    "fixed_interface_modes": modes,
+                    "cutoff": cutoff,
+                    "check_modes": check_modes,
+                    "check_cutoff": check_cutoff,
+                    "exponent_error_estimate": s.exponent_error,
+                    "flag_disagreements": s.flag_disagreements,
+                }),
+                StabilityMethod::Full => json!({ "method": "hill_full" }),
+            },
+        }
     }
 
     /// As [`super::frf`]'s `maximum`: the highest peak, or a range end still rising.

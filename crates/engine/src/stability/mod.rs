@@ -4,11 +4,13 @@
 //! |---|---|
 //! | [`hill`](mod@hill) | Hill's method on the harmonic-balance Jacobian (the paper's, sec. 2) |
 //! | [`monodromy`](mod@monodromy) | the monodromy matrix of the variational equation along the orbit |
+//! | [`reduced`] | Hill's method at large `N`: a Craig-Bampton model, exact at `λ = 0`, at condensed solutions |
 
 pub mod hill;
 pub mod monodromy;
+pub mod reduced;
 
-pub use hill::hill;
+pub use hill::{hill, hill_with_jacobian};
 pub use monodromy::monodromy;
 
 use num_complex::Complex;
