@@ -12,9 +12,10 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::deflation::IsolaSearchOptions;
-use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
+use nppf_engine::frf::{frequency_response_with, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
 use nppf_engine::isola::DetachedKind;
+use nppf_engine::stability::StabilityMethod;
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
@@ -71,6 +72,27 @@ pub struct FrfArgs {
     /// Also draw the response to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
+    /// Stability of every point (full balance): hill (the paper's Hill method) or
+    /// monodromy (the monodromy matrix integrated along the orbit: the same answers,
+    /// cheaper for a few DOFs). Not with --all or the condensed solver, which use Hill's.
+    #[arg(long, value_enum, default_value = "hill")]
+    pub stability: Stability,
+}
+
+/// `--stability`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stability {
+    Hill,
+    Monodromy,
+}
+
+impl From<Stability> for StabilityMethod {
+    fn from(s: Stability) -> Self {
+        match s {
+            Stability::Hill => StabilityMethod::Hill,
+            Stability::Monodromy => StabilityMethod::Monodromy,
+        }
+    }
 }
 
 /// A system to analyse, with names for its DOFs and the analysis settings.
@@ -83,6 +105,8 @@ pub struct Problem {
     pub description: Value,
     /// AFT samples per period (the file's `analysis.time_samples`), else the default.
     pub time_samples: Option<usize>,
+    /// How the main branch's stability is computed (Hill's method unless changed).
+    pub stability: StabilityMethod,
 }
 
 impl Problem {
@@ -136,6 +160,7 @@ impl Problem {
             output_dof,
             description,
             time_samples,
+            stability: StabilityMethod::Hill,
         })
     }
 
@@ -272,7 +297,7 @@ pub fn compute(
     isolas: Option<IsolaSearch>,
 ) -> Result<Vec<Computed>> {
     let mut progress = Progress::spinner("continuation");
-    let response = frequency_response(&problem.system, options, |p| {
+    let response = frequency_response_with(&problem.system, options, problem.stability, |p| {
         progress.set_message(format!("Omega = {}", num(p.omega)))
     })
     .map_err(engine_error)?;
@@ -633,13 +658,17 @@ pub fn run(args: &FrfArgs) -> Result<()> {
             return Ok(());
         }
     }
-    let problem = Problem::from_args(
+    let mut problem = Problem::from_args(
         &args.ppf,
         args.system.as_ref(),
         args.harmonics,
         args.omega.as_deref(),
         args.output_dof,
     )?;
+    if args.stability == Stability::Monodromy && args.all {
+        bail!("--stability monodromy: not with --all (the searches for detached branches use Hill's method)");
+    }
+    problem.stability = args.stability.into();
     // The options are checked before the outputs, as they always were.
     problem.frf_options(args.max_step)?;
     super::distinct_outputs(&[

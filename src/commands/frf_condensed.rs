@@ -63,6 +63,9 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     if args.all {
         bail!("--all: the isola search needs the full balance (--solver full)");
     }
+    if args.stability != super::frf::Stability::Hill {
+        bail!("--stability monodromy: the condensed solver's stability is the reduced Hill method (use --solver full)");
+    }
     let omega_flag = args
         .omega
         .as_deref()

@@ -1,12 +1,12 @@
 //! A frequency response in one call: continuation, Hill stability at every point, and
 //! located bifurcations.
 
-use crate::bifurcation::{detect_and_locate, Bifurcation};
+use crate::bifurcation::{detect_and_locate_with, Bifurcation};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
 use crate::hb::{HarmonicBalance, HbOptions};
-use crate::stability::{hill, Floquet};
+use crate::stability::{Floquet, StabilityMethod};
 use crate::system::MechanicalSystem;
 use crate::EngineError;
 
@@ -47,9 +47,20 @@ pub fn frequency_response(
     options: &FrfOptions,
     on_point: impl FnMut(&BranchPoint),
 ) -> Result<FrequencyResponse, EngineError> {
+    frequency_response_with(system, options, StabilityMethod::Hill, on_point)
+}
+
+/// [`frequency_response`] with the stability of every point, and of the trial points that
+/// locate a bifurcation, by `method`.
+pub fn frequency_response_with(
+    system: &MechanicalSystem,
+    options: &FrfOptions,
+    method: StabilityMethod,
+    on_point: impl FnMut(&BranchPoint),
+) -> Result<FrequencyResponse, EngineError> {
     let mut hb = HarmonicBalance::new(system, options.hb)?;
     let branch = trace_branch(&mut hb, options.continuation, on_point)?;
-    analyse(&mut hb, options, branch)
+    analyse_with(&mut hb, options, branch, method)
 }
 
 /// Hill stability at every point of a continued branch and its located bifurcations
@@ -58,6 +69,16 @@ pub fn analyse(
     hb: &mut HarmonicBalance<'_>,
     options: &FrfOptions,
     branch: Branch,
+) -> Result<FrequencyResponse, EngineError> {
+    analyse_with(hb, options, branch, StabilityMethod::Hill)
+}
+
+/// [`analyse`] with the stability by `method`.
+pub fn analyse_with(
+    hb: &mut HarmonicBalance<'_>,
+    options: &FrfOptions,
+    branch: Branch,
+    method: StabilityMethod,
 ) -> Result<FrequencyResponse, EngineError> {
     if options.skip_stability {
         return Ok(FrequencyResponse {
@@ -70,10 +91,13 @@ pub fn analyse(
     let floquet = branch
         .points
         .iter()
-        .map(|p| hill(hb, &p.x, p.omega))
+        .map(|p| method.floquet(hb, &p.x, p.omega))
         .collect::<Result<Vec<_>, _>>()?;
     let mut corrector = Corrector::new(hb, options.continuation)?;
-    let bifurcations = detect_and_locate(&mut corrector, &branch.points, &floquet);
+    let bifurcations =
+        detect_and_locate_with(&mut corrector, &branch.points, &floquet, |hb, x, omega| {
+            method.floquet(hb, x, omega)
+        });
     Ok(FrequencyResponse {
         harmonics: options.hb.harmonics,
         branch,

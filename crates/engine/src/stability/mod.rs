@@ -15,6 +15,35 @@ pub use monodromy::monodromy;
 
 use num_complex::Complex;
 
+use crate::hb::HarmonicBalance;
+use crate::EngineError;
+
+/// How the stability of a solution of the full balance is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StabilityMethod {
+    /// Hill's method ([`hill()`]), the paper's: a `2N(2H+1)` eigenproblem.
+    #[default]
+    Hill,
+    /// The monodromy matrix along the orbit ([`monodromy()`]): `4N²` ODEs over a period,
+    /// cheaper for small `N` and free of Hill's truncation of the perturbation.
+    Monodromy,
+}
+
+impl StabilityMethod {
+    /// The Floquet data of the solution `x` of `hb` at `omega` by this method.
+    pub fn floquet(
+        self,
+        hb: &mut HarmonicBalance<'_>,
+        x: &[f64],
+        omega: f64,
+    ) -> Result<Floquet, EngineError> {
+        match self {
+            Self::Hill => hill(hb, x, omega),
+            Self::Monodromy => monodromy(hb, x, omega),
+        }
+    }
+}
+
 /// Floquet exponents and multipliers of one periodic solution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Floquet {
