@@ -415,6 +415,43 @@ fn table(s: &Summary) -> String {
 /// whole structure (`nppf_structure::design`); the same plots, CSV and summary keys as
 /// the single-mode design, the single-mode design's plots in `single_mode/`.
 fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
+    let designs = structure_designs(args, path)?;
+    let several = designs.len() > 1;
+    let mut text = String::new();
+    for d in &designs {
+        let dir = if several {
+            args.out.join(format!("mode_{}", d.summary.mode))
+        } else {
+            args.out.clone()
+        };
+        write_structure(d, &dir)?;
+        text.push_str(&structure_table(d, path));
+    }
+    let json = structure_json(&designs)?;
+    if several {
+        super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    }
+    if args.json {
+        outln!("{json}").map_err(super::finite::stdout_error)?;
+        return Ok(());
+    }
+    out!("{text}").map_err(super::finite::stdout_error)?;
+    outln!(
+        "plots, frf.csv and summary.json written to {}{} (the single-mode design's in single_mode/)",
+        args.out.display(),
+        if several { "/mode_R" } else { "" }
+    )
+    .map_err(super::finite::stdout_error)?;
+    Ok(())
+}
+
+/// The designs of `nppf design --structure FILE --mode R[,S]`, one per mode of `--mode`
+/// (default 1), at the `--omega` range and `--beta` rule. The CLI and the Python package
+/// call it.
+pub fn structure_designs(
+    args: &DesignArgs,
+    path: &std::path::Path,
+) -> Result<Vec<nppf_structure::design::StructureDesign>> {
     use nppf_structure::design::{design_structure_modes, StructureOptions};
     let modes: Vec<usize> = match &args.mode {
         None => vec![1],
@@ -443,39 +480,19 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
         design_structure_modes(&structure, &modes, &options, |f| progress.set_fraction(f))
             .map_err(super::modes::structure_error)?;
     progress.finish();
-    let several = designs.len() > 1;
-    let mut text = String::new();
-    let mut summaries = Vec::new();
-    for d in &designs {
-        let dir = if several {
-            args.out.join(format!("mode_{}", d.summary.mode))
-        } else {
-            args.out.clone()
-        };
-        write_structure(d, &dir)?;
-        summaries.push(&d.summary);
-        text.push_str(&structure_table(d, path));
+    Ok(designs)
+}
+
+/// What `nppf design --structure ... --json` prints: one design's summary, or
+/// `{"modes": [...]}` for several.
+pub fn structure_json(designs: &[nppf_structure::design::StructureDesign]) -> Result<String> {
+    match designs {
+        [one] => super::finite::json_text(&one.summary),
+        _ => {
+            let summaries: Vec<_> = designs.iter().map(|d| &d.summary).collect();
+            super::finite::json_text(&serde_json::json!({ "modes": summaries }))
+        }
     }
-    let json = if several {
-        super::finite::json_text(&serde_json::json!({ "modes": summaries }))?
-    } else {
-        super::finite::json_text(summaries[0])?
-    };
-    if several {
-        super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
-    }
-    if args.json {
-        outln!("{json}").map_err(super::finite::stdout_error)?;
-        return Ok(());
-    }
-    out!("{text}").map_err(super::finite::stdout_error)?;
-    outln!(
-        "plots, frf.csv and summary.json written to {}{} (the single-mode design's in single_mode/)",
-        args.out.display(),
-        if several { "/mode_R" } else { "" }
-    )
-    .map_err(super::finite::stdout_error)?;
-    Ok(())
 }
 
 /// One structure design's plots, CSV and summary in `dir` (the single-mode design's in

@@ -41,12 +41,32 @@ pub const REPORT_ALL_DOFS: usize = 100;
 /// Runs `nppf frf --system` by the condensed balance when `--solver` (or `auto`) chooses
 /// it; returns false, having done nothing, when the full balance is to be used.
 pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
-    if args.solver == Solver::Full {
+    let Some(out) = solve_if_condensed(args, path)? else {
         return Ok(false);
+    };
+    // As the full path: --out is the CSV file, --json what stdout holds.
+    if let Some(file) = &args.out {
+        out.csv(Some(file))?;
+    }
+    if args.json {
+        crate::output::outln!("{}", serde_json::to_string_pretty(&out.json())?)
+            .map_err(super::finite::stdout_error)?;
+    } else if args.out.is_none() {
+        out.csv(None)?;
+    }
+    Ok(true)
+}
+
+/// The condensed response of `nppf frf --system` when `--solver` (or `auto`) chooses the
+/// condensed balance, checked finite; `None` when the full balance is to be used. The CLI
+/// and the Python package call it.
+pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>> {
+    if args.solver == Solver::Full {
+        return Ok(None);
     }
     if !args.ppf.given().is_empty() {
         // The full path refuses the PPF flags with its message.
-        return Ok(false);
+        return Ok(None);
     }
     let loaded = system_file::load_sparse(path)?;
     let sys = &loaded.system;
@@ -54,7 +74,7 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
     let linear = sys.nonlinear().is_empty();
     if args.solver == Solver::Auto && (linear || args.all || !(n > AUTO_DOFS || loaded.from_files))
     {
-        return Ok(false);
+        return Ok(None);
     }
     if linear {
         bail!("--solver condensed: the system has no nonlinear element (use --solver full)");
@@ -139,21 +159,11 @@ pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
                     .map(|&v| ("a harmonic coefficient", v)),
             ),
     )?;
-    // As the full path: --out is the CSV file, --json what stdout holds.
-    if let Some(file) = &args.out {
-        out.csv(Some(file))?;
-    }
-    if args.json {
-        crate::output::outln!("{}", serde_json::to_string_pretty(&out.json())?)
-            .map_err(super::finite::stdout_error)?;
-    } else if args.out.is_none() {
-        out.csv(None)?;
-    }
-    Ok(true)
+    Ok(Some(out))
 }
 
 /// A condensed response with the reported DOFs' coefficients recovered at every point.
-struct Output {
+pub struct Output {
     response: CondensedResponse,
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
@@ -205,7 +215,15 @@ impl Output {
         })
     }
 
-    fn json(&self) -> Value {
+    /// Per point, the harmonic coefficients of the reported DOFs, slot-major (slot `s`
+    /// of the `r`-th reported DOF at `s * reported + r`; slot 0 the mean, 2k - 1 the
+    /// cos(kΩt) and 2k the sin(kΩt) coefficient), and the reported DOFs.
+    pub fn coefficients(&self) -> (&[Vec<f64>], &[usize]) {
+        (&self.recovered, &self.reported)
+    }
+
+    /// What `nppf frf --solver condensed --json` prints.
+    pub fn json(&self) -> Value {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
         let points: Vec<Value> = self
             .recovered

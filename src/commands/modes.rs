@@ -44,11 +44,19 @@ pub fn structure_error(e: nppf_structure::StructureError) -> anyhow::Error {
     }
 }
 
+/// What `nppf modes --json` prints for `s` (its [`modes_summary`], numbers checked
+/// finite). The CLI and the Python package call it.
+///
+/// [`modes_summary`]: nppf_structure::structure::Structure::modes_summary
+pub fn summary_json(s: &nppf_structure::structure::Structure) -> Result<String> {
+    super::finite::json_text(&s.modes_summary())
+}
+
 /// Runs `nppf modes`.
 pub fn run(args: &ModesArgs) -> Result<()> {
     let s = load_structure(&args.structure)?;
     let summary = s.modes_summary();
-    let json = super::finite::json_text(&summary)?;
+    let json = summary_json(&s)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
