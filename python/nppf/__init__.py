@@ -12,11 +12,23 @@ from __future__ import annotations
 
 import json as _json
 import os
-from typing import Any, Dict, Optional, Tuple, Union
+import tempfile
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
 
 from . import _native
 from ._flags import argv as _argv
-from ._results import Design, FrequencyResponse, Loci, Optimum, Simulation, TestbedRun
+from ._results import (
+    Design,
+    FrequencyResponse,
+    Loci,
+    Modes,
+    Optimum,
+    Simulation,
+    StructureDesign,
+    TestbedRun,
+)
 from ._study import maximum, study
 from ._system import System
 from . import testbed
@@ -29,6 +41,7 @@ __all__ = [
     "frf",
     "simulate",
     "design",
+    "modes",
     "optimize",
     "loci",
     "testbed",
@@ -37,6 +50,8 @@ __all__ = [
     "FrequencyResponse",
     "Simulation",
     "Design",
+    "Modes",
+    "StructureDesign",
     "Loci",
     "Optimum",
     "TestbedRun",
@@ -93,14 +108,50 @@ def frf(
     output_dof: Optional[int] = None,
     max_step: Optional[float] = None,
     all: bool = False,
+    solver: Optional[str] = None,
 ) -> FrequencyResponse:
     """`nppf frf --json`: the frequency response by harmonic balance and pseudo-arclength
     continuation with Hill stability (section 2.4), of the PPF system of eq. (5)-(6) (the
     flags) or of `system` (an `nppf.System` or a system file's path; the PPF flags are
-    then refused). `all=True` also searches for isolas. Full harmonic balance (the CLI's
-    `--solver full`) for every system."""
+    then refused). `all=True` also searches for isolas.
+
+    `solver` (the CLI's `--solver`, for a `system`): `"full"` (the default: every DOF's
+    harmonics are unknowns), `"condensed"` (only the nonlinear DOFs' harmonics, the linear
+    DOFs solved exactly per harmonic with sparse LU; the result reports every DOF up to 100
+    DOFs, else the output and nonlinear DOFs) or `"auto"` (condensed above 8 DOFs or with
+    Matrix Market matrices). With a `System` and a solver other than full, the system is
+    written to a temporary folder (its scipy.sparse matrices as Matrix Market files, so
+    they stay sparse) and read from there as `--system` reads a file; the result's
+    `parameters` then say `{"system": "nppf.System"}`."""
+    if solver is not None and solver not in ("full", "condensed", "auto"):
+        raise ValueError(f"solver: expected 'full', 'condensed' or 'auto', got {solver!r}")
+    if isinstance(system, System) and solver not in (None, "full"):
+        with tempfile.TemporaryDirectory(prefix="nppf-") as folder:
+            result = frf(
+                system.write(folder),
+                controller=controller,
+                g=g,
+                delta=delta,
+                beta=beta,
+                beta_rule=beta_rule,
+                beta_ratio=beta_ratio,
+                mu=mu,
+                alpha=alpha,
+                zeta=zeta,
+                harmonics=harmonics,
+                omega=omega,
+                output_dof=output_dof,
+                max_step=max_step,
+                all=all,
+                solver=solver,
+            )
+        described = {"system": "nppf.System"}
+        result._json["parameters"] = described
+        result.parameters = dict(described)
+        return result
     path, text = _system_arg(system)
     flags = _argv(
+        solver=solver,
         controller=controller,
         g=g,
         delta=delta,
@@ -173,12 +224,46 @@ def design(
     config: Optional[PathLike] = None,
     omega: Optional[Range] = None,
     beta: Optional[str] = None,
-) -> Design:
+    structure: Optional[PathLike] = None,
+    mode: Union[int, Sequence[int], None] = None,
+) -> Union[Design, StructureDesign]:
     """`nppf design --json` (no files written): the tuned LPPF and NPPF and their
     predicted responses at every excitation level against no control, for Table 1's test
-    bed or the design file `config`; `beta` is `series`, `exact`, `optimal` or `robust`."""
+    bed or the design file `config`; `beta` is `series`, `exact`, `optimal` or `robust`.
+
+    With `structure` (a structure file's path or `"builtin:testbed-beam"`, as for `modes`)
+    and `mode` (from 1, or several: `[1, 2]`, one filter per mode tuned in turn): the
+    filters designed on the modal model of that mode and checked on the whole structure
+    (`nppf design --structure FILE --mode R`), a `StructureDesign`."""
+    if mode is not None and structure is None:
+        raise ValueError("mode: needs structure (the modes of a structure file)")
+    if structure is not None:
+        if config is not None:
+            raise ValueError("structure: give either structure or config, not both")
+        if mode is None:
+            mode_text = None
+        elif isinstance(mode, (int, np.integer)) and not isinstance(mode, bool):
+            mode_text = str(int(mode))
+        else:
+            try:
+                mode_text = ",".join(str(int(m)) for m in mode)  # type: ignore[union-attr]
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"mode: expected a mode number from 1 or a list of them, got {mode!r}"
+                ) from None
+        flags = _argv(structure=structure, mode=mode_text, omega=omega, beta=beta)
+        data, per_mode = _native.design_structure(flags)
+        return StructureDesign(_json.loads(data), per_mode)
     out = _native.design(_argv(config=config, omega=omega, beta=beta))
     return Design(_json.loads(out[0]), out[1:])
+
+
+def modes(*, structure: PathLike) -> Modes:
+    """`nppf modes --structure FILE --json`: the natural frequencies of a structure (a
+    beam or matrices with an actuator, or `"builtin:testbed-beam"`) and each mode's modal
+    mass and stiffness referred to the actuator point, with the mass-normalised shapes."""
+    data, shapes, header, table = _native.modes(_argv(structure=structure))
+    return Modes(_json.loads(data), shapes, header, table)
 
 
 def optimize(**flags: Any) -> Optimum:

@@ -1,10 +1,25 @@
 import os
-from typing import Any, Callable, Dict, Iterable, List, Literal, Mapping, Optional, Tuple, Union
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    Iterable,
+    List,
+    Literal,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+    overload,
+)
 
 from . import testbed as testbed
 from ._results import Design as Design
 from ._results import FrequencyResponse as FrequencyResponse
 from ._results import Loci as Loci
+from ._results import Modes as Modes
+from ._results import StructureDesign as StructureDesign
 from ._results import Optimum as Optimum
 from ._results import Simulation as Simulation
 from ._results import TestbedRun as TestbedRun
@@ -35,6 +50,7 @@ def frf(
     output_dof: Optional[int] = ...,
     max_step: Optional[float] = ...,
     all: bool = ...,
+    solver: Optional[Literal["full", "condensed", "auto"]] = ...,
 ) -> FrequencyResponse: ...
 def simulate(
     system: Union[System, PathLike, None] = ...,
@@ -56,12 +72,25 @@ def simulate(
     alpha: Optional[float] = ...,
     zeta: Optional[float] = ...,
 ) -> Simulation: ...
+@overload
 def design(
     *,
     config: Optional[PathLike] = ...,
     omega: Optional[Range] = ...,
     beta: Optional[Literal["series", "exact", "optimal", "robust"]] = ...,
+    structure: None = ...,
+    mode: None = ...,
 ) -> Design: ...
+@overload
+def design(
+    *,
+    config: None = ...,
+    omega: Optional[Range] = ...,
+    beta: Optional[Literal["series", "exact", "optimal", "robust"]] = ...,
+    structure: PathLike,
+    mode: Union[int, Sequence[int], None] = ...,
+) -> StructureDesign: ...
+def modes(*, structure: PathLike) -> Modes: ...
 def optimize(**flags: Any) -> Optimum: ...
 def loci(**flags: Any) -> Loci: ...
 def maximum(**frf_flags: Any) -> Dict[str, Any]: ...

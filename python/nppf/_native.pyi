@@ -25,6 +25,19 @@ def design(
     npt.NDArray[np.float64],
     npt.NDArray[np.bool_],
 ]: ...
+Columns = Tuple[
+    List[str],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.uint64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+]
+
+def design_structure(argv: List[str]) -> Tuple[str, List[Tuple[Columns, Columns]]]: ...
+def modes(
+    argv: List[str],
+) -> Tuple[str, npt.NDArray[np.float64], List[str], npt.NDArray[np.float64]]: ...
 def optimize(argv: List[str]) -> str: ...
 def loci(argv: List[str]) -> str: ...
 def testbed(argv: List[str]) -> Tuple[str, Series]: ...

@@ -199,6 +199,76 @@ class Design(_Result):
         return f"Design({len(self._json.get('levels', []))} levels)"
 
 
+class StructureDesign(Design):
+    """`nppf design --structure FILE --mode R`: `to_dict()` is what `--json` prints.
+
+    One mode: the summary's keys as attributes (`mode`, `lppf`, `nppf`, `levels`,
+    `closed_loop`, `spillover`, `structure`, `single_mode`, ...), the responses of the
+    filters on the whole structure as `Design`'s arrays (`controller`, `force_n`, `branch`,
+    `frequency_hz`, `receptance_m_per_n`, `stable`: the rows of `frf.csv`) and `sdof`, a
+    `Design` of the single-mode prediction (`single_mode/frf.csv`); `designs` is empty.
+    Several modes (`mode=[1, 2]`): `modes` (the JSON's list) and `designs`, one
+    `StructureDesign` per mode in order."""
+
+    def __init__(self, data: Dict[str, Any], per_mode: Sequence[Tuple[Any, Any]]) -> None:
+        if "modes" in data:
+            self._json = data
+            self.modes: List[Dict[str, Any]] = data["modes"]
+            self.designs: List["StructureDesign"] = [
+                StructureDesign(m, [cols]) for m, cols in zip(data["modes"], per_mode)
+            ]
+            return
+        whole, single = per_mode[0]
+        super().__init__(data, whole)
+        self.sdof = Design(data["single_mode"], single)
+        self.designs = []
+
+    def plot(self, ax: Any = None, controller: str = "nppf") -> Any:
+        """Draws `controller`'s main-branch responses on the whole structure at every level
+        (one mode's design; needs matplotlib)."""
+        if self.designs:
+            raise ValueError("plot: a design of several modes: plot one of `designs`")
+        return super().plot(ax, controller)
+
+    def __repr__(self) -> str:
+        if self.designs:
+            return f"StructureDesign(modes {[d.mode for d in self.designs]})"
+        return f"StructureDesign(mode {self._json['mode']}, {len(self._json['levels'])} levels)"
+
+
+class Modes(_Result):
+    """`nppf modes`: `to_dict()` is what `--json` prints; its keys as attributes (`dofs`,
+    `collocated`, `static_flexibility_m_per_n`, `beam` for a beam) with the per-mode lists
+    as numpy arrays: `natural_frequencies_hz`, `modal_mass` (kg) and `modal_stiffness`
+    (N/m) referred to the actuator point (NaN where the actuator is at a node of the
+    mode), `damping_ratios`; `shapes` (DOFs x modes, mass-normalised: Φᵀ M Φ = I) and the
+    table of `shapes.csv` (`shapes_header`, `shapes_table`: for a beam the deflection at
+    the clamp and every node, else one row per DOF)."""
+
+    def __init__(
+        self, data: Dict[str, Any], shapes: np.ndarray, header: List[str], table: np.ndarray
+    ) -> None:
+        self._json = data
+        for key, value in data.items():
+            setattr(self, key, value)
+
+        def floats(key: str) -> np.ndarray:
+            return np.array([np.nan if v is None else v for v in data[key]], dtype=float)
+
+        self.natural_frequencies_hz = floats("natural_frequencies_hz")
+        self.modal_mass = floats("modal_mass")
+        self.modal_stiffness = floats("modal_stiffness")
+        self.damping_ratios = floats("damping_ratios")
+        self.shapes = np.asarray(shapes)
+        self.shapes_header = list(header)
+        self.shapes_table = np.asarray(table)
+
+    def __repr__(self) -> str:
+        f = self.natural_frequencies_hz
+        first = f"{f[0]:.6g} Hz" if len(f) else "none"
+        return f"Modes({self.dofs} DOFs, {len(f)} modes, first {first})"
+
+
 class Loci(_Result):
     """`nppf loci`: the JSON object's keys as attributes; `to_dict()` returns it."""
 

@@ -2,9 +2,34 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any, Dict, Iterable, List, Mapping, Optional
 
 import numpy as np
+
+
+def _matrix(name: str, value: Any) -> Any:
+    """A scipy.sparse matrix kept sparse (as COO, float, square-checked), or `_dense`."""
+    if hasattr(value, "tocoo"):  # scipy.sparse
+        m = value.tocoo().astype(float)
+        if len(m.shape) != 2:
+            raise ValueError(f"{name}: expected a 2-D matrix")
+        return m
+    return _dense(name, value)
+
+
+def _is_sparse(a: Any) -> bool:
+    return hasattr(a, "tocoo")
+
+
+def _mtx(a: Any) -> str:
+    """A sparse matrix as Matrix Market coordinate text (1-based; exact `repr` floats)."""
+    m = a.tocoo()
+    lines = ["%%MatrixMarket matrix coordinate real general", f"{m.shape[0]} {m.shape[1]} {m.nnz}"]
+    lines += [
+        f"{int(i) + 1} {int(j) + 1} {_number(v)}" for i, j, v in zip(m.row, m.col, m.data)
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def _dense(name: str, value: Any) -> np.ndarray:
@@ -40,8 +65,10 @@ def _spring(kind: str, i: int, s: Mapping[str, Any], keys: Iterable[str]) -> Dic
 class System:
     """A structure for `frf`, `simulate`: `M q'' + C q' + K q + Σ springs = force cos(Ω t)`.
 
-    `mass`, `damping`, `stiffness`: N x N numpy arrays (or scipy.sparse matrices, made
-    dense); `force`: N amplitudes; `cubic`: grounded or connecting cubic springs
+    `mass`, `damping`, `stiffness`: N x N numpy arrays or scipy.sparse matrices (kept
+    sparse: `write` puts them in Matrix Market files, which the condensed solver of
+    `frf(solver="condensed")` reads without a dense copy; `to_toml` writes them dense);
+    `force`: N amplitudes; `cubic`: grounded or connecting cubic springs
     `[{"dof": 0, "k": 0.5}, {"dof": 1, "to": 0, "k": 0.1}]` (k r^3 with r = q[dof] or
     q[dof] - q[to]); `polynomial`: the same with an `exponent`. Checked exactly as the CLI
     checks a system file (the error names the key: `cubic[0].dof: ...`), when used.
@@ -57,9 +84,9 @@ class System:
         polynomial: Iterable[Mapping[str, Any]] = (),
         allow_non_symmetric: bool = False,
     ) -> None:
-        self.mass = _dense("mass", mass)
-        self.damping = _dense("damping", damping)
-        self.stiffness = _dense("stiffness", stiffness)
+        self.mass = _matrix("mass", mass)
+        self.damping = _matrix("damping", damping)
+        self.stiffness = _matrix("stiffness", stiffness)
         self.force = np.atleast_1d(np.asarray(force, dtype=float))
         self.cubic: List[Dict[str, Any]] = [
             _spring("cubic", i, s, ("dof", "to", "k")) for i, s in enumerate(cubic)
@@ -75,17 +102,23 @@ class System:
         """Number of degrees of freedom N."""
         return int(self.mass.shape[0])
 
-    def to_toml(self) -> str:
-        """The system file (TOML) the CLI reads with `--system`."""
+    def to_toml(self, files: Optional[Mapping[str, str]] = None) -> str:
+        """The system file (TOML) the CLI reads with `--system`; `files` maps a matrix key
+        to the Matrix Market file (relative path) written for it instead of its rows."""
+        files = dict(files or {})
 
-        def matrix(a: np.ndarray) -> str:
+        def matrix(key: str, a: Any) -> str:
+            if key in files:
+                return '"' + files[key] + '"'
+            if _is_sparse(a):
+                a = a.toarray()
             rows = ("[" + ", ".join(_number(v) for v in row) + "]" for row in a)
             return "[" + ", ".join(rows) + "]"
 
         lines = [
-            f"mass = {matrix(self.mass)}",
-            f"damping = {matrix(self.damping)}",
-            f"stiffness = {matrix(self.stiffness)}",
+            f"mass = {matrix('mass', self.mass)}",
+            f"damping = {matrix('damping', self.damping)}",
+            f"stiffness = {matrix('stiffness', self.stiffness)}",
             "force = [" + ", ".join(_number(v) for v in self.force) + "]",
         ]
         if self.allow_non_symmetric:
@@ -99,6 +132,22 @@ class System:
                         text = _number(v) if key == "k" else str(int(v))
                         lines.append(f"{key} = {text}")
         return "\n".join(lines) + "\n"
+
+    def write(self, folder: str) -> str:
+        """Writes the system file `system.toml` into `folder`, each scipy.sparse matrix as a
+        Matrix Market file beside it (`mass.mtx`, ...); returns the system file's path."""
+        files = {}
+        for key in ("mass", "damping", "stiffness"):
+            a = getattr(self, key)
+            if _is_sparse(a):
+                name = f"{key}.mtx"
+                with open(os.path.join(folder, name), "w", encoding="utf-8") as f:
+                    f.write(_mtx(a))
+                files[key] = name
+        path = os.path.join(folder, "system.toml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self.to_toml(files))
+        return path
 
     def __repr__(self) -> str:
         return (

@@ -9,14 +9,16 @@ use anyhow::Result;
 use clap::{Args, Parser};
 use nppf::commands::design::DesignArgs;
 use nppf::commands::frf::{FrfArgs, IsolaSearch, Problem};
+use nppf::commands::frf_condensed::Solver;
 use nppf::commands::loci::LociArgs;
+use nppf::commands::modes::ModesArgs;
 use nppf::commands::optimize::OptimizeArgs;
 use nppf::commands::simulate::SimulateArgs;
 use nppf::commands::system_args::{parse_range, SystemChoice};
 use nppf::commands::testbed::TestbedArgs;
 use nppf::commands::tune::TuneArgs;
 use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -116,6 +118,20 @@ fn frf<'py>(
             .as_deref()
             .map(|o| parse_range("--omega", o))
             .transpose()?;
+        if let (Some(path), None) = (&args.system, &system) {
+            if let Some(out) = cli::frf_condensed::solve_if_condensed(&args, path)? {
+                let json = out.json();
+                let h = json["harmonics"].as_u64().unwrap_or(0) as usize;
+                let (recovered, reported) = out.coefficients();
+                let shape = (2 * h + 1, reported.len());
+                return Ok((json.to_string(), vec![recovered.concat()], shape));
+            }
+        } else if system.is_some() && args.solver != Solver::Full {
+            anyhow::bail!(
+                "--solver: the condensed balance reads a system file: pass a path, or a \
+                 System (written to a temporary folder by nppf.frf)"
+            );
+        }
         let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
         let general = system.is_some() || args.system.is_some();
         let problem = Problem::from_choice(chosen, args.harmonics, omega, args.output_dof)?;
@@ -200,22 +216,107 @@ fn design<'py>(
     Bound<'py, PyArray1<bool>>,
 )> {
     let args: DesignArgs = parse(argv)?;
+    if args.structure.is_some() {
+        return Err(PyValueError::new_err(
+            "--structure: use nppf._native.design_structure",
+        ));
+    }
     let (json, rows) = detached(py, || {
         let perf = cli::design::performance(&args)?;
         let summary = perf.summary();
         let json = nppf::commands::finite::json_text(&summary)?;
         Ok((json, cli::design::frf_rows(&perf)))
     })?;
-    let names = rows.iter().map(|r| r.0.to_string()).collect();
-    Ok((
-        json,
-        names,
+    let c = columns(py, &rows);
+    Ok((json, c.0, c.1, c.2, c.3, c.4, c.5))
+}
+
+/// The columns of `frf.csv` (controller, force_n, branch, frequency_hz,
+/// receptance_m_per_n, stable) as a list of names and numpy arrays.
+type Columns<'py> = (
+    Vec<String>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<u64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
+fn columns<'py>(py: Python<'py>, rows: &[cli::design::FrfRow]) -> Columns<'py> {
+    (
+        rows.iter().map(|r| r.0.to_string()).collect(),
         PyArray1::from_iter(py, rows.iter().map(|r| r.1)),
         PyArray1::from_iter(py, rows.iter().map(|r| r.2 as u64)),
         PyArray1::from_iter(py, rows.iter().map(|r| r.3)),
         PyArray1::from_iter(py, rows.iter().map(|r| r.4)),
         PyArray1::from_iter(py, rows.iter().map(|r| r.5)),
-    ))
+    )
+}
+
+/// `nppf design --structure FILE --mode R[,S] --json` (no files written): the JSON text
+/// and, per designed mode, the columns of its `frf.csv` (the filters on the whole
+/// structure) and of its `single_mode/frf.csv` (the single-mode prediction).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn design_structure<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+) -> PyResult<(String, Vec<(Columns<'py>, Columns<'py>)>)> {
+    let args: DesignArgs = parse(argv)?;
+    let Some(path) = args.structure.clone() else {
+        return Err(PyValueError::new_err("--structure: a structure file is needed"));
+    };
+    let (json, rows) = detached(py, || {
+        let designs = cli::design::structure_designs(&args, &path)?;
+        let json = cli::design::structure_json(&designs)?;
+        let rows: Vec<_> = designs
+            .iter()
+            .map(|d| {
+                (
+                    cli::design::frf_rows(&d.as_performance()),
+                    cli::design::frf_rows(&d.sdof),
+                )
+            })
+            .collect();
+        Ok((json, rows))
+    })?;
+    let per_mode = rows
+        .iter()
+        .map(|(whole, single)| (columns(py, whole), columns(py, single)))
+        .collect();
+    Ok((json, per_mode))
+}
+
+/// `nppf modes --structure FILE --json`: the JSON text, the mass-normalised mode shapes
+/// (DOFs x modes, `Φᵀ M Φ = I`) and the table of `shapes.csv` (its header and rows).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn modes<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+) -> PyResult<(
+    String,
+    Bound<'py, PyArray2<f64>>,
+    Vec<String>,
+    Bound<'py, PyArray2<f64>>,
+)> {
+    let args: ModesArgs = parse(argv)?;
+    let (json, shapes, (rows, cols), header, table) = detached(py, || {
+        let s = cli::modes::load_structure(&args.structure)?;
+        let json = cli::modes::summary_json(&s)?;
+        let phi = &s.modes.shapes;
+        // Row-major for numpy.
+        let shapes: Vec<f64> = (0..phi.nrows())
+            .flat_map(|i| (0..phi.ncols()).map(move |r| phi[(i, r)]))
+            .collect();
+        let (header, table) = s.shapes_table();
+        Ok((json, shapes, (phi.nrows(), phi.ncols()), header, table))
+    })?;
+    let shapes = PyArray1::from_vec(py, shapes).reshape([rows, cols])?;
+    let width = header.len();
+    let height = table.len();
+    let table = PyArray1::from_vec(py, table.concat()).reshape([height, width])?;
+    Ok((json, shapes, header, table))
 }
 
 /// `nppf optimize --json`: the JSON text.
@@ -251,6 +352,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(design_structure, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(loci, m)?)?;
     m.add_function(wrap_pyfunction!(testbed, m)?)?;
