@@ -115,11 +115,11 @@ def frf(
     flags) or of `system` (an `nppf.System` or a system file's path; the PPF flags are
     then refused). `all=True` also searches for isolas.
 
-    `solver` (the CLI's `--solver`, for a `system`): `"full"` (the default: every DOF's
-    harmonics are unknowns), `"condensed"` (only the nonlinear DOFs' harmonics, the linear
+    `solver` (the CLI's `--solver`, for a `system`): `"full"` (every DOF's harmonics are
+    unknowns; the default for a `System`), `"condensed"` (only the nonlinear DOFs' harmonics, the linear
     DOFs solved exactly per harmonic with sparse LU; the result reports every DOF up to 100
     DOFs, else the output and nonlinear DOFs) or `"auto"` (condensed above 8 DOFs or with
-    Matrix Market matrices). With a `System` and a solver other than full, the system is
+    Matrix Market matrices; the default for a file's path, as in the CLI). With a `System` and a solver other than full, the system is
     written to a temporary folder (its scipy.sparse matrices as Matrix Market files, so
     they stay sparse) and read from there as `--system` reads a file; the result's
     `parameters` then say `{"system": "nppf.System"}`."""

@@ -9,7 +9,6 @@ use anyhow::Result;
 use clap::{Args, Parser};
 use nppf::commands::design::DesignArgs;
 use nppf::commands::frf::{FrfArgs, IsolaSearch, Problem};
-use nppf::commands::frf_condensed::Solver;
 use nppf::commands::loci::LociArgs;
 use nppf::commands::modes::ModesArgs;
 use nppf::commands::optimize::OptimizeArgs;
@@ -118,6 +117,9 @@ fn frf<'py>(
             .as_deref()
             .map(|o| parse_range("--omega", o))
             .transpose()?;
+        // A system file under --solver condensed or auto (the CLI's default) may take the
+        // condensed balance; a System's text always takes the full one (nppf.frf writes a
+        // System to a file for the other solvers).
         if let (Some(path), None) = (&args.system, &system) {
             if let Some(out) = cli::frf_condensed::solve_if_condensed(&args, path)? {
                 let json = out.json();
@@ -126,11 +128,6 @@ fn frf<'py>(
                 let shape = (2 * h + 1, reported.len());
                 return Ok((json.to_string(), vec![recovered.concat()], shape));
             }
-        } else if system.is_some() && args.solver != Solver::Full {
-            anyhow::bail!(
-                "--solver: the condensed balance reads a system file: pass a path, or a \
-                 System (written to a temporary folder by nppf.frf)"
-            );
         }
         let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
         let general = system.is_some() || args.system.is_some();
@@ -264,7 +261,9 @@ fn design_structure<'py>(
 ) -> PyResult<(String, Vec<(Columns<'py>, Columns<'py>)>)> {
     let args: DesignArgs = parse(argv)?;
     let Some(path) = args.structure.clone() else {
-        return Err(PyValueError::new_err("--structure: a structure file is needed"));
+        return Err(PyValueError::new_err(
+            "--structure: a structure file is needed",
+        ));
     };
     let (json, rows) = detached(py, || {
         let designs = cli::design::structure_designs(&args, &path)?;

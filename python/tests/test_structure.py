@@ -3,13 +3,15 @@ CLI's JSON for the same inputs, and checked against numbers found another way (n
 eigenvalues, sqrt(k/m)/2π, the full harmonic balance for the condensed one)."""
 
 import csv
+import pathlib
 import pickle
 
 import numpy as np
 import pytest
 
 import nppf
-from conftest import ROOT
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 CHAIN = ROOT / "examples" / "two_mode_chain.toml"
 # The chain's matrices as examples/two_mode_chain.toml gives them.
@@ -166,3 +168,34 @@ def test_condensed_frf_equals_full_and_the_cli(cli_json, tmp_path):
     assert pickle.loads(pickle.dumps(condensed)).to_dict() == condensed.to_dict()
     with pytest.raises(ValueError, match="solver"):
         nppf.frf(sparse, solver="fast")
+
+
+def test_structure_design_of_two_modes_equals_cli(cli_json, tmp_path):
+    d = nppf.design(structure=CHAIN, mode=[1, 2])
+    expected = cli_json("design", "--structure", CHAIN, "--mode", "1,2", "--out", tmp_path)
+    assert d.to_dict() == expected
+    assert [x.mode for x in d.designs] == [1, 2]
+    for x, summary in zip(d.designs, expected["modes"]):
+        assert x.to_dict() == summary
+        rows = read_frf_csv(tmp_path / f"mode_{x.mode}" / "frf.csv")
+        assert np.allclose(x.receptance_m_per_n, [float(r["receptance_m_per_n"]) for r in rows], rtol=1e-12)
+    with pytest.raises(ValueError, match="several"):
+        d.plot()
+
+
+def test_sparse_system_pickles_and_writes_matrix_market(tmp_path):
+    pytest.importorskip("scipy")
+    s = chain_system(3, sparse=True)
+    back = pickle.loads(pickle.dumps(s))
+    assert (back.stiffness != s.stiffness).nnz == 0
+    path = back.write(str(tmp_path))
+    text = (tmp_path / "stiffness.mtx").read_text().splitlines()
+    assert text[1] == "3 3 7"  # the tridiagonal's 7 entries, no dense copy
+    # The dense rows of to_toml and the Matrix Market files describe the same system.
+    dense = tmp_path / "dense.toml"
+    dense.write_text(s.to_toml())
+    a = nppf.frf(path, solver="full", omega=(0.3, 1.0), harmonics=2).to_dict()
+    b = nppf.frf(str(dense), solver="full", omega=(0.3, 1.0), harmonics=2).to_dict()
+    a.pop("parameters")
+    b.pop("parameters")
+    assert a == b
