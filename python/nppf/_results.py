@@ -40,7 +40,10 @@ class FrequencyResponse(_Result):
     `branch` (0 the main branch, then the detached ones), `coefficients` (points x (2H+1)
     x N: slot 0 the mean, 2k-1 the cos(kΩt), 2k the sin(kΩt) coefficient). From the JSON:
     `peaks`, `bifurcations`, `maximum`, `branches` (per branch: `id`, `kind`, `isola`,
-    `complete`, `termination`), `parameters`, `harmonics`, `output_dof`.
+    `complete`, `termination`), `parameters`, `harmonics`, `output_dof`. From the
+    condensed solver (`solver="condensed"`), `amplitudes` and `coefficients` run over the
+    JSON's `reported_dofs` (every DOF up to 100 DOFs), and `stable` is unknown where the
+    JSON's `stability_computed` is false.
     """
 
     def __init__(self, data: Dict[str, Any], coefficients: Sequence[np.ndarray]) -> None:
