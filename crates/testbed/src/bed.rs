@@ -3,9 +3,9 @@
 use nppf_controller::{Controller, Params};
 use num_complex::Complex64;
 
-use crate::config::{BedConfig, ControllerKind};
+use crate::config::{BedConfig, ControllerKind, PlantModel};
 use crate::error::TestbedError;
-use crate::plant::ZohPlant;
+use crate::plant::{ModalZoh, ZohPlant};
 use crate::rng::Rng;
 
 /// The controller (eq. 3: gain g1, filter frequency omega_f (rad/s), damping alpha, cubic
@@ -24,6 +24,8 @@ pub struct BedSummary {
     pub zeta: f64,
     pub sample_rate: f64,
     pub sensor_noise: f64,
+    /// Modes of the plant: 1 for the single-mode bed.
+    pub plant_modes: usize,
 }
 
 /// The longest run the bed records: 2e8 samples (5.6 hours at 10 kHz, 4.8 GB of signals).
@@ -91,6 +93,8 @@ impl Signals {
 pub struct TestBed {
     config: BedConfig,
     plant: ZohPlant,
+    /// The multi-mode plant, when configured (then `plant` is unused).
+    modal: Option<ModalZoh>,
     controller: Option<Controller>,
     /// The same controller with its cubic branch off (for the linear tests).
     linear_controller: Option<Controller>,
@@ -149,13 +153,52 @@ impl TestBed {
             }
         };
         let plant = ZohPlant::new(m1, config.inherent_damping(), k_t, 1.0 / fs);
+        let modal = match &c.plant {
+            PlantModel::SingleMode => None,
+            PlantModel::Modes(mp) => Some(Self::modal_plant(mp, c.g_neg, fs)?),
+        };
         Ok(Self {
             config,
             plant,
+            modal,
             controller,
             linear_controller,
             derivative_gain,
         })
+    }
+
+    /// Checks a multi-mode plant and discretises it: mode r's modal damping is
+    /// `2 zeta_r omega_r + g_neg input_r^2` ([`PlantModel`]).
+    fn modal_plant(
+        mp: &crate::config::ModalPlant,
+        g_neg: f64,
+        fs: f64,
+    ) -> Result<ModalZoh, TestbedError> {
+        if mp.modes.is_empty() {
+            return Err(TestbedError::OutOfRange {
+                field: "plant.modes".into(),
+                requirement: "at least one mode".into(),
+                value: 0.0,
+            });
+        }
+        let mut blocks = Vec::with_capacity(mp.modes.len());
+        for (r, m) in mp.modes.iter().enumerate() {
+            let field = |name: &str| format!("plant.modes[{r}].{name}");
+            let w = TestbedError::positive(&field("omega"), m.omega)?;
+            let z = TestbedError::check(&field("zeta"), m.zeta, "in [0, 1)", |z| {
+                (0.0..1.0).contains(&z)
+            })?;
+            let a = TestbedError::check(&field("input"), m.input, "finite", f64::is_finite)?;
+            let o = TestbedError::check(&field("output"), m.output, "finite", f64::is_finite)?;
+            blocks.push((w, 2.0 * z * w + g_neg * a * a, a, o));
+        }
+        let d = TestbedError::check(
+            "plant.residual_flexibility",
+            mp.residual_flexibility,
+            "finite",
+            f64::is_finite,
+        )?;
+        Ok(ModalZoh::new(&blocks, d, 1.0 / fs))
     }
 
     /// The test bed of Table 1 with the optimal controller of this kind.
@@ -169,10 +212,18 @@ impl TestBed {
     }
 
     /// The largest `|x / F_d|` of the linear loop ([`Self::linear_receptance`]) from 0.1 Hz
-    /// to half the loop rate (at most 100 Hz, the model being the beam's first mode), on a
-    /// 1 mHz grid (m/N).
+    /// to half the loop rate (at most 100 Hz for the single-mode bed, 1.5 times the
+    /// highest kept mode for a multi-mode plant), on a 1 mHz grid (m/N).
     pub fn peak_linear_receptance(&self) -> f64 {
-        let top = (0.5 * self.config.sample_rate).min(100.0);
+        let model_top = match &self.config.plant {
+            PlantModel::SingleMode => 100.0,
+            PlantModel::Modes(mp) => mp
+                .modes
+                .iter()
+                .map(|m| 1.5 * m.omega / std::f64::consts::TAU)
+                .fold(100.0, f64::max),
+        };
+        let top = (0.5 * self.config.sample_rate).min(model_top);
         let steps = ((top - 0.1) / 1e-3) as usize;
         (0..=steps)
             .map(|k| self.linear_receptance(0.1 + k as f64 * 1e-3).norm())
@@ -229,14 +280,25 @@ impl TestBed {
         options: RunOptions,
         progress: P,
     ) -> Result<Signals, TestbedError> {
-        let plant = self.plant;
-        self.run_with_plant(samples, disturbance, options, progress, |s, f| {
-            plant.step(s, f)
-        })
+        match &self.modal {
+            None => {
+                let plant = self.plant;
+                self.run_with_plant(samples, disturbance, options, progress, |s, f| {
+                    let mut st = [s[0], s[1]];
+                    plant.step(&mut st, f);
+                    s.copy_from_slice(&st);
+                })
+            }
+            Some(modal) => self.run_with_plant(samples, disturbance, options, progress, |s, f| {
+                modal.step(s, f)
+            }),
+        }
     }
 
     /// [`TestBed::run`] with the plant advanced over one sample by `plant_step(state,
-    /// held_force)` (the exact ZOH in production; DOP853 in a test).
+    /// held_force)` (the exact ZOH in production; DOP853 in a test). The state is
+    /// `(x, x')` for the single-mode bed, the modal `(q_r, q_r')` pairs otherwise, read by
+    /// [`ModalZoh::displacement`].
     fn run_with_plant<D, P, S>(
         &self,
         samples: usize,
@@ -248,7 +310,7 @@ impl TestBed {
     where
         D: FnMut(usize) -> f64,
         P: FnMut(f64),
-        S: FnMut(&mut [f64; 2], f64),
+        S: FnMut(&mut [f64], f64),
     {
         let c = &self.config;
         let fs = c.sample_rate;
@@ -268,12 +330,18 @@ impl TestBed {
         };
         let mut sensor = SensorModel::new(c);
         let mut out = Signals::with_capacity(fs, samples)?;
-        let mut s = [0.0f64; 2];
+        let modal = self.modal.as_ref();
+        let mut s = vec![0.0f64; modal.map_or(2, ModalZoh::states)];
+        let mut held = 0.0;
         let mut previous = None;
         let mut velocity = 0.0;
         let chunk = (samples / 1000).max(1);
         for n in 0..samples {
-            let measured = sensor.measure(s[0]);
+            let x = match modal {
+                None => s[0],
+                Some(m) => m.displacement(&s, held),
+            };
+            let measured = sensor.measure(x);
             let fd = if br.disturbance { disturbance(n) } else { 0.0 };
             let difference = (measured - previous.unwrap_or(measured)) * fs;
             previous = Some(measured);
@@ -287,8 +355,13 @@ impl TestBed {
             out.displacement.push(measured);
             out.control_force.push(control);
             plant_step(&mut s, force);
+            held = force;
             if n % chunk == 0 || n + 1 == samples {
-                if !(s[0].abs() <= c.max_displacement && s[1].is_finite()) {
+                let x = match modal {
+                    None => s[0],
+                    Some(m) => m.displacement(&s, held),
+                };
+                if !(x.abs() <= c.max_displacement && s.iter().all(|v| v.is_finite())) {
                     return Err(TestbedError::Unstable {
                         time: (n + 1) as f64 / fs,
                     });
@@ -335,6 +408,10 @@ impl TestBed {
             zeta: c.zeta,
             sample_rate: c.sample_rate,
             sensor_noise: c.sensor.noise_rms,
+            plant_modes: match &c.plant {
+                PlantModel::SingleMode => 1,
+                PlantModel::Modes(mp) => mp.modes.len(),
+            },
         }
     }
 
@@ -343,9 +420,35 @@ impl TestBed {
     /// `x / F_d = C / ((m1 s^2 + c s + k_t) C - g1)` (eq. 1-3), `c` the inherent damping
     /// less `g_neg` when that loop is on; `1 / (m1 s^2 + c s + k_t)` without control.
     /// In normalised form this is eq. (7) with the primary's damping added, over `k_t`.
+    ///
+    /// With a multi-mode plant ([`PlantModel::Modes`]) the open-loop receptance is
+    /// `H = sum_r o_r a_r / (s^2 + c_r s + omega_r^2) + d` (`c_r = 2 zeta_r omega_r +
+    /// g_neg a_r^2`, `d` the residual flexibility), and the two loops close on it:
+    /// `x / F_d = H / (1 - H (g_neg s + g1 / C))`.
     pub fn linear_receptance(&self, freq_hz: f64) -> Complex64 {
         let c = &self.config;
         let s = Complex64::new(0.0, std::f64::consts::TAU * freq_hz);
+        if let PlantModel::Modes(mp) = &c.plant {
+            let h = mp
+                .modes
+                .iter()
+                .map(|m| {
+                    let cr = 2.0 * m.zeta * m.omega + c.g_neg * m.input * m.input;
+                    m.output * m.input / (s * s + cr * s + m.omega * m.omega)
+                })
+                .sum::<Complex64>()
+                + mp.residual_flexibility;
+            let mut feedback = if c.branches.negative_damping {
+                c.g_neg * s
+            } else {
+                Complex64::new(0.0, 0.0)
+            };
+            if c.branches.control && c.controller.kind != ControllerKind::None {
+                let p = c.controller.params;
+                feedback += p.g1 / (s * s + 2.0 * p.alpha * p.omega_f * s + p.omega_f * p.omega_f);
+            }
+            return h / (1.0 - h * feedback);
+        }
         let damping = c.inherent_damping()
             - if c.branches.negative_damping {
                 c.g_neg

@@ -189,6 +189,53 @@ impl Default for Sensor {
     }
 }
 
+/// One mode of a multi-mode plant in mass-normalised modal coordinates:
+/// `q'' + (2 zeta omega + g_neg input^2) q' + omega^2 q = input F`, read by the sensor as
+/// `output q`. `input` and `output` are the mass-normalised shape's values at the actuator
+/// and the sensor (`b^T phi_r`, `c^T phi_r`; equal when collocated).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantMode {
+    /// Natural frequency omega_r (rad/s).
+    pub omega: f64,
+    /// Net modal damping ratio with the negative-damping loop on (see [`PlantModel`]).
+    pub zeta: f64,
+    /// `b^T phi_r` (1/sqrt(kg)).
+    pub input: f64,
+    /// `c^T phi_r` (1/sqrt(kg)).
+    pub output: f64,
+}
+
+/// The modes a multi-mode plant keeps and the quasi-static rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalPlant {
+    /// The kept modes, at least one.
+    pub modes: Vec<PlantMode>,
+    /// Residual flexibility `c^T K^-1 b - sum_kept output_r input_r / omega_r^2` (m/N) of
+    /// the modes left out, seen at the sensor as the quasi-static response to the held
+    /// force (the static correction of mode acceleration: Dickens, Nakagawa & Wittbrodt,
+    /// Computers & Structures 62, 1997); 0 for plain truncation.
+    pub residual_flexibility: f64,
+}
+
+/// The structure under the actuator.
+///
+/// The inherent (eddy-current) damping that the negative-damping loop cancels, `g_neg`, is
+/// a dashpot at the actuator; in modal coordinates only its diagonal `g_neg input_r^2` is
+/// kept, so that each mode stays its own exact 2-state block. With one mode this is
+/// exactly [`PlantModel::SingleMode`] (`input = output = 1 / sqrt(m1)`); with several,
+/// the loop's `g_neg x'` also couples the modes by `g_neg input_r output_s` (r != s),
+/// which shifts mode 1's damping by a relative `(g_neg input_1 input_2 / (omega_2^2 -
+/// omega_1^2))^2`-order amount (1e-4 for the test bed beam).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum PlantModel {
+    /// The beam's first mode, `m1 x'' + c x' + k_t x = F` (section 3, Table 1).
+    #[default]
+    SingleMode,
+    /// A multi-mode structure in modal coordinates; `m1`, `k_t` and `zeta` of
+    /// [`BedConfig`] are then only the tuning's (and the summary's) single-mode model.
+    Modes(ModalPlant),
+}
+
 /// The complete test bed of section 3 (Figure 7).
 ///
 /// The plant is the beam's first mode, `m1 x'' + c x' + k_t x = F` with the inherent
@@ -221,6 +268,8 @@ pub struct BedConfig {
     pub branches: Branches,
     /// A run stops with [`TestbedError::Unstable`] when `|x|` exceeds this (m).
     pub max_displacement: f64,
+    /// The plant: the first mode (default) or several modes.
+    pub plant: PlantModel,
 }
 
 impl BedConfig {
@@ -241,6 +290,7 @@ impl BedConfig {
             sensor: Sensor::default(),
             branches: Branches::default(),
             max_displacement: 0.1,
+            plant: PlantModel::SingleMode,
         })
     }
 

@@ -65,6 +65,9 @@ pub mod white_noise;
 
 pub use bed::BedSummary;
 pub use bed::{Signals, TestBed, MAX_SAMPLES, MIN_FORCE};
-pub use config::{BedConfig, BetaRule, Branches, ControllerConfig, ControllerKind, Tuning};
+pub use config::{
+    BedConfig, BetaRule, Branches, ControllerConfig, ControllerKind, ModalPlant, PlantMode,
+    PlantModel, Tuning,
+};
 pub use error::TestbedError;
 pub use peaks::{fine_grid, local_maxima, Peak};

@@ -46,6 +46,62 @@ impl ZohPlant {
     }
 }
 
+/// A structure in modal coordinates (the multi-mode bed): mode `r` is
+/// `q_r'' + c_r q_r' + omega_r^2 q_r = a_r F`, each its own exact ZOH block
+/// ([`ZohPlant`] with unit mass), and the sensor reads `x = sum_r o_r q_r + d F_prev`,
+/// `d` the residual (quasi-static) flexibility of the modes left out, seeing the force
+/// held over the sample that ends at the reading.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ModalZoh {
+    blocks: Vec<ZohPlant>,
+    input: Vec<f64>,
+    output: Vec<f64>,
+    residual: f64,
+}
+
+impl ModalZoh {
+    /// Modes `(omega_r, c_r, a_r, o_r)` (validated by the caller), residual flexibility
+    /// `d`, sample interval `dt`.
+    pub(crate) fn new(modes: &[(f64, f64, f64, f64)], residual: f64, dt: f64) -> Self {
+        Self {
+            blocks: modes
+                .iter()
+                .map(|&(w, c, _, _)| ZohPlant::new(1.0, c, w * w, dt))
+                .collect(),
+            input: modes.iter().map(|m| m.2).collect(),
+            output: modes.iter().map(|m| m.3).collect(),
+            residual,
+        }
+    }
+
+    /// Number of modal states (two per mode).
+    pub(crate) fn states(&self) -> usize {
+        2 * self.blocks.len()
+    }
+
+    /// The sensor's displacement `sum_r o_r q_r + d f_held`.
+    #[inline]
+    pub(crate) fn displacement(&self, s: &[f64], f_held: f64) -> f64 {
+        let modal: f64 = s
+            .chunks_exact(2)
+            .zip(&self.output)
+            .map(|(q, o)| o * q[0])
+            .sum();
+        modal + self.residual * f_held
+    }
+
+    /// One sample with the force `f` held on every mode.
+    #[inline]
+    pub(crate) fn step(&self, s: &mut [f64], f: f64) {
+        for ((q, b), a) in s.chunks_exact_mut(2).zip(&self.blocks).zip(&self.input) {
+            let mut st = [q[0], q[1]];
+            b.step(&mut st, a * f);
+            q[0] = st[0];
+            q[1] = st[1];
+        }
+    }
+}
+
 type M3 = [[f64; 3]; 3];
 
 fn mul3(a: &M3, b: &M3) -> M3 {
