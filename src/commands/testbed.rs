@@ -21,7 +21,8 @@ use nppf_testbed::sine::SineOptions;
 use nppf_testbed::sweep::SweepOptions;
 use nppf_testbed::white_noise::WhiteNoiseOptions;
 use nppf_testbed::{
-    BedConfig, BetaRule, ControllerKind, Peak, Signals, TestBed, Tuning, MAX_SAMPLES,
+    BedConfig, BetaRule, ControllerKind, ModalPlant, Peak, PlantMode, PlantModel, Signals,
+    TestBed, Tuning, MAX_SAMPLES,
 };
 use serde_json::{json, Value};
 
@@ -65,9 +66,55 @@ pub enum BetaRuleArg {
     Exact,
 }
 
+/// The structure under the actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// The beam's first mode, Table 1 (section 3).
+    SingleMode,
+    /// `builtin:testbed-beam` (nppf-structure): its first [`BEAM_MODES`] modes
+    /// (8.58, 61.9, 183.7 Hz, ...) with the static correction of the rest, the controller
+    /// tuned on Table 1, which its mode 1 reproduces.
+    Beam,
+}
+
+/// How many modes of `builtin:testbed-beam` the `--model beam` bed keeps (the rest enter
+/// as a residual flexibility). Five modes reach about 1 kHz, ten times the noise and
+/// sweep bands and well above the controller's 8.6 Hz filter.
+pub const BEAM_MODES: usize = 5;
+
+/// The first [`BEAM_MODES`] modes of `builtin:testbed-beam` as the bed's modal plant:
+/// frequency, damping ratio, the mass-normalised shape at the actuator and at the sensor,
+/// and the residual flexibility `c^T K^-1 b - sum_kept (c^T phi_r)(b^T phi_r) / omega_r^2`.
+pub fn beam_plant() -> Result<ModalPlant> {
+    let st = nppf_structure::testbed::testbed_beam().context("--model beam")?;
+    let kept = BEAM_MODES.min(st.modes.len());
+    let modes: Vec<PlantMode> = (0..kept)
+        .map(|r| PlantMode {
+            omega: st.modes.omega[r],
+            zeta: st.modes.damping_ratio(r, &st.damping),
+            input: st.at_actuator(r).participation,
+            output: st.at_sensor(r).participation,
+        })
+        .collect();
+    let flexibility = st
+        .static_flexibility()
+        .ok_or_else(|| anyhow!("--model beam: the beam's stiffness is singular"))?;
+    let kept_flexibility: f64 = modes
+        .iter()
+        .map(|m| m.input * m.output / (m.omega * m.omega))
+        .sum();
+    Ok(ModalPlant {
+        modes,
+        residual_flexibility: flexibility - kept_flexibility,
+    })
+}
+
 /// The bed and its controller, shared by the three tests.
 #[derive(Args, Debug)]
 pub struct BedArgs {
+    /// The plant: Table 1's single mode, or the multi-mode test bed beam.
+    #[arg(long, value_enum, default_value = "single-mode")]
+    pub model: ModelArg,
     /// Compensator closing the loop.
     #[arg(long, value_enum, default_value = "nppf")]
     pub controller: ControllerArg,
@@ -388,6 +435,12 @@ impl BedArgs {
         let fs = check("--sample-rate", self.sample_rate, "at least 100 Hz", |v| {
             v >= 100.0
         })?;
+        if self.model == ModelArg::Beam && self.config.is_some() {
+            bail!(
+                "--config: not with --model beam (the beam is fitted to Table 1, whose design \
+                 tunes its controller)"
+            );
+        }
         let setup = match &self.config {
             Some(path) => nppf_ppf::config::load(path).map_err(|e| anyhow!("--config: {e}"))?,
             None => Setup::table1(),
@@ -416,6 +469,9 @@ impl BedArgs {
         })?;
         config.sample_rate = fs;
         config.sensor.noise_rms = noise;
+        if self.model == ModelArg::Beam {
+            config.plant = PlantModel::Modes(beam_plant()?);
+        }
         TestBed::new(config).context("test bed")
     }
 }
@@ -434,7 +490,17 @@ fn with_progress<T, E>(
 /// The controller and loop rate, for the JSON summary ([`TestBed::summary`]).
 fn bed_json(bed: &TestBed) -> Value {
     // A struct of numbers and a name: its conversion cannot fail.
-    serde_json::to_value(bed.summary()).unwrap_or(Value::Null)
+    let mut v = serde_json::to_value(bed.summary()).unwrap_or(Value::Null);
+    let (model, hz): (&str, Vec<f64>) = match &bed.config().plant {
+        PlantModel::SingleMode => ("single-mode", vec![bed.config().omega_1()]),
+        PlantModel::Modes(mp) => ("beam", mp.modes.iter().map(|m| m.omega).collect()),
+    };
+    v["model"] = json!(model);
+    v["mode_frequencies_hz"] = json!(hz
+        .iter()
+        .map(|w| w / std::f64::consts::TAU)
+        .collect::<Vec<_>>());
+    v
 }
 
 /// Prints the JSON object, or the text lines.
