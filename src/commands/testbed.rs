@@ -21,8 +21,8 @@ use nppf_testbed::sine::SineOptions;
 use nppf_testbed::sweep::SweepOptions;
 use nppf_testbed::white_noise::WhiteNoiseOptions;
 use nppf_testbed::{
-    BedConfig, BetaRule, ControllerKind, ModalPlant, Peak, PlantMode, PlantModel, Signals,
-    TestBed, Tuning, MAX_SAMPLES,
+    BedConfig, BetaRule, ControllerKind, ModalPlant, Peak, PlantMode, PlantModel, Signals, TestBed,
+    Tuning, MAX_SAMPLES,
 };
 use serde_json::{json, Value};
 
