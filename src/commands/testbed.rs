@@ -6,6 +6,9 @@
 //! - `sweep`: a linear sine sweep, `x / F_d` and its envelope (Figures 10-13(b));
 //! - `sine`: fixed-frequency excitation, the time series (Figure 13(c)).
 //!
+//! `--model beam` replaces the single mode by the first [`BEAM_MODES`] modes of
+//! `builtin:testbed-beam` ([`beam_plant`]).
+//!
 //! Each writes its signals and derived curve as CSV (`--out`), draws them (`--plot`) and
 //! prints a summary (`--json` for one JSON object). Frequencies are in Hz, displacements
 //! in m, forces in N, receptances in m/N.
@@ -71,9 +74,9 @@ pub enum BetaRuleArg {
 pub enum ModelArg {
     /// The beam's first mode, Table 1 (section 3).
     SingleMode,
-    /// `builtin:testbed-beam` (nppf-structure): its first [`BEAM_MODES`] modes
-    /// (8.58, 61.9, 183.7 Hz, ...) with the static correction of the rest, the controller
-    /// tuned on Table 1, which its mode 1 reproduces.
+    /// `builtin:testbed-beam`: its first 5 modes (8.58, 61.9, 183.7, 372.7, 629.8 Hz)
+    /// with the static correction of the rest; the controller tuned on Table 1, which
+    /// its mode 1 reproduces.
     Beam,
 }
 

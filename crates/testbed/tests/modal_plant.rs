@@ -151,3 +151,71 @@ fn bad_modal_data_is_an_error_naming_the_field() {
         assert!(e.contains(field), "{field}: {e}");
     }
 }
+
+#[test]
+fn closed_loop_on_three_modes_follows_the_sampled_loop() {
+    // LPPF, negative damping and the (negligible) cubic spring on, 1 % modes: the
+    // continuous loop closed on the modal model, computed here: the inherent damping
+    // `2 zeta omega + g_neg a^2` per mode, `H = sum o a / (s^2 + c_r s + omega^2) + d`,
+    // `x / F_d = H / (1 - H (g_neg s + g1 / C))`, `C = s^2 + 2 alpha omega_f s + omega_f^2`.
+    // The discrete loop differs from that by terms of order `omega T` (0.1 % at 3 Hz,
+    // 6.5 % at mode 2, where the sample delay of the large negative-damping loop acts on
+    // a 1 % mode); with the hold and the backward difference put in, the rest (the
+    // prewarped Tustin filter against `C`) is below 2e-6 (measured).
+    let mut c = BedConfig::table1(&Tuning::optimal(ControllerKind::Lppf)).unwrap();
+    let mut mp = three_modes();
+    for m in &mut mp.modes {
+        m.zeta = 0.01;
+    }
+    // Collocated, as the beam.
+    for m in &mut mp.modes {
+        m.output = m.input;
+    }
+    mp.modes[0].input = 1.0 / c.m1.sqrt();
+    mp.modes[0].output = mp.modes[0].input;
+    c.plant = PlantModel::Modes(mp.clone());
+    let p = c.controller.params;
+    let g_neg = c.g_neg;
+    let bed = TestBed::new(c).unwrap();
+    let fs = bed.config().sample_rate;
+    let dt = 1.0 / fs;
+    let force = 1e-5;
+    for hz in [3.0, 7.0, 8.6, 11.0, 30.0, 62.0] {
+        // Whole periods in the 5 s record.
+        let (settle, record) = ((20.0 * fs) as usize, (5.0 * fs) as usize);
+        let x = bed
+            .simulate(settle + record, sine(force, hz, fs), |_| {})
+            .unwrap()
+            .displacement;
+        let w = TAU * hz;
+        let sum: Complex64 = (settle..settle + record)
+            .map(|n| x[n] * Complex64::from_polar(1.0, -w * n as f64 * dt))
+            .sum();
+        let measured = Complex64::new(0.0, 2.0) * sum / (record as f64 * force);
+        let s = Complex64::new(0.0, w);
+        let h: Complex64 = mp
+            .modes
+            .iter()
+            .map(|m| {
+                let cr = 2.0 * m.zeta * m.omega + g_neg * m.input * m.input;
+                m.output * m.input / (s * s + cr * s + m.omega * m.omega)
+            })
+            .sum::<Complex64>()
+            + mp.residual_flexibility;
+        let filter = s * s + 2.0 * p.alpha * p.omega_f * s + p.omega_f * p.omega_f;
+        let expected = h / (1.0 - h * (g_neg * s + p.g1 / filter));
+        // The same loop with the sampling's two leading effects: the plant seen through
+        // the hold (half a sample, sinc; the residual a whole sample) and the backward
+        // difference `(1 - z^-1) fs` for `s` in the negative-damping loop.
+        let half = 0.5 * w * dt;
+        let z_inv = (-s * dt).exp();
+        let held: Complex64 = h - mp.residual_flexibility;
+        let h_d =
+            held * (half.sin() / half) * (-s * 0.5 * dt).exp() + mp.residual_flexibility * z_inv;
+        let sampled = h_d / (1.0 - h_d * (g_neg * (1.0 - z_inv) * fs + p.g1 / filter));
+        assert!(
+            (measured - sampled).norm() < 1e-5 * sampled.norm(),
+            "{hz} Hz: {measured} vs {sampled}"
+        );
+    }
+}
