@@ -214,8 +214,9 @@ fn closed_loop_on_three_modes_follows_the_sampled_loop() {
             held * (half.sin() / half) * (-s * 0.5 * dt).exp() + mp.residual_flexibility * z_inv;
         let sampled = h_d / (1.0 - h_d * (g_neg * (1.0 - z_inv) * fs + p.g1 / filter));
         assert!(
-            (measured - sampled).norm() < 1e-5 * sampled.norm(),
-            "{hz} Hz: {measured} vs {sampled}"
+            (measured - sampled).norm() < 1e-5 * sampled.norm()
+                && (measured - expected).norm() < 0.1 * expected.norm(),
+            "{hz} Hz: {measured} vs {sampled} (sampled), {expected} (continuous)"
         );
     }
 }
