@@ -224,8 +224,8 @@ pub struct ModalPlant {
 /// kept, so that each mode stays its own exact 2-state block. With one mode this is
 /// exactly [`PlantModel::SingleMode`] (`input = output = 1 / sqrt(m1)`); with several,
 /// the loop's `g_neg x'` also couples the modes by `g_neg input_r output_s` (r != s),
-/// which shifts mode 1's damping by a relative `(g_neg input_1 input_2 / (omega_2^2 -
-/// omega_1^2))^2`-order amount (1e-4 for the test bed beam).
+/// a second-order effect on each mode when the modes are well separated (the test bed
+/// beam's sweep envelope at 16.5 mN is within 0.5 % of the single-mode bed's).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum PlantModel {
     /// The beam's first mode, `m1 x'' + c x' + k_t x = F` (section 3, Table 1).
