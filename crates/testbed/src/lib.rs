@@ -23,6 +23,11 @@
 //!   through the actuator is held over a sample, so it is discretised *exactly* (zero-order
 //!   hold, matrix exponential computed once): four multiply-adds per sample, exact to
 //!   rounding; a test checks it against DOP853 across the whole nonlinear loop (1e-9).
+//! - **Several modes** ([`PlantModel::Modes`]): a structure in mass-normalised modal
+//!   coordinates, each mode its own exact ZOH block, the force entering mode r with the
+//!   shape's value at the actuator, the sensor reading the sum plus a residual
+//!   flexibility; with one mode it is the plant above (tested to 1e-12). The CLI builds
+//!   it from `builtin:testbed-beam` (`nppf testbed ... --model beam`).
 //! - **Loop timing**: at `t_n` the sensor reads `x(t_n)` (plus optional Gaussian noise,
 //!   then an optional ADC), the command is computed and held on `[t_n, t_{n+1})`: no
 //!   computation delay beyond the hold itself.
