@@ -134,7 +134,8 @@ fn slow_sine_at_low_level_follows_the_modal_receptance() {
 #[test]
 fn bad_modal_data_is_an_error_naming_the_field() {
     let base = BedConfig::table1(&Tuning::default()).unwrap();
-    let cases: [(&str, fn(&mut ModalPlant)); 4] = [
+    type Spoil = fn(&mut ModalPlant);
+    let cases: [(&str, Spoil); 4] = [
         ("plant.modes", |p| p.modes.clear()),
         ("plant.modes[1].omega", |p| p.modes[1].omega = -1.0),
         ("plant.modes[2].zeta", |p| p.modes[2].zeta = 1.5),
