@@ -562,6 +562,55 @@ pub struct IsolaSummary {
     pub closed: bool,
 }
 
+impl ResponseSummary {
+    /// The summary of the prediction `p` against no control's `none`, in SI units
+    /// (`m_per_n` per unit of normalised `|y1|`, `hz` per unit of Ω).
+    pub fn of(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) -> Self {
+        let controlled = p.control != Control::None;
+        ResponseSummary {
+            beta: (p.control == Control::Nppf).then_some(p.params.beta),
+            max_receptance_m_per_n: p.from_rest.amplitude * m_per_n,
+            max_frequency_hz: p.from_rest.omega * hz,
+            at_range_end: p.at_range_end,
+            peak_reduction_db: controlled
+                .then(|| reduction_db(none.from_rest.amplitude, p.from_rest.amplitude)),
+            worst_receptance_m_per_n: p.worst.amplitude * m_per_n,
+            worst_frequency_hz: p.worst.omega * hz,
+            worst_reduction_db: controlled
+                .then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
+            equal_peaks: p.equal_peaks(),
+            peaks: p
+                .peaks
+                .iter()
+                .map(|pk| PointSummary {
+                    frequency_hz: pk.omega * hz,
+                    receptance_m_per_n: pk.amplitude * m_per_n,
+                })
+                .collect(),
+            bifurcations: p
+                .main
+                .bifurcations
+                .iter()
+                .map(|b| BifurcationSummary {
+                    kind: b.kind.name(),
+                    frequency_hz: b.omega * hz,
+                })
+                .collect(),
+            isolas: p
+                .detached
+                .iter()
+                .map(|d| IsolaSummary {
+                    frequency_range_hz: [d.omega_range[0] * hz, d.omega_range[1] * hz],
+                    max_stable_receptance_m_per_n: d.max_stable.map(|m| m.amplitude * m_per_n),
+                    max_stable_frequency_hz: d.max_stable.map(|m| m.omega * hz),
+                    stable: d.max_stable.is_some(),
+                    closed: d.closed,
+                })
+                .collect(),
+        }
+    }
+}
+
 impl Performance {
     /// `1 / k_t` (m/N per unit of normalised `|y1|`) and `ω1 / 2π` (Hz per unit of Ω).
     pub fn scales(&self) -> (f64, f64) {
@@ -590,50 +639,8 @@ impl Performance {
             .as_ref()
             .expect("a design from a setup has a plant");
         let k_t = self.setup.plant.k_t();
-        let response = |p: &Prediction, none: &Prediction| {
-            let controlled = p.control != Control::None;
-            ResponseSummary {
-                beta: (p.control == Control::Nppf).then_some(p.params.beta),
-                max_receptance_m_per_n: p.from_rest.amplitude * m_per_n,
-                max_frequency_hz: p.from_rest.omega * hz,
-                at_range_end: p.at_range_end,
-                peak_reduction_db: controlled
-                    .then(|| reduction_db(none.from_rest.amplitude, p.from_rest.amplitude)),
-                worst_receptance_m_per_n: p.worst.amplitude * m_per_n,
-                worst_frequency_hz: p.worst.omega * hz,
-                worst_reduction_db: controlled
-                    .then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
-                equal_peaks: p.equal_peaks(),
-                peaks: p
-                    .peaks
-                    .iter()
-                    .map(|pk| PointSummary {
-                        frequency_hz: pk.omega * hz,
-                        receptance_m_per_n: pk.amplitude * m_per_n,
-                    })
-                    .collect(),
-                bifurcations: p
-                    .main
-                    .bifurcations
-                    .iter()
-                    .map(|b| BifurcationSummary {
-                        kind: b.kind.name(),
-                        frequency_hz: b.omega * hz,
-                    })
-                    .collect(),
-                isolas: p
-                    .detached
-                    .iter()
-                    .map(|d| IsolaSummary {
-                        frequency_range_hz: [d.omega_range[0] * hz, d.omega_range[1] * hz],
-                        max_stable_receptance_m_per_n: d.max_stable.map(|m| m.amplitude * m_per_n),
-                        max_stable_frequency_hz: d.max_stable.map(|m| m.omega * hz),
-                        stable: d.max_stable.is_some(),
-                        closed: d.closed,
-                    })
-                    .collect(),
-            }
-        };
+        let response =
+            |p: &Prediction, none: &Prediction| ResponseSummary::of(p, none, m_per_n, hz);
         Summary {
             lppf: LppfSummary {
                 g: n.g,

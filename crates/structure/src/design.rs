@@ -35,9 +35,9 @@ use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::one_term::{all_solutions, to_coefficients};
 use nppf_ppf::performance::{
-    equal_peaks, predict, reduction_db, BetaRule, BifurcationSummary, Detached, Extremum,
-    IsolaSummary, LevelSummary, LppfSummary, MinimaxSummary, NppfSummary, Performance,
-    PointSummary, Prediction, PredictionOptions, ResponseSummary, Summary,
+    equal_peaks, predict, reduction_db, BetaRule, Detached, Extremum, LevelSummary, LppfSummary,
+    MinimaxSummary, NppfSummary, Performance, PointSummary, Prediction, PredictionOptions,
+    ResponseSummary, Summary,
 };
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
@@ -357,53 +357,6 @@ fn predict_on_structure(
     })
 }
 
-/// The summary of one prediction, as `nppf design` reports it.
-fn response_summary(p: &Prediction, none: &Prediction, m_per_n: f64, hz: f64) -> ResponseSummary {
-    let controlled = p.control != Control::None;
-    let peaks: Vec<f64> = p.peaks.iter().map(|pk| pk.amplitude).collect();
-    ResponseSummary {
-        beta: (p.control == Control::Nppf).then_some(p.params.beta),
-        max_receptance_m_per_n: p.from_rest.amplitude * m_per_n,
-        max_frequency_hz: p.from_rest.omega * hz,
-        at_range_end: p.at_range_end,
-        peak_reduction_db: controlled
-            .then(|| reduction_db(none.from_rest.amplitude, p.from_rest.amplitude)),
-        worst_receptance_m_per_n: p.worst.amplitude * m_per_n,
-        worst_frequency_hz: p.worst.omega * hz,
-        worst_reduction_db: controlled
-            .then(|| reduction_db(none.worst.amplitude, p.worst.amplitude)),
-        equal_peaks: equal_peaks(&peaks, p.worst.amplitude),
-        peaks: p
-            .peaks
-            .iter()
-            .map(|pk| PointSummary {
-                frequency_hz: pk.omega * hz,
-                receptance_m_per_n: pk.amplitude * m_per_n,
-            })
-            .collect(),
-        bifurcations: p
-            .main
-            .bifurcations
-            .iter()
-            .map(|b| BifurcationSummary {
-                kind: b.kind.name(),
-                frequency_hz: b.omega * hz,
-            })
-            .collect(),
-        isolas: p
-            .detached
-            .iter()
-            .map(|d| IsolaSummary {
-                frequency_range_hz: [d.omega_range[0] * hz, d.omega_range[1] * hz],
-                max_stable_receptance_m_per_n: d.max_stable.map(|m| m.amplitude * m_per_n),
-                max_stable_frequency_hz: d.max_stable.map(|m| m.omega * hz),
-                stable: d.max_stable.is_some(),
-                closed: d.closed,
-            })
-            .collect(),
-    }
-}
-
 /// The design of `structure` for `options.mode` and its check on the whole structure
 /// (module docs). `progress` sees the fraction done.
 pub fn design_structure(
@@ -711,9 +664,9 @@ pub fn design_structure_with(
             .map(|l| LevelSummary {
                 force_n: l.force,
                 delta: l.delta,
-                none: response_summary(&l.none, &l.none, m_per_n, hz),
-                lppf: response_summary(&l.lppf, &l.none, m_per_n, hz),
-                nppf: response_summary(&l.nppf, &l.none, m_per_n, hz),
+                none: ResponseSummary::of(&l.none, &l.none, m_per_n, hz),
+                lppf: ResponseSummary::of(&l.lppf, &l.none, m_per_n, hz),
+                nppf: ResponseSummary::of(&l.nppf, &l.none, m_per_n, hz),
             })
             .collect(),
         closed_loop_stable: closed.stable,
