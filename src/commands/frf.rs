@@ -12,7 +12,7 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nppf_engine::continuation::{ContinuationOptions, Termination};
 use nppf_engine::deflation::IsolaSearchOptions;
-use nppf_engine::frf::{frequency_response_with, peaks, FrequencyResponse, FrfOptions};
+use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{amplitude_h1, max_abs, HbOptions};
 use nppf_engine::isola::DetachedKind;
 use nppf_engine::stability::StabilityMethod;
@@ -72,16 +72,18 @@ pub struct FrfArgs {
     /// Also draw the response to this file (.svg or .png).
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
-    /// Stability of every point (full balance): hill (the paper's Hill method) or
-    /// monodromy (the monodromy matrix integrated along the orbit: the same answers,
-    /// cheaper for a few DOFs). Not with --all or the condensed solver, which use Hill's.
-    #[arg(long, value_enum, default_value = "hill")]
+    /// Stability of every point: monodromy (the monodromy matrix integrated along the
+    /// orbit), hill (the paper's Hill method: the same answers, dearer), or auto: monodromy
+    /// unless the system has a hysteretic (jenkins) element. With the condensed solver, on
+    /// its Craig-Bampton model.
+    #[arg(long, value_enum, default_value = "auto")]
     pub stability: Stability,
 }
 
 /// `--stability`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Stability {
+    Auto,
     Hill,
     Monodromy,
 }
@@ -89,6 +91,7 @@ pub enum Stability {
 impl From<Stability> for StabilityMethod {
     fn from(s: Stability) -> Self {
         match s {
+            Stability::Auto => StabilityMethod::Auto,
             Stability::Hill => StabilityMethod::Hill,
             Stability::Monodromy => StabilityMethod::Monodromy,
         }
@@ -105,7 +108,7 @@ pub struct Problem {
     pub description: Value,
     /// AFT samples per period (the file's `analysis.time_samples`), else the default.
     pub time_samples: Option<usize>,
-    /// How the main branch's stability is computed (Hill's method unless changed).
+    /// How the stability is computed (monodromy where it applies, unless changed).
     pub stability: StabilityMethod,
 }
 
@@ -160,13 +163,14 @@ impl Problem {
             output_dof,
             description,
             time_samples,
-            stability: StabilityMethod::Hill,
+            stability: StabilityMethod::default(),
         })
     }
 
     pub fn frf_options(&self, max_step: f64) -> Result<FrfOptions> {
         let mut options = Self::options(self.harmonics, self.omega, max_step)?;
         options.hb.time_samples = self.time_samples;
+        options.stability = self.stability;
         Ok(options)
     }
 
@@ -193,6 +197,7 @@ impl Problem {
                 ..defaults
             },
             skip_stability: false,
+            ..Default::default()
         })
     }
 }
@@ -297,7 +302,7 @@ pub fn compute(
     isolas: Option<IsolaSearch>,
 ) -> Result<Vec<Computed>> {
     let mut progress = Progress::spinner("continuation");
-    let response = frequency_response_with(&problem.system, options, problem.stability, |p| {
+    let response = frequency_response(&problem.system, options, |p| {
         progress.set_message(format!("Omega = {}", num(p.omega)))
     })
     .map_err(engine_error)?;
@@ -408,6 +413,7 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
             "isola": c.kind == BranchKind::Isola,
             "complete": c.complete(),
             "termination": c.termination(),
+            "stability_method": (!r.floquet.is_empty()).then(|| r.stability.name()),
             "points": points,
         })
     };
@@ -665,9 +671,6 @@ pub fn run(args: &FrfArgs) -> Result<()> {
         args.omega.as_deref(),
         args.output_dof,
     )?;
-    if args.stability == Stability::Monodromy && args.all {
-        bail!("--stability monodromy: not with --all (the searches for detached branches use Hill's method)");
-    }
     problem.stability = args.stability.into();
     // The options are checked before the outputs, as they always were.
     problem.frf_options(args.max_step)?;

@@ -86,9 +86,6 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
     if args.all {
         bail!("--all: the isola search needs the full balance (--solver full)");
     }
-    if args.stability != super::frf::Stability::Hill {
-        bail!("--stability monodromy: the condensed solver's stability is the reduced Hill method (use --solver full)");
-    }
     let omega_flag = args
         .omega
         .as_deref()
@@ -109,13 +106,14 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
     }
     let mut options = Problem::options(harmonics, omega, args.max_step)?;
     options.hb.time_samples = loaded.analysis.time_samples;
+    options.stability = args.stability.into();
     let mut progress = Progress::spinner("continuation (condensed)");
     let response =
         condensed::frequency_response_observed(sys, &options, ReducedOptions::default(), |e| {
             progress.set_message(match e {
                 Event::Point(i, p) => format!("point {}, Omega = {}", i + 1, num(p.omega)),
                 Event::Stability { done, total } => {
-                    format!("stability (reduced Hill): point {done} of {total}")
+                    format!("stability (reduced model): point {done} of {total}")
                 }
                 Event::Bifurcations => "locating bifurcations".into(),
             })
@@ -325,9 +323,14 @@ impl Output {
             ),
             None => (vec![], vec![]),
         };
+        let stability = match self.response.stability.as_ref().map(|s| &s.method) {
+            Some(StabilityMethod::Reduced { floquet, .. }) => *floquet,
+            _ => nppf_engine::stability::StabilityMethod::Hill,
+        };
         let response = nppf_engine::frf::FrequencyResponse {
             harmonics: h,
             branch,
+            stability,
             floquet,
             bifurcations,
         };
@@ -344,12 +347,13 @@ impl Output {
             None => Value::Null,
             Some(s) => match &s.method {
                 StabilityMethod::Reduced {
+                    floquet,
                     modes,
                     cutoff,
                     check_modes,
                     check_cutoff,
                 } => json!({
-                    "method": "hill_craig_bampton",
+                    "method": format!("{}_craig_bampton", floquet.name()),
                     "fixed_interface_modes": modes,
                     "cutoff": cutoff,
                     "check_modes": check_modes,

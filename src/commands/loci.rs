@@ -276,6 +276,7 @@ fn run_to(args: &LociArgs, sink: Option<&mut Option<serde_json::Value>>) -> Resu
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let name = parameter.name();
     let mut progress = Progress::spinner("loci");
@@ -597,6 +598,7 @@ fn run_system(
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let response = nppf_engine::frf::frequency_response(sys, &options, |_| {})?;
     let seeds: Vec<Seed> = response

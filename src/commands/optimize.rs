@@ -197,6 +197,7 @@ fn run_to(args: &OptimizeArgs, sink: Option<&mut Option<serde_json::Value>>) -> 
             ..Default::default()
         },
         skip_stability: true,
+        ..Default::default()
     };
     let g = args.g;
     let p = Normalised {

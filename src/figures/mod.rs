@@ -338,6 +338,7 @@ pub fn options(omega: [f64; 2]) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 

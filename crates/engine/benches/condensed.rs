@@ -9,7 +9,8 @@ use nppf_engine::condensed::CondensedBalance;
 use nppf_engine::continuation::Balance;
 use nppf_engine::hb::HbOptions;
 use nppf_engine::sparse::{SparseMatrix, SparseSystem};
-use nppf_engine::stability::reduced::{CraigBampton, ReducedHill};
+use nppf_engine::stability::reduced::{CraigBampton, ReducedStability};
+use nppf_engine::stability::StabilityMethod;
 use nppf_engine::system::NonlinearElement;
 use std::hint::black_box;
 
@@ -65,10 +66,12 @@ fn bench(c: &mut Criterion) {
             b.iter(|| CraigBampton::new(black_box(&sys), cutoff).unwrap())
         });
         let model = CraigBampton::new(&sys, cutoff).unwrap();
-        let mut hill = ReducedHill::new(&model, HbOptions::default()).unwrap();
-        c.bench_function(&format!("reduced_hill_point_n{n}"), |b| {
-            b.iter(|| hill.floquet(&mut cb, black_box(&x), omega).unwrap())
-        });
+        for method in [StabilityMethod::Hill, StabilityMethod::Monodromy] {
+            let mut on_model = ReducedStability::new(&model, HbOptions::default(), method).unwrap();
+            c.bench_function(&format!("reduced_{}_point_n{n}", method.name()), |b| {
+                b.iter(|| on_model.floquet(&mut cb, black_box(&x), omega).unwrap())
+            });
+        }
     }
 }
 

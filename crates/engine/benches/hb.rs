@@ -22,6 +22,7 @@ fn options(skip_stability: bool) -> FrfOptions {
             ..Default::default()
         },
         skip_stability,
+        ..Default::default()
     }
 }
 

@@ -26,6 +26,7 @@ fn bench(c: &mut Criterion) {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let r = frequency_response(&sys, &options, |_| {}).unwrap();
     let first = |kind| {

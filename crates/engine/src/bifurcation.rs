@@ -25,8 +25,7 @@
 use num_complex::Complex;
 
 use crate::continuation::{Balance, BranchPoint, Corrector};
-use crate::hb::HarmonicBalance;
-use crate::stability::{hill, Floquet, STABILITY_TOLERANCE};
+use crate::stability::{Floquet, STABILITY_TOLERANCE};
 use crate::EngineError;
 
 /// Kind of a bifurcation of periodic solutions.
@@ -112,21 +111,7 @@ enum Test {
 
 /// Finds every fold and every change of stability by a complex pair or a multiplier −1
 /// between consecutive points of a branch (`floquet[i]` belongs to `points[i]`), and
-/// locates each, with Hill's method on the full balance.
-pub fn detect_and_locate(
-    corrector: &mut Corrector<'_, '_>,
-    points: &[BranchPoint],
-    floquet: &[Floquet],
-) -> Vec<Bifurcation> {
-    detect_and_locate_with(
-        corrector,
-        points,
-        floquet,
-        |hb: &mut HarmonicBalance<'_>, x, omega| hill(hb, x, omega),
-    )
-}
-
-/// [`detect_and_locate`] for any [`Balance`], with `stability(balance, x, Ω)` the Floquet
+/// locates each, for any [`Balance`], with `stability(balance, x, Ω)` the Floquet
 /// data of a solution of it (as `floquet` was computed).
 pub fn detect_and_locate_with<B: Balance>(
     corrector: &mut Corrector<'_, '_, B>,

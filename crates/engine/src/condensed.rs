@@ -27,15 +27,15 @@ use faer::{Conj, MatMut};
 use nalgebra::DMatrix;
 use num_complex::Complex;
 
-use crate::bifurcation::{detect_and_locate, detect_and_locate_with, Bifurcation};
+use crate::bifurcation::{detect_and_locate_with, Bifurcation};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
 use crate::frf::{refine_peaks, FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
-use crate::stability::reduced::{CraigBampton, ReducedHill, ReducedOptions, CHECK_EVERY};
-use crate::stability::{hill, Floquet};
+use crate::stability::reduced::{CraigBampton, ReducedOptions, ReducedStability, CHECK_EVERY};
+use crate::stability::{hill, Floquet, StabilityMethod as FloquetMethod};
 use crate::EngineError;
 
 type C64 = Complex<f64>;
@@ -560,8 +560,10 @@ impl Balance for CondensedBalance<'_> {
 /// How the stability of a condensed response was computed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StabilityMethod {
-    /// Hill's method on a Craig-Bampton model ([`crate::stability::reduced`]).
+    /// A Craig-Bampton model ([`crate::stability::reduced`]).
     Reduced {
+        /// Hill's method (the default) or the monodromy matrix on the model.
+        floquet: FloquetMethod,
         /// Fixed-interface modes kept, and the cut-off frequency.
         modes: usize,
         cutoff: f64,
@@ -632,8 +634,9 @@ pub enum Event<'p> {
 }
 
 /// The frequency response of `system` by the condensed balance and pseudo-arclength
-/// continuation; unless `options.skip_stability`, Hill stability on a Craig-Bampton model
-/// ([`crate::stability::reduced`], default cut-offs) and located bifurcations.
+/// continuation; unless `options.skip_stability`, stability (by `options.stability`) on a
+/// Craig-Bampton model ([`crate::stability::reduced`], default cut-offs) and located
+/// bifurcations.
 pub fn frequency_response(
     system: &SparseSystem,
     options: &FrfOptions,
@@ -681,7 +684,7 @@ pub fn frequency_response_observed(
     })
 }
 
-/// Hill stability on two Craig-Bampton models (the model and the check model of the error
+/// Stability on two Craig-Bampton models (the model and the check model of the error
 /// estimate) along a condensed branch, and the bifurcations located with each.
 fn reduced_stability(
     balance: &mut CondensedBalance<'_>,
@@ -705,12 +708,19 @@ fn reduced_stability(
         * (options.hb.harmonics + 1) as f64;
     let fine = CraigBampton::new(system, reduced.safety * top)?;
     let coarse = CraigBampton::new(system, reduced.check_safety * top)?;
-    let mut hill_fine = ReducedHill::new(&fine, options.hb)?;
-    let mut hill_coarse = ReducedHill::new(&coarse, options.hb)?;
+    // Auto is Hill's method here: corrected, the model is exact at λ = 0 (the balance's
+    // folds are its own) with errors of about 1e-5 of Ω on issue 13's rod; the model's
+    // monodromy carries the whole modal truncation (about 1e-3 of Ω there).
+    let method = match options.stability {
+        FloquetMethod::Auto => FloquetMethod::Hill,
+        other => other,
+    };
+    let mut on_fine = ReducedStability::new(&fine, options.hb, method)?;
+    let mut on_coarse = ReducedStability::new(&coarse, options.hb, method)?;
     let total = branch.points.len();
     let mut floquet = Vec::with_capacity(total);
     for (i, p) in branch.points.iter().enumerate() {
-        floquet.push(hill_fine.floquet(balance, &p.x, p.omega)?);
+        floquet.push(on_fine.floquet(balance, &p.x, p.omega)?);
         observe(Event::Stability { done: i + 1, total });
     }
     // The check model at every CHECK_EVERY-th point and on both sides of every change.
@@ -726,7 +736,7 @@ fn reduced_stability(
         .enumerate()
         .filter(|(i, _)| checked_at(*i))
     {
-        let c = hill_coarse.floquet(balance, &p.x, p.omega)?;
+        let c = on_coarse.floquet(balance, &p.x, p.omega)?;
         let f = &floquet[i];
         exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / p.omega);
         flag_disagreements += usize::from(f.stable != c.stable);
@@ -735,7 +745,7 @@ fn reduced_stability(
     let mut corrector = Corrector::new(&mut *balance, continuation)?;
     let bifurcations =
         detect_and_locate_with(&mut corrector, &branch.points, &floquet, |b, x, w| {
-            hill_fine.floquet(b, x, w)
+            on_fine.floquet(b, x, w)
         });
     // The check model's bifurcations, each located from the same brackets.
     let mut checked = Vec::new();
@@ -743,11 +753,11 @@ fn reduced_stability(
         let i = b.after_point;
         let pair = &branch.points[i..i + 2];
         let fl = [
-            hill_coarse.floquet(corrector.hb(), &pair[0].x, pair[0].omega)?,
-            hill_coarse.floquet(corrector.hb(), &pair[1].x, pair[1].omega)?,
+            on_coarse.floquet(corrector.hb(), &pair[0].x, pair[0].omega)?,
+            on_coarse.floquet(corrector.hb(), &pair[1].x, pair[1].omega)?,
         ];
         for mut c in detect_and_locate_with(&mut corrector, pair, &fl, |b, x, w| {
-            hill_coarse.floquet(b, x, w)
+            on_coarse.floquet(b, x, w)
         }) {
             c.after_point += i;
             checked.push(c);
@@ -765,6 +775,7 @@ fn reduced_stability(
         .collect();
     Ok(Stability {
         method: StabilityMethod::Reduced {
+            floquet: on_fine.method(),
             modes: fine.modes(),
             cutoff: fine.cutoff(),
             check_modes: coarse.modes(),
@@ -859,7 +870,8 @@ fn full_stability_of(
             step,
         });
     }
-    let bifurcations = detect_and_locate(&mut corrector, &points, &floquet);
+    let bifurcations =
+        detect_and_locate_with(&mut corrector, &points, &floquet, |hb, x, w| hill(hb, x, w));
     Ok(Stability {
         method: StabilityMethod::Full,
         omega_errors: vec![Some(0.0); bifurcations.len()],

@@ -1,7 +1,7 @@
-//! A frequency response in one call: continuation, Hill stability at every point, and
+//! A frequency response in one call: continuation, stability at every point, and
 //! located bifurcations.
 
-use crate::bifurcation::{detect_and_locate_with, Bifurcation};
+use crate::bifurcation::{detect_and_locate_with, Bifurcation, BifurcationKind};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
@@ -15,8 +15,10 @@ use crate::EngineError;
 pub struct FrfOptions {
     pub hb: HbOptions,
     pub continuation: ContinuationOptions,
-    /// Skip Hill's method (and so bifurcation detection) for a faster, bare branch.
+    /// Skip the stability (and so bifurcation detection) for a faster, bare branch.
     pub skip_stability: bool,
+    /// How the stability is computed (by default the monodromy matrix where it applies).
+    pub stability: StabilityMethod,
 }
 
 /// A continued branch with its stability and bifurcations.
@@ -24,6 +26,9 @@ pub struct FrfOptions {
 pub struct FrequencyResponse {
     pub harmonics: usize,
     pub branch: Branch,
+    /// The method the stability was computed by ([`StabilityMethod::Hill`] or
+    /// [`StabilityMethod::Monodromy`]; see [`analyse`]).
+    pub stability: StabilityMethod,
     /// Floquet data per point (empty when stability was skipped).
     pub floquet: Vec<Floquet>,
     pub bifurcations: Vec<Bifurcation>,
@@ -40,54 +45,84 @@ impl FrequencyResponse {
 }
 
 /// Continues the response of `system` over the frequency range, then (unless skipped)
-/// computes Hill stability at every point and locates folds, Neimark-Sacker and
-/// period-doubling bifurcations. `on_point` sees each branch point as it is accepted.
+/// computes the stability of every point (by `options.stability`) and locates folds,
+/// Neimark-Sacker and period-doubling bifurcations. `on_point` sees each branch point as
+/// it is accepted.
 pub fn frequency_response(
     system: &MechanicalSystem,
     options: &FrfOptions,
     on_point: impl FnMut(&BranchPoint),
 ) -> Result<FrequencyResponse, EngineError> {
-    frequency_response_with(system, options, StabilityMethod::Hill, on_point)
-}
-
-/// [`frequency_response`] with the stability of every point, and of the trial points that
-/// locate a bifurcation, by `method`.
-pub fn frequency_response_with(
-    system: &MechanicalSystem,
-    options: &FrfOptions,
-    method: StabilityMethod,
-    on_point: impl FnMut(&BranchPoint),
-) -> Result<FrequencyResponse, EngineError> {
     let mut hb = HarmonicBalance::new(system, options.hb)?;
     let branch = trace_branch(&mut hb, options.continuation, on_point)?;
-    analyse_with(&mut hb, options, branch, method)
+    analyse(&mut hb, options, branch)
 }
 
-/// Hill stability at every point of a continued branch and its located bifurcations
-/// (unless `options.skip_stability`).
+/// The stability of every point of a continued branch (by `options.stability`, also at
+/// the trial points that locate a bifurcation) and its located bifurcations, unless
+/// `options.skip_stability`.
+///
+/// With [`StabilityMethod::Auto`] the monodromy matrix is used unless a located fold has
+/// no multiplier within [`FOLD_MULTIPLIER_TOLERANCE`] of `+1`; then the whole branch is
+/// analysed again by Hill's method. At a fold of the balance the exact solution has a
+/// multiplier `+1`; Hill's method finds it there by construction (its matrix at `λ = 0`
+/// is the balance's singular Jacobian), the monodromy along the orbit only when the
+/// balance resolves the orbit (enough harmonics). Otherwise the two disagree on the
+/// stability of the points next to the fold, and Hill's agrees with the branch drawn.
 pub fn analyse(
     hb: &mut HarmonicBalance<'_>,
     options: &FrfOptions,
     branch: Branch,
 ) -> Result<FrequencyResponse, EngineError> {
-    analyse_with(hb, options, branch, StabilityMethod::Hill)
-}
-
-/// [`analyse`] with the stability by `method`.
-pub fn analyse_with(
-    hb: &mut HarmonicBalance<'_>,
-    options: &FrfOptions,
-    branch: Branch,
-    method: StabilityMethod,
-) -> Result<FrequencyResponse, EngineError> {
+    let method = options.stability.resolve(hb.system());
     if options.skip_stability {
         return Ok(FrequencyResponse {
             harmonics: options.hb.harmonics,
             branch,
+            stability: method,
             floquet: vec![],
             bifurcations: vec![],
         });
     }
+    let (mut method, (mut floquet, mut bifurcations)) =
+        (method, stability_along(hb, options, &branch, method)?);
+    if options.stability == StabilityMethod::Auto
+        && method == StabilityMethod::Monodromy
+        && !bifurcations.iter().all(fold_has_multiplier_one)
+    {
+        method = StabilityMethod::Hill;
+        (floquet, bifurcations) = stability_along(hb, options, &branch, method)?;
+    }
+    Ok(FrequencyResponse {
+        harmonics: options.hb.harmonics,
+        branch,
+        stability: method,
+        floquet,
+        bifurcations,
+    })
+}
+
+/// `|μ − 1|` within which a located fold's critical multiplier counts as the fold's `+1`
+/// (see [`analyse`]); the monodromy along a resolved orbit meets it to about 1e-6.
+pub const FOLD_MULTIPLIER_TOLERANCE: f64 = 1e-4;
+
+/// Whether `b`, if a located fold, has a critical multiplier within
+/// [`FOLD_MULTIPLIER_TOLERANCE`] of `+1` (anything else: true).
+pub fn fold_has_multiplier_one(b: &Bifurcation) -> bool {
+    b.kind != BifurcationKind::Fold
+        || !b.located
+        || b.critical_multipliers
+            .iter()
+            .any(|m| (m - 1.0).norm() < FOLD_MULTIPLIER_TOLERANCE)
+}
+
+/// The Floquet data of every point of `branch` by `method` and the located bifurcations.
+fn stability_along(
+    hb: &mut HarmonicBalance<'_>,
+    options: &FrfOptions,
+    branch: &Branch,
+    method: StabilityMethod,
+) -> Result<(Vec<Floquet>, Vec<Bifurcation>), EngineError> {
     let floquet = branch
         .points
         .iter()
@@ -98,12 +133,7 @@ pub fn analyse_with(
         detect_and_locate_with(&mut corrector, &branch.points, &floquet, |hb, x, omega| {
             method.floquet(hb, x, omega)
         });
-    Ok(FrequencyResponse {
-        harmonics: options.hb.harmonics,
-        branch,
-        floquet,
-        bifurcations,
-    })
+    Ok((floquet, bifurcations))
 }
 
 /// A local maximum of a response measure along a branch.

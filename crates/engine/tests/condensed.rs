@@ -158,6 +158,7 @@ fn frf_options(skip_stability: bool) -> FrfOptions {
             ..Default::default()
         },
         skip_stability,
+        ..Default::default()
     }
 }
 

@@ -33,6 +33,7 @@ fn options(lo: f64, hi: f64) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 

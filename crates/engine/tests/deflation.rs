@@ -119,6 +119,7 @@ fn a_range_that_cuts_the_duffing_curve_leaves_a_detached_branch_found_whole() {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let main = frequency_response(&sys, &opts, |_| {}).unwrap();
     let search = IsolaSearchOptions {
@@ -245,6 +246,7 @@ fn options() -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 
@@ -400,6 +402,7 @@ fn bad_input_is_refused() {
             ..Default::default()
         },
         skip_stability: true,
+        ..Default::default()
     };
     let main = frequency_response(&sys, &opts, |_| {}).unwrap();
     let no_probes = IsolaSearchOptions {

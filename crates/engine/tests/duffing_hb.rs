@@ -29,6 +29,7 @@ fn options(harmonics: usize) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 

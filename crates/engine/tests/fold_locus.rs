@@ -33,6 +33,7 @@ fn frf_options(harmonics: usize) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 

@@ -85,6 +85,7 @@ fn frf(sys: &MechanicalSystem, h: usize, lo: f64, hi: f64) -> nppf_engine::frf::
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     frequency_response(sys, &options, |_| {}).unwrap()
 }

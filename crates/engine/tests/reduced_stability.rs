@@ -1,15 +1,18 @@
-//! Hill's method on the Craig-Bampton model (stability::reduced) along condensed branches,
-//! checked against independent references: the condensed balance's own Jacobian (the
-//! reduction is exact at λ = 0), Hill's method on the full dense system (N ≤ 20), and the
-//! monodromy matrix of the full system integrated over one period (N = 100).
+//! Stability on the Craig-Bampton model (stability::reduced: its monodromy matrix, the
+//! default, and Hill's method corrected at λ = 0) along condensed branches, checked against
+//! independent references: the condensed balance's own Jacobian (the corrected reduction is
+//! exact at λ = 0), Hill's method on the full dense system (N ≤ 20), and the monodromy
+//! matrix of the full system integrated over one period (N = 100).
 
+use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::condensed::{self, CondensedBalance, StabilityMethod};
 use nppf_engine::continuation::{Balance, ContinuationOptions};
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::{sin_slot, time_value, HbOptions};
 use nppf_engine::nalgebra::DMatrix;
 use nppf_engine::sparse::{SparseMatrix, SparseSystem};
-use nppf_engine::stability::reduced::{CraigBampton, ReducedHill};
+use nppf_engine::stability::reduced::{CraigBampton, ReducedStability};
+use nppf_engine::stability::StabilityMethod as Floquet;
 use nppf_engine::system::NonlinearElement;
 use nppf_engine::time::{monodromy, Dop853Options};
 
@@ -50,6 +53,7 @@ fn options(lo: f64, hi: f64) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 
@@ -62,7 +66,7 @@ fn the_corrected_reduced_jacobian_condenses_to_the_condensed_one() {
     let model = CraigBampton::new(&sys, 9.0).unwrap();
     assert!(model.modes() > 0 && model.modes() < 29);
     let mut balance = CondensedBalance::new(&sys, hb).unwrap();
-    let mut hill = ReducedHill::new(&model, hb).unwrap();
+    let mut hill = ReducedStability::new(&model, hb, Floquet::Hill).unwrap();
     let slots = 2 * hb.harmonics + 1;
     let x: Vec<f64> = (0..slots).map(|c| 0.7 / (1.0 + c as f64)).collect();
     let omega = 1.13;
@@ -96,16 +100,44 @@ fn the_corrected_reduced_jacobian_condenses_to_the_condensed_one() {
     }
 }
 
-/// Compares the reduced stability of the rod's condensed response with Hill's method on
-/// the full system: the same flag at every point, the same bifurcations (kind, Ω within
-/// 1e-4), and every located bifurcation's critical multipliers on the unit circle.
+/// Compares the reduced stability of the rod's condensed response, by both methods on the
+/// model, with Hill's method on the full system: the same flag at every point, the same
+/// bifurcations (kind, Ω within 1e-4), and every located bifurcation's critical
+/// multipliers on the unit circle.
 fn compare_with_full_hill(n: usize, force: f64) -> usize {
     let sys = rod(n, force, 1.0);
-    let opts = options(0.6, 1.5);
+    let mut opts = options(0.6, 1.5);
     let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
-    let reduced = response.stability.as_ref().unwrap();
-    assert!(matches!(reduced.method, StabilityMethod::Reduced { .. }));
     let full = condensed::full_stability(&sys, &opts, &response.branch).unwrap();
+    opts.stability = Floquet::Monodromy;
+    let by_monodromy = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    assert_eq!(by_monodromy.points().len(), response.points().len());
+    let mut found = usize::MAX;
+    for (r, method) in [
+        (&response, Floquet::Hill),
+        (&by_monodromy, Floquet::Monodromy),
+    ] {
+        let reduced = r.stability.as_ref().unwrap();
+        assert!(
+            matches!(reduced.method, StabilityMethod::Reduced { floquet, .. } if floquet == method)
+        );
+        found = found.min(compare(n, r, reduced, &full, method));
+    }
+    found
+}
+
+/// [`compare_with_full_hill`] for one method; returns the number of bifurcations.
+/// Hill's method on the corrected model must be within its error estimate; the model's
+/// monodromy, exact statically only, within twice its estimate (the check model's error
+/// falls with the cut-off only about as `1/ω_c²`, so the difference understates it) and
+/// Hill's method against monodromy (about 1e-7 here).
+fn compare(
+    n: usize,
+    response: &condensed::CondensedResponse,
+    reduced: &condensed::Stability,
+    full: &condensed::Stability,
+    method: Floquet,
+) -> usize {
     let points = response.points();
     assert_eq!(reduced.floquet.len(), points.len());
     let mut worst = 0.0f64;
@@ -126,9 +158,14 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
     }
     // The error estimate (the check model against the model) bounds the actual error
     // of the largest real part, and both are small.
+    let bound = match method {
+        Floquet::Hill => reduced.exponent_error.max(1e-9),
+        _ => 2.0 * reduced.exponent_error + 1e-6,
+    };
     assert!(
-        worst <= reduced.exponent_error.max(1e-9) && worst < 1e-3,
-        "N = {n}: actual {worst:e}, estimate {:e}",
+        worst <= bound && worst < 2e-3,
+        "N = {n}, {}: actual {worst:e}, estimate {:e}",
+        method.name(),
         reduced.exponent_error
     );
     let (a, b) = (&reduced.bifurcations, &full.bifurcations);
@@ -145,11 +182,19 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
             p.omega,
             q.omega
         );
-        for bif in [p, q] {
+        // On the unit circle: located by the method itself (a Neimark-Sacker or period
+        // doubling), or at a fold (located by the branch's tangent) by Hill's method on the
+        // corrected model; the model's monodromy has the fold's +1 to its truncation only.
+        for (bif, own) in [(p, method == Floquet::Hill), (q, true)] {
+            let tolerance = if own || bif.kind != BifurcationKind::Fold {
+                1e-6
+            } else {
+                5e-3
+            };
             assert!(!bif.critical_multipliers.is_empty());
             for mu in &bif.critical_multipliers {
                 assert!(
-                    (mu.norm() - 1.0).abs() < 1e-6,
+                    (mu.norm() - 1.0).abs() < tolerance,
                     "N = {n}: {:?} at Omega = {}: |mu| = {}",
                     bif.kind,
                     bif.omega,
@@ -158,7 +203,11 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
             }
         }
     }
-    assert_eq!(reduced.flag_disagreements, 0);
+    // The check model agrees everywhere with the corrected model; with the monodromy the
+    // two may differ next to a fold, where their +1 is off by their truncation.
+    if method == Floquet::Hill {
+        assert_eq!(reduced.flag_disagreements, 0);
+    }
     a.len()
 }
 
@@ -190,13 +239,17 @@ fn initial_state(x: &[f64], n: usize, h: usize, omega: f64) -> (Vec<f64>, Vec<f6
 #[test]
 fn reduced_multipliers_match_time_integration_n100() {
     // At a stable and an unstable point of the N = 100 rod, the largest Floquet multiplier
-    // of the reduced Hill equals the monodromy matrix's (the full 100-DOF system
-    // integrated over one period from the recovered state), and the flags agree.
+    // on the reduced model (both methods) matches the monodromy matrix's (the full 100-DOF
+    // system integrated over one period from the recovered state), and the flags agree.
     let n = 100;
     let sys = rod(n, 5.0, 1.0);
-    let opts = options(0.9, 1.4);
+    let mut opts = options(0.9, 1.4);
     let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    opts.stability = Floquet::Monodromy;
+    let by_monodromy = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
     let st = response.stability.as_ref().unwrap();
+    let st_mono = by_monodromy.stability.as_ref().unwrap();
+    assert_eq!(by_monodromy.points().len(), response.points().len());
     let points = response.points();
     let pick = |want: bool| {
         let idx: Vec<usize> = (0..points.len())
@@ -223,12 +276,16 @@ fn reduced_multipliers_match_time_integration_n100() {
         .unwrap();
         let largest = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, f64::max);
         let mono = largest(&mut m.multipliers.iter().map(|z| z.norm()));
-        let hill = largest(&mut st.floquet[i].multipliers.iter().map(|z| z.norm()));
-        assert!(
-            (mono - hill).abs() < 1e-4 * mono,
-            "Omega = {}: monodromy {mono} vs reduced Hill {hill}",
-            p.omega
-        );
-        assert_eq!(st.floquet[i].stable, mono < 1.0);
+        // Hill's method on the corrected model to 1e-4; the model's monodromy, with the
+        // whole modal truncation, to 0.5 %.
+        for (f, tolerance) in [(&st.floquet[i], 1e-4), (&st_mono.floquet[i], 5e-3)] {
+            let reduced = largest(&mut f.multipliers.iter().map(|z| z.norm()));
+            assert!(
+                (mono - reduced).abs() < tolerance * mono,
+                "Omega = {}: full monodromy {mono} vs reduced {reduced}",
+                p.omega
+            );
+            assert_eq!(f.stable, mono < 1.0);
+        }
     }
 }

@@ -1,15 +1,19 @@
 //! Floquet multipliers from the monodromy along the harmonic-balance orbit
 //! (`stability::monodromy`) against three independent values: the closed form of a linear
 //! oscillator, the time-domain monodromy of the integrated trajectory
-//! (`time::monodromy`), and Hill's method at every point of two frequency responses.
+//! (`time::monodromy`), and Hill's method at every point of two frequency responses; and
+//! the default method's fallback to Hill's where a fold has no multiplier +1.
 
 mod support;
 
 use nalgebra::DMatrix;
+use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::ContinuationOptions;
-use nppf_engine::frf::{frequency_response, FrfOptions};
+use nppf_engine::frf::{
+    fold_has_multiplier_one, frequency_response, FrequencyResponse, FrfOptions,
+};
 use nppf_engine::hb::{time_value, HarmonicBalance, HbOptions};
-use nppf_engine::stability::{hill, monodromy};
+use nppf_engine::stability::{hill, monodromy, StabilityMethod};
 use nppf_engine::system::MechanicalSystem;
 use nppf_engine::time::{self, Dop853Options};
 use num_complex::Complex64;
@@ -26,6 +30,7 @@ fn options(harmonics: usize, range: (f64, f64)) -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 
@@ -150,5 +155,32 @@ fn the_orbit_monodromy_agrees_with_hill_at_every_point() {
             }
         }
         assert!(changes >= 2, "{range:?}: {changes} stability changes");
+    }
+}
+
+/// `Auto` keeps the monodromy where the balance resolves the orbit (the Duffing oscillator
+/// at H = 15: both folds carry a multiplier within 1e-4 of +1) and falls back to Hill's
+/// method where it does not (the same oscillator at H = 1, where the monodromy along the
+/// one-harmonic orbit puts +1 away from the branch's folds).
+#[test]
+fn auto_falls_back_to_hill_where_a_fold_has_no_multiplier_one() {
+    let sys = support::duffing(0.05, 0.5, 0.3);
+    for (h, used) in [(15, StabilityMethod::Monodromy), (1, StabilityMethod::Hill)] {
+        let mut opts = options(h, (0.5, 2.5));
+        let frf = frequency_response(&sys, &opts, |_| {}).unwrap();
+        assert_eq!(frf.stability, used, "H = {h}");
+        let folds = |r: &FrequencyResponse| {
+            r.bifurcations
+                .iter()
+                .filter(|b| b.kind == BifurcationKind::Fold)
+                .count()
+        };
+        assert_eq!(folds(&frf), 2, "H = {h}");
+        assert!(frf.bifurcations.iter().all(fold_has_multiplier_one));
+        opts.stability = StabilityMethod::Monodromy;
+        let mono = frequency_response(&sys, &opts, |_| {}).unwrap();
+        assert_eq!(folds(&mono), 2);
+        let consistent = mono.bifurcations.iter().all(fold_has_multiplier_one);
+        assert_eq!(consistent, h == 15, "H = {h}");
     }
 }

@@ -35,6 +35,7 @@ fn options() -> FrfOptions {
             ..Default::default()
         },
         skip_stability: true,
+        ..Default::default()
     }
 }
 

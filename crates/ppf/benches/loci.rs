@@ -24,6 +24,7 @@ fn bench(c: &mut Criterion) {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let grid: Vec<f64> = (1..=20).map(|i| 0.0005 * i as f64).collect();
     let p = |beta: f64| Normalised {

@@ -1,5 +1,5 @@
 //! What a design achieves on its plant (`nppf design`): the predicted frequency response
-//! (section 2.4: H-harmonic balance, continuation, Hill stability) at every excitation
+//! (section 2.4: H-harmonic balance, continuation, stability) at every excitation
 //! level, for no control, the LPPF and the NPPF, and from it the two figures an engineer
 //! needs:
 //!
@@ -20,7 +20,6 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions, Peak};
 use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
 use nppf_engine::isola::DetachedKind;
-use nppf_engine::stability::hill;
 use std::sync::Mutex;
 
 use rayon::prelude::*;
@@ -100,6 +99,7 @@ impl PredictionOptions {
                 ..Default::default()
             },
             skip_stability: false,
+            ..Default::default()
         }
     }
 }
@@ -242,7 +242,7 @@ pub fn predict_one(
         let branch_peaks = peaks(&sys, &frf, &response, measure)?;
         let mut stable_peaks = Vec::new();
         for pk in &branch_peaks {
-            if hill(&mut hb, &pk.x, pk.omega)?.stable {
+            if response.stability.floquet(&mut hb, &pk.x, pk.omega)?.stable {
                 stable_peaks.push(pk);
             }
         }

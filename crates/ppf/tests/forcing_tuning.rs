@@ -45,6 +45,7 @@ fn options() -> FrfOptions {
             ..Default::default()
         },
         skip_stability: true,
+        ..Default::default()
     }
 }
 

@@ -38,6 +38,7 @@ fn frf_range(p: &Normalised, control: Control, omega_end: f64) -> FrequencyRespo
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     };
     let r = frequency_response(&sys, &options, |_| {}).unwrap();
     assert!(r.branch.termination.is_complete());

@@ -11,7 +11,7 @@
 //!    (for the `optimal` and `robust` rules, the β found on the single-mode model).
 //! 3. **The check on the whole structure** ([`crate::closed_loop`]): at every level,
 //!    without control, with the LPPF and with the NPPF, the main branch over the
-//!    normalised range (Ω in units of ω_R) with Hill stability, its peaks, and every
+//!    normalised range (Ω in units of ω_R) with its stability, its peaks, and every
 //!    detached branch found from the one-term solutions of the single-mode model lifted
 //!    onto the structure (the other modes start at rest, Newton brings them in) at the
 //!    probe frequencies, so the worst case is over the main branch and every stable
@@ -30,7 +30,6 @@ use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
 use nppf_engine::isola::{detached_from, DetachedKind};
-use nppf_engine::stability::hill;
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::one_term::{all_solutions, to_coefficients};
@@ -209,6 +208,7 @@ fn frf_options(options: &PredictionOptions, omega: [f64; 2], skip_stability: boo
             ..Default::default()
         },
         skip_stability,
+        ..Default::default()
     }
 }
 
@@ -294,7 +294,7 @@ fn predict_on_structure(
         let branch_peaks = peaks(sys, &frf, &response, measure)?;
         let mut stable_peaks = Vec::new();
         for pk in &branch_peaks {
-            if hill(&mut hb, &pk.x, pk.omega)?.stable {
+            if response.stability.floquet(&mut hb, &pk.x, pk.omega)?.stable {
                 stable_peaks.push(pk);
             }
         }

@@ -310,6 +310,7 @@ fn adding_modes_changes_the_testbed_response_by_less_than_1e_6() {
                 ..Default::default()
             },
             skip_stability: true,
+            ..Default::default()
         };
         let r = frequency_response(&sys, &frf, |_| {}).unwrap();
         let n = sys.dofs();

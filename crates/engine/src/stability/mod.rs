@@ -4,7 +4,11 @@
 //! |---|---|
 //! | [`hill`](mod@hill) | Hill's method on the harmonic-balance Jacobian (the paper's, sec. 2) |
 //! | [`monodromy`](mod@monodromy) | the monodromy matrix of the variational equation along the orbit |
-//! | [`reduced`] | Hill's method at large `N`: a Craig-Bampton model, exact at `λ = 0`, at condensed solutions |
+//! | [`reduced`] | either on a Craig-Bampton model at large `N`, at condensed solutions (Hill's corrected to be exact at `λ = 0`) |
+//!
+//! [`StabilityMethod::Auto`], the default, is the monodromy matrix wherever it applies:
+//! the same stability as Hill's method (tested point by point), several times cheaper, and
+//! free of Hill's selection of exponents among truncated copies.
 
 pub mod hill;
 pub mod monodromy;
@@ -16,13 +20,17 @@ pub use monodromy::monodromy;
 use num_complex::Complex;
 
 use crate::hb::HarmonicBalance;
+use crate::system::MechanicalSystem;
 use crate::EngineError;
 
-/// How the stability of a solution of the full balance is computed.
+/// How the stability of a solution of the balance is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StabilityMethod {
-    /// Hill's method ([`hill()`]), the paper's: a `2N(2H+1)` eigenproblem.
+    /// [`Self::Monodromy`] where the system is smooth, [`Self::Hill`] with hysteretic
+    /// elements (they have no smooth variational equation along the orbit).
     #[default]
+    Auto,
+    /// Hill's method ([`hill()`]), the paper's: a `2N(2H+1)` eigenproblem.
     Hill,
     /// The monodromy matrix along the orbit ([`monodromy()`]): `4N²` ODEs over a period,
     /// cheaper for small `N` and free of Hill's truncation of the perturbation.
@@ -30,6 +38,24 @@ pub enum StabilityMethod {
 }
 
 impl StabilityMethod {
+    /// The method used for `system`: [`Self::Auto`] made concrete.
+    pub fn resolve(self, system: &MechanicalSystem) -> Self {
+        match self {
+            Self::Auto if system.internal_states() > 0 => Self::Hill,
+            Self::Auto => Self::Monodromy,
+            other => other,
+        }
+    }
+
+    /// `auto`, `hill` or `monodromy`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Hill => "hill",
+            Self::Monodromy => "monodromy",
+        }
+    }
+
     /// The Floquet data of the solution `x` of `hb` at `omega` by this method.
     pub fn floquet(
         self,
@@ -37,9 +63,9 @@ impl StabilityMethod {
         x: &[f64],
         omega: f64,
     ) -> Result<Floquet, EngineError> {
-        match self {
+        match self.resolve(hb.system()) {
             Self::Hill => hill(hb, x, omega),
-            Self::Monodromy => monodromy(hb, x, omega),
+            _ => monodromy(hb, x, omega),
         }
     }
 }

@@ -1,4 +1,6 @@
-//! Hill's method at large `N` on a Craig-Bampton model built for stability only.
+//! Stability at large `N` on a Craig-Bampton model built for stability only: Hill's method
+//! corrected to be exact at `λ = 0` (the condensed balance's default), or the model's
+//! monodromy matrix (faster, coarser).
 //!
 //! **Reduction** (Craig & Bampton 1968, AIAA J. 6, 1313-1319). The DOFs that carry a
 //! nonlinear element are kept physical as boundary DOFs `b`; the others (`i`) are
@@ -9,8 +11,17 @@
 //! the boundary DOFs unchanged, so along the orbit (its boundary coefficients `X_n` from
 //! the condensed balance) their Jacobian is exactly the condensed balance's.
 //!
-//! **Exact at λ = 0.** Hill's matrix at exponent `λ` has, per harmonic `k`, the linear
-//! part `D(λ + ikΩ)`; condensed onto the boundary it is `S(λ + ikΩ)`, the boundary dynamic
+//! **Monodromy** ([`StabilityMethod::Monodromy`]). The model is an ODE of `2(m + r)`
+//! states; [`super::monodromy()`] integrates its variational equation along the boundary
+//! orbit. No exponent has to be picked among copies, and the cost per point is an
+//! integration over one period of `4(m + r)²` ODEs instead of the dense eigendecomposition
+//! of Hill's `2(m + r)(2H + 1)` matrix (3x faster on issue 13's rod). But the model is
+//! exact statically only: its error at the exponents is the whole modal truncation above
+//! `ω_c` (about 1e-3 of Ω on that rod with 6 modes, against 1e-5 for the corrected Hill),
+//! estimated as below, and a fold of the balance is one of the model only to that error.
+//!
+//! **Hill, exact at λ = 0** ([`StabilityMethod::Hill`]). Hill's matrix at exponent `λ`
+//! has, per harmonic `k`, the linear part `D(λ + ikΩ)`; condensed onto the boundary it is `S(λ + ikΩ)`, the boundary dynamic
 //! stiffness. The reduced model gives `S_CB(s)`, exact at `s = 0` only. The boundary
 //! block of harmonic `k` of the reduced Jacobian is corrected by the constant
 //! `S(ikΩ) − S_CB(ikΩ)` (the exact `S` from [`CondensedBalance::boundary_stiffness`]), so
@@ -35,7 +46,8 @@ use nalgebra::DMatrix;
 use num_complex::Complex;
 
 use super::hill::hill_with_jacobian;
-use super::Floquet;
+use super::monodromy::monodromy;
+use super::{Floquet, StabilityMethod};
 use crate::condensed::CondensedBalance;
 use crate::hb::{cos_slot, sin_slot, HarmonicBalance, HbOptions};
 use crate::modal::{lowest_modes, ModeRequest, RealLu};
@@ -223,10 +235,12 @@ impl CraigBampton {
     }
 }
 
-/// Hill's method on a [`CraigBampton`] model at solutions of the condensed balance
-/// (module doc), with scratch memory reused from point to point.
-pub struct ReducedHill<'m> {
+/// The stability of solutions of the condensed balance on a [`CraigBampton`] model (module
+/// doc): its monodromy matrix, or Hill's method corrected to be exact at `λ = 0`, with
+/// scratch memory reused from point to point.
+pub struct ReducedStability<'m> {
     model: &'m CraigBampton,
+    method: StabilityMethod,
     hb: HarmonicBalance<'m>,
     h: usize,
     x: Vec<f64>,
@@ -235,12 +249,18 @@ pub struct ReducedHill<'m> {
     jo: Vec<f64>,
 }
 
-impl<'m> ReducedHill<'m> {
-    pub fn new(model: &'m CraigBampton, options: HbOptions) -> Result<Self, EngineError> {
+impl<'m> ReducedStability<'m> {
+    /// `method` is resolved for the model ([`StabilityMethod::resolve`]).
+    pub fn new(
+        model: &'m CraigBampton,
+        options: HbOptions,
+        method: StabilityMethod,
+    ) -> Result<Self, EngineError> {
         let hb = HarmonicBalance::new(&model.system, options)?;
         let len = hb.len();
         Ok(Self {
             model,
+            method: method.resolve(&model.system),
             hb,
             h: options.harmonics,
             x: vec![0.0; len],
@@ -254,20 +274,22 @@ impl<'m> ReducedHill<'m> {
         self.model
     }
 
-    /// The corrected reduced Jacobian `∂R/∂X` (row-major) at the condensed solution
-    /// `x` (the nonlinear DOFs' coefficients, layout of [`CondensedBalance`]) and `Ω`.
-    pub fn jacobian(
-        &mut self,
-        balance: &mut CondensedBalance<'_>,
-        x: &[f64],
-        omega: f64,
-    ) -> Result<&[f64], EngineError> {
+    /// [`StabilityMethod::Hill`] or [`StabilityMethod::Monodromy`].
+    pub fn method(&self) -> StabilityMethod {
+        self.method
+    }
+
+    /// The model's coefficients at the condensed solution `x` (the nonlinear DOFs'
+    /// coefficients, layout of [`CondensedBalance`]): the boundary DOFs' are `x`'s, the
+    /// modal coordinates' are zero (no element acts on them, so neither the Jacobian nor
+    /// the variational equation depends on them).
+    fn lift(&mut self, balance: &CondensedBalance<'_>, x: &[f64]) -> Result<(), EngineError> {
         let m = self.model.boundary();
         let nr = self.model.system.dofs();
         let slots = 2 * self.h + 1;
         if balance.harmonics() != self.h || balance.nonlinear_dofs() != m || x.len() != m * slots {
             return Err(EngineError::InvalidInput(format!(
-                "reduced Hill: the condensed balance ({} nonlinear DOFs, H = {}) and its \
+                "reduced stability: the condensed balance ({} nonlinear DOFs, H = {}) and its \
                  solution ({} values) do not match the model ({m} boundary DOFs, H = {})",
                 balance.nonlinear_dofs(),
                 balance.harmonics(),
@@ -275,11 +297,25 @@ impl<'m> ReducedHill<'m> {
                 self.h
             )));
         }
-        // The modal coordinates do not enter the Jacobian (no element acts on them).
         self.x.fill(0.0);
         for c in 0..slots {
             self.x[c * nr..c * nr + m].copy_from_slice(&x[c * m..(c + 1) * m]);
         }
+        Ok(())
+    }
+
+    /// The corrected reduced Jacobian `∂R/∂X` (row-major) of Hill's method at the
+    /// condensed solution `x` and `Ω`.
+    pub fn jacobian(
+        &mut self,
+        balance: &mut CondensedBalance<'_>,
+        x: &[f64],
+        omega: f64,
+    ) -> Result<&[f64], EngineError> {
+        self.lift(balance, x)?;
+        let m = self.model.boundary();
+        let nr = self.model.system.dofs();
+        let slots = 2 * self.h + 1;
         self.hb
             .residual_jacobian(&self.x, omega, &mut self.r, &mut self.jx, &mut self.jo);
         let exact = balance.boundary_stiffness(omega)?;
@@ -311,7 +347,12 @@ impl<'m> ReducedHill<'m> {
         x: &[f64],
         omega: f64,
     ) -> Result<Floquet, EngineError> {
-        self.jacobian(balance, x, omega)?;
-        hill_with_jacobian(&mut self.hb, &self.jx, omega)
+        if self.method == StabilityMethod::Hill {
+            self.jacobian(balance, x, omega)?;
+            hill_with_jacobian(&mut self.hb, &self.jx, omega)
+        } else {
+            self.lift(balance, x)?;
+            monodromy(&self.hb, &self.x, omega)
+        }
     }
 }

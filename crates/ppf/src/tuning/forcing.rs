@@ -263,6 +263,7 @@ fn evaluate(
             branches.push(FrequencyResponse {
                 harmonics: h,
                 branch,
+                stability: options.stability,
                 floquet: vec![],
                 bifurcations: vec![],
             });

@@ -35,6 +35,7 @@ pub fn options() -> FrfOptions {
             ..Default::default()
         },
         skip_stability: false,
+        ..Default::default()
     }
 }
 
