@@ -708,15 +708,8 @@ fn reduced_stability(
         * (options.hb.harmonics + 1) as f64;
     let fine = CraigBampton::new(system, reduced.safety * top)?;
     let coarse = CraigBampton::new(system, reduced.check_safety * top)?;
-    // Auto is Hill's method here: corrected, the model is exact at λ = 0 (the balance's
-    // folds are its own) with errors of about 1e-5 of Ω on issue 13's rod; the model's
-    // monodromy carries the whole modal truncation (about 1e-3 of Ω there).
-    let method = match options.stability {
-        FloquetMethod::Auto => FloquetMethod::Hill,
-        other => other,
-    };
-    let mut on_fine = ReducedStability::new(&fine, options.hb, method)?;
-    let mut on_coarse = ReducedStability::new(&coarse, options.hb, method)?;
+    let mut on_fine = ReducedStability::new(&fine, options.hb, options.stability)?;
+    let mut on_coarse = ReducedStability::new(&coarse, options.hb, options.stability)?;
     let total = branch.points.len();
     let mut floquet = Vec::with_capacity(total);
     for (i, p) in branch.points.iter().enumerate() {

@@ -62,7 +62,8 @@ pub fn frequency_response(
 /// the trial points that locate a bifurcation) and its located bifurcations, unless
 /// `options.skip_stability`.
 ///
-/// With [`StabilityMethod::Auto`] the monodromy matrix is used unless a located fold has
+/// With [`StabilityMethod::Auto`] the monodromy matrix is used (where
+/// [`StabilityMethod::resolve`] picks it, for the branch's lowest Ω) unless a located fold has
 /// no multiplier within [`FOLD_MULTIPLIER_TOLERANCE`] of `+1`; then the whole branch is
 /// analysed again by Hill's method. At a fold of the balance the exact solution has a
 /// multiplier `+1`; Hill's method finds it there by construction (its matrix at `λ = 0`
@@ -74,7 +75,10 @@ pub fn analyse(
     options: &FrfOptions,
     branch: Branch,
 ) -> Result<FrequencyResponse, EngineError> {
-    let method = options.stability.resolve(hb.system());
+    let slowest = (branch.points.iter())
+        .map(|p| p.omega)
+        .fold(f64::INFINITY, f64::min);
+    let method = options.stability.resolve(hb.system(), slowest);
     if options.skip_stability {
         return Ok(FrequencyResponse {
             harmonics: options.hb.harmonics,

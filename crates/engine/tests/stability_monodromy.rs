@@ -184,3 +184,33 @@ fn auto_falls_back_to_hill_where_a_fold_has_no_multiplier_one() {
         assert_eq!(consistent, h == 15, "H = {h}");
     }
 }
+
+/// `Auto` takes Hill's method for a stiff linear part: damping 1e9 would cost the explicit
+/// integration billions of steps a period; the paper-like oscillators a few dozen.
+#[test]
+fn auto_takes_hill_for_a_stiff_system() {
+    use nppf_engine::stability::monodromy::{steps_estimate, STEP_BUDGET};
+    let soft = support::duffing(0.05, 0.5, 0.3);
+    let stiff = MechanicalSystem::new(
+        DMatrix::identity(1, 1),
+        DMatrix::from_element(1, 1, 1e9),
+        DMatrix::identity(1, 1),
+        vec![0.1],
+        vec![],
+    )
+    .unwrap();
+    // The bound against the closed-form rates: 1 and about 1e9 (λ² + cλ + 1 = 0).
+    let period = std::f64::consts::TAU / 0.6;
+    let soft_rate = steps_estimate(&soft, 0.6) * 3.0 / period;
+    assert!(soft_rate >= 1.0 && soft_rate < 1.2, "{soft_rate}");
+    let stiff_rate = steps_estimate(&stiff, 0.6) * 3.0 / period;
+    assert!((stiff_rate / 1e9 - 1.0).abs() < 1e-6, "{stiff_rate}");
+    assert!(steps_estimate(&soft, 0.6) < STEP_BUDGET);
+    assert!(steps_estimate(&stiff, 0.6) > STEP_BUDGET);
+    let auto = StabilityMethod::Auto;
+    assert_eq!(auto.resolve(&soft, 0.6), StabilityMethod::Monodromy);
+    assert_eq!(auto.resolve(&stiff, 0.6), StabilityMethod::Hill);
+    let frf = frequency_response(&stiff, &options(3, (0.6, 1.5)), |_| {}).unwrap();
+    assert_eq!(frf.stability, StabilityMethod::Hill);
+    assert!(frf.floquet.iter().all(|f| f.stable));
+}

@@ -26,8 +26,11 @@ use crate::EngineError;
 /// How the stability of a solution of the balance is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StabilityMethod {
-    /// [`Self::Monodromy`] where the system is smooth, [`Self::Hill`] with hysteretic
-    /// elements (they have no smooth variational equation along the orbit).
+    /// [`Self::Monodromy`] where the system is smooth and not stiff, [`Self::Hill`] with
+    /// hysteretic elements (they have no smooth variational equation along the orbit) or
+    /// stiff linear parts ([`Self::resolve`]); [`crate::frf::analyse`] also falls back to
+    /// Hill's method where a fold has no multiplier `+1`, and the condensed balance's
+    /// reduced model takes Hill's method ([`reduced::ReducedStability::new`]).
     #[default]
     Auto,
     /// Hill's method ([`hill()`]), the paper's: a `2N(2H+1)` eigenproblem.
@@ -38,10 +41,17 @@ pub enum StabilityMethod {
 }
 
 impl StabilityMethod {
-    /// The method used for `system`: [`Self::Auto`] made concrete.
-    pub fn resolve(self, system: &MechanicalSystem) -> Self {
+    /// The method used for `system` at frequencies from `omega` up: [`Self::Auto`] made
+    /// concrete, Hill's method for a hysteretic system or one too stiff for the monodromy
+    /// ([`monodromy::steps_estimate`] above [`monodromy::STEP_BUDGET`] at `omega`).
+    pub fn resolve(self, system: &MechanicalSystem, omega: f64) -> Self {
         match self {
-            Self::Auto if system.internal_states() > 0 => Self::Hill,
+            Self::Auto
+                if system.internal_states() > 0
+                    || monodromy::steps_estimate(system, omega) > monodromy::STEP_BUDGET =>
+            {
+                Self::Hill
+            }
             Self::Auto => Self::Monodromy,
             other => other,
         }
@@ -63,7 +73,7 @@ impl StabilityMethod {
         x: &[f64],
         omega: f64,
     ) -> Result<Floquet, EngineError> {
-        match self.resolve(hb.system()) {
+        match self.resolve(hb.system(), omega) {
             Self::Hill => hill(hb, x, omega),
             _ => monodromy(hb, x, omega),
         }

@@ -31,6 +31,31 @@ pub const RTOL: f64 = 1e-9;
 /// must not flicker.
 pub const MULTIPLIER_TOLERANCE: f64 = 1e-6;
 
+/// Integration steps over one period above which [`super::StabilityMethod::Auto`] takes
+/// Hill's method instead (about 10 ms at 2 DOFs): a stiff linear part makes the explicit
+/// integrator crawl, while Hill's eigenproblem does not care.
+pub const STEP_BUDGET: f64 = 2e4;
+
+/// The steps DOP853 needs over one period `2π/ω` for the stability of the linear part of
+/// `system`, about `ρ T / 3`: `ρ` bounds the rates `|λ|` of `[[0, I], [−A, −B]]`
+/// (`A = M⁻¹K`, `B = M⁻¹C`) by `(‖B‖ + sqrt(‖B‖² + 4‖A‖)) / 2` (∞-norms; from
+/// `|λ|² ≤ |λ| ‖B‖ + ‖A‖`), and 3 is about the widest stable `|h λ|` of the method at
+/// this accuracy.
+pub fn steps_estimate(system: &MechanicalSystem, omega: f64) -> f64 {
+    let minv = system.mass_inverse();
+    let norm = |m: DMatrix<f64>| {
+        m.row_iter()
+            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let (a, b) = (
+        norm(minv * system.stiffness()),
+        norm(minv * system.damping()),
+    );
+    let rate = 0.5 * (b + (b * b + 4.0 * a).sqrt());
+    rate * TAU / omega / 3.0
+}
+
 /// Floquet exponents of the periodic solution `x` of `hb` at `omega` from the monodromy
 /// matrix along the orbit (see the module doc). The `2N` exponents are sorted by
 /// decreasing real part, like [`super::hill()`]'s.

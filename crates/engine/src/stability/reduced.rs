@@ -250,7 +250,9 @@ pub struct ReducedStability<'m> {
 }
 
 impl<'m> ReducedStability<'m> {
-    /// `method` is resolved for the model ([`StabilityMethod::resolve`]).
+    /// [`StabilityMethod::Auto`] is Hill's method here: corrected, the model is exact at
+    /// `λ = 0` (the balance's folds are its own), with errors of about 1e-5 of Ω on issue
+    /// 13's rod, while its monodromy carries the whole modal truncation (about 1e-3).
     pub fn new(
         model: &'m CraigBampton,
         options: HbOptions,
@@ -260,7 +262,10 @@ impl<'m> ReducedStability<'m> {
         let len = hb.len();
         Ok(Self {
             model,
-            method: method.resolve(&model.system),
+            method: match method {
+                StabilityMethod::Auto => StabilityMethod::Hill,
+                other => other,
+            },
             hb,
             h: options.harmonics,
             x: vec![0.0; len],
