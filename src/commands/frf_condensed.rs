@@ -324,8 +324,10 @@ impl Output {
             None => (vec![], vec![]),
         };
         let stability = match self.response.stability.as_ref().map(|s| &s.method) {
-            Some(StabilityMethod::Reduced { floquet, .. }) => *floquet,
-            _ => nppf_engine::stability::StabilityMethod::Hill,
+            Some(StabilityMethod::Reduced { floquet, .. } | StabilityMethod::Full { floquet }) => {
+                *floquet
+            }
+            None => nppf_engine::stability::StabilityMethod::Hill,
         };
         let response = nppf_engine::frf::FrequencyResponse {
             harmonics: h,
@@ -361,7 +363,9 @@ impl Output {
                     "exponent_error_estimate": s.exponent_error,
                     "flag_disagreements": s.flag_disagreements,
                 }),
-                StabilityMethod::Full => json!({ "method": "hill_full" }),
+                StabilityMethod::Full { floquet } => {
+                    json!({ "method": format!("{}_full", floquet.name()) })
+                }
             },
         }
     }

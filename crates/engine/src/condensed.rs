@@ -35,7 +35,7 @@ use crate::frf::{refine_peaks, FrfOptions, Peak};
 use crate::hb::{cos_slot, max_abs, sin_slot, HarmonicBalance, HbOptions};
 use crate::sparse::{SparseMatrix, SparseSystem};
 use crate::stability::reduced::{CraigBampton, ReducedOptions, ReducedStability, CHECK_EVERY};
-use crate::stability::{hill, Floquet, StabilityMethod as FloquetMethod};
+use crate::stability::{Floquet, StabilityMethod as FloquetMethod};
 use crate::EngineError;
 
 type C64 = Complex<f64>;
@@ -571,8 +571,8 @@ pub enum StabilityMethod {
         check_modes: usize,
         check_cutoff: f64,
     },
-    /// Hill's method on the full system ([`full_stability`]).
-    Full,
+    /// Hill's method or the monodromy matrix on the full system ([`full_stability`]).
+    Full { floquet: FloquetMethod },
 }
 
 /// Stability of a condensed response.
@@ -794,8 +794,9 @@ fn attainable(
     options
 }
 
-/// Hill's method and bifurcation location on the full (dense) system at the recovered
-/// coefficients along a condensed branch: `O((N(2H+1))³)` per point, the reference that
+/// The stability (by `options.stability`, resolved for the dense system) and bifurcation
+/// location on the full (dense) system at the recovered coefficients along a condensed
+/// branch: `O((N(2H+1))³)` a point by Hill's method, the reference that
 /// [`frequency_response`]'s reduced stability is checked against at small `N`.
 pub fn full_stability(
     system: &SparseSystem,
@@ -824,11 +825,15 @@ fn full_stability_of(
         .iter()
         .map(|p| balance.recover(&p.x, p.omega, &all))
         .collect::<Result<Vec<_>, _>>()?;
+    let slowest = (branch.points.iter())
+        .map(|p| p.omega)
+        .fold(f64::INFINITY, f64::min);
+    let method = options.stability.resolve(&full, slowest);
     let floquet = branch
         .points
         .iter()
         .zip(&xs)
-        .map(|(p, x)| hill(&mut hb, x, p.omega))
+        .map(|(p, x)| method.floquet(&mut hb, x, p.omega))
         .collect::<Result<Vec<_>, _>>()?;
     let mut corrector = Corrector::new(&mut hb, options.continuation)?;
     let mut points = Vec::with_capacity(xs.len());
@@ -863,10 +868,11 @@ fn full_stability_of(
             step,
         });
     }
-    let bifurcations =
-        detect_and_locate_with(&mut corrector, &points, &floquet, |hb, x, w| hill(hb, x, w));
+    let bifurcations = detect_and_locate_with(&mut corrector, &points, &floquet, |hb, x, w| {
+        method.floquet(hb, x, w)
+    });
     Ok(Stability {
-        method: StabilityMethod::Full,
+        method: StabilityMethod::Full { floquet: method },
         omega_errors: vec![Some(0.0); bifurcations.len()],
         floquet,
         bifurcations,

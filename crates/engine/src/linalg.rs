@@ -2,10 +2,10 @@
 //!
 //! `nalgebra`'s LU takes its matrix by value, so a Newton loop using it would allocate a
 //! copy per iteration. [`LuWorkspace`] factors in place in storage allocated once.
-//! Eigenvalues (Hill's method) come from [`eigenvalues`]: `nalgebra`'s Hessenberg
-//! reduction followed by a Francis double-shift QR iteration with a bounded number of
-//! iterations (`nalgebra`'s own eigenvalue routine iterates without a limit and never
-//! returns on some badly scaled matrices).
+//! Eigenvalues (the monodromy's multipliers) come from [`eigenvalues`]: `nalgebra`'s
+//! Hessenberg reduction followed by a Francis double-shift QR iteration with a bounded
+//! number of iterations (`nalgebra`'s own eigenvalue routine iterates without a limit and
+//! never returns on some badly scaled matrices).
 
 use nalgebra::DMatrix;
 use num_complex::Complex;

@@ -1,8 +1,11 @@
 //! Stability on the Craig-Bampton model (stability::reduced: its monodromy matrix, the
 //! default, and Hill's method corrected at λ = 0) along condensed branches, checked against
 //! independent references: the condensed balance's own Jacobian (the corrected reduction is
-//! exact at λ = 0), Hill's method on the full dense system (N ≤ 20), and the monodromy
-//! matrix of the full system integrated over one period (N = 100).
+//! exact at λ = 0), Hill's method on the full dense system (N ≤ 20), the monodromy along
+//! the full system's orbit (a PPF on a chain, with Neimark-Sacker bifurcations), and the
+//! monodromy matrix of the full system integrated over one period (N = 100).
+
+mod support;
 
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::condensed::{self, CondensedBalance, StabilityMethod};
@@ -105,14 +108,22 @@ fn the_corrected_reduced_jacobian_condenses_to_the_condensed_one() {
 /// bifurcations (kind, Ω within 1e-4), and every located bifurcation's critical
 /// multipliers on the unit circle.
 fn compare_with_full_hill(n: usize, force: f64) -> usize {
-    let sys = rod(n, force, 1.0);
+    compare_on(&rod(n, force, 1.0), Floquet::Hill).len()
+}
+
+/// [`compare_with_full_hill`] on any system, against `reference` on the full system;
+/// returns the kinds of the bifurcations found (the same by both methods and the full
+/// system).
+fn compare_on(sys: &SparseSystem, reference: Floquet) -> Vec<BifurcationKind> {
+    let n = sys.dofs();
     let mut opts = options(0.6, 1.5);
-    let response = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
-    let full = condensed::full_stability(&sys, &opts, &response.branch).unwrap();
+    let response = condensed::frequency_response(sys, &opts, |_| {}).unwrap();
+    opts.stability = reference;
+    let full = condensed::full_stability(sys, &opts, &response.branch).unwrap();
+    assert!(matches!(full.method, StabilityMethod::Full { floquet } if floquet == reference));
     opts.stability = Floquet::Monodromy;
-    let by_monodromy = condensed::frequency_response(&sys, &opts, |_| {}).unwrap();
+    let by_monodromy = condensed::frequency_response(sys, &opts, |_| {}).unwrap();
     assert_eq!(by_monodromy.points().len(), response.points().len());
-    let mut found = usize::MAX;
     for (r, method) in [
         (&response, Floquet::Hill),
         (&by_monodromy, Floquet::Monodromy),
@@ -121,12 +132,12 @@ fn compare_with_full_hill(n: usize, force: f64) -> usize {
         assert!(
             matches!(reduced.method, StabilityMethod::Reduced { floquet, .. } if floquet == method)
         );
-        found = found.min(compare(n, r, reduced, &full, method));
+        compare(n, r, reduced, &full, method);
     }
-    found
+    full.bifurcations.iter().map(|b| b.kind).collect()
 }
 
-/// [`compare_with_full_hill`] for one method; returns the number of bifurcations.
+/// [`compare_with_full_hill`] for one method.
 /// Hill's method on the corrected model must be within its error estimate; the model's
 /// monodromy, exact statically only, within twice its estimate (the check model's error
 /// falls with the cut-off only about as `1/ω_c²`, so the difference understates it) and
@@ -137,7 +148,7 @@ fn compare(
     reduced: &condensed::Stability,
     full: &condensed::Stability,
     method: Floquet,
-) -> usize {
+) {
     let points = response.points();
     assert_eq!(reduced.floquet.len(), points.len());
     let mut worst = 0.0f64;
@@ -208,7 +219,6 @@ fn compare(
     if method == Floquet::Hill {
         assert_eq!(reduced.flag_disagreements, 0);
     }
-    a.len()
 }
 
 #[test]
@@ -221,6 +231,53 @@ fn reduced_stability_matches_full_hill_n2_n8() {
 fn reduced_stability_matches_full_hill_n20() {
     // A resonance that bends over: two folds.
     assert!(compare_with_full_hill(20, 0.4) >= 2);
+}
+
+/// The paper's NPPF at δ = 0.02 (a pair of Neimark-Sacker bifurcations in 0.6-1.5; two
+/// pairs with the chain) with a light chain of `n` masses (0.01 each, springs 2, damping
+/// 0.01 of the stiffness) hung on the structure: a PPF on a structure with more modes. The
+/// nonlinear DOFs (the structure, 0, and the filter, 1) are coupled non-symmetrically by
+/// the controller; the chain is the interior of the Craig-Bampton model, its
+/// fixed-interface modes from 3.4 to 28 rad/s (two below the cut-off of 13.5).
+fn ppf_on_a_chain(n: usize) -> SparseSystem {
+    let core = support::nppf(0.02);
+    let (mut m, mut c, mut k) = (vec![(0, 0, 1.0), (1, 1, 1.0)], vec![], vec![]);
+    for i in 0..2 {
+        for j in 0..2 {
+            c.push((i, j, core.damping()[(i, j)]));
+            k.push((i, j, core.stiffness()[(i, j)]));
+        }
+    }
+    let (ka, ma) = (2.0, 0.01);
+    for d in 2..2 + n {
+        let a = if d == 2 { 0 } else { d - 1 };
+        for (i, j, v) in [(a, a, ka), (d, d, ka), (a, d, -ka), (d, a, -ka)] {
+            k.push((i, j, v));
+            c.push((i, j, 0.01 * v));
+        }
+        m.push((d, d, ma));
+    }
+    let size = 2 + n;
+    let mut f = vec![0.0; size];
+    f[0] = 1.0;
+    SparseSystem::new(
+        SparseMatrix::from_triplets(size, &m).unwrap(),
+        SparseMatrix::from_triplets(size, &c).unwrap(),
+        SparseMatrix::from_triplets(size, &k).unwrap(),
+        f,
+        core.nonlinear().to_vec(),
+    )
+    .unwrap()
+}
+
+/// Against the full system's monodromy: Hill's method on the full system is itself off by
+/// up to 9e-5 of Ω here (at Ω ≈ 1.09, where the chain's modes above the harmonic window
+/// disturb its truncated copies), while the reduced model, with two chain modes, agrees
+/// with the time-exact monodromy to a few 1e-6.
+#[test]
+fn neimark_sacker_bifurcations_of_a_ppf_on_a_chain_match_the_full_monodromy() {
+    let kinds = compare_on(&ppf_on_a_chain(6), Floquet::Monodromy);
+    assert_eq!(kinds, [BifurcationKind::NeimarkSacker; 4]);
 }
 
 /// `q(0)`, `q'(0)` of the harmonic coefficients `x` (`n` DOFs).
