@@ -225,11 +225,16 @@ impl BranchKind {
     }
 }
 
-/// One computed branch with its refined peaks.
+/// One computed branch with its refined peaks, and every DOF's `max |q|` (computed once,
+/// for every output).
 pub struct Computed {
     pub kind: BranchKind,
     pub response: FrequencyResponse,
     pub peaks: Vec<nppf_engine::frf::Peak>,
+    /// `max_t |q_k(t)|` for every DOF `k`, per branch point.
+    pub amplitudes: Vec<Vec<f64>>,
+    /// The same per bifurcation.
+    pub bifurcation_amplitudes: Vec<Vec<f64>>,
 }
 
 impl Computed {
@@ -242,7 +247,10 @@ impl Computed {
         let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
         let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
             .map_err(engine_error)?;
+        let all = |x: &[f64]| (0..n).map(|k| max_abs(x, n, h, k)).collect();
         Ok(Self {
+            amplitudes: response.points().iter().map(|p| all(&p.x)).collect(),
+            bifurcation_amplitudes: response.bifurcations.iter().map(|b| all(&b.x)).collect(),
             kind,
             response,
             peaks,
@@ -396,13 +404,14 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
         let points: Vec<Value> = r
             .points()
             .iter()
+            .zip(&c.amplitudes)
             .enumerate()
-            .map(|(i, p)| {
+            .map(|(i, (p, a))| {
                 json!({
                     "omega": p.omega,
-                    "amplitude": max_abs(&p.x, n, h, d),
+                    "amplitude": a[d],
                     "amplitude_h1": amplitude_h1(&p.x, n, d),
-                    "amplitudes": (0..n).map(|k| max_abs(&p.x, n, h, k)).collect::<Vec<_>>(),
+                    "amplitudes": a,
                     "stable": r.stable(i),
                 })
             })
@@ -421,12 +430,12 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
         .iter()
         .enumerate()
         .flat_map(|(id, c)| {
-            c.response.bifurcations.iter().map(move |b| {
+            (c.response.bifurcations.iter().zip(&c.bifurcation_amplitudes)).map(move |(b, a)| {
                 json!({
                     "kind": b.kind.name(),
                     "branch": id,
                     "omega": b.omega,
-                    "amplitude": max_abs(&b.x, n, h, d),
+                    "amplitude": a[d],
                     "located": b.located,
                     "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
                 })
@@ -472,15 +481,13 @@ impl Maximum {
 /// The largest response over the range on any branch: the highest peak, or a range end
 /// when the response is still rising there (a resonance beyond the range).
 pub fn maximum(problem: &Problem, branches: &[Computed]) -> Maximum {
-    let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
+    let d = problem.output_dof;
     let (omega, amplitude, at_end) = branches
         .iter()
         .flat_map(|c| {
-            let points = c
-                .response
-                .points()
-                .iter()
-                .map(|p| (p.omega, max_abs(&p.x, n, h, d), true));
+            let points = (c.response.points().iter())
+                .zip(&c.amplitudes)
+                .map(|(p, a)| (p.omega, a[d], true));
             c.peaks
                 .iter()
                 .map(|p| (p.omega, p.amplitude, false))
@@ -536,7 +543,7 @@ pub fn write_csv(
     problem: &Problem,
     branches: &[Computed],
 ) -> Result<()> {
-    let (n, h) = (problem.system.dofs(), problem.harmonics);
+    let n = problem.system.dofs();
     let names = &problem.dof_names;
     let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
         .into_iter()
@@ -547,11 +554,11 @@ pub fn write_csv(
     let mut rows = Vec::new();
     for (id, c) in branches.iter().enumerate() {
         let r = &c.response;
-        for (i, p) in r.points().iter().enumerate() {
+        for (i, (p, a)) in r.points().iter().zip(&c.amplitudes).enumerate() {
             let stable = r.stable(i).map_or(Cell::Empty, Cell::Flag);
             let row: Vec<Cell> = [Cell::Number(id as f64), Cell::Number(p.omega), stable]
                 .into_iter()
-                .chain((0..n).map(|k| Cell::Number(max_abs(&p.x, n, h, k))))
+                .chain(a.iter().map(|&v| Cell::Number(v)))
                 .chain((0..n).map(|k| Cell::Number(amplitude_h1(&p.x, n, k))))
                 .collect();
             rows.push(row);
@@ -563,23 +570,28 @@ pub fn write_csv(
 /// Refuses a non-finite number anywhere in the JSON of [`to_json`] before it is built
 /// (`serde_json` would print it as `null`).
 fn check_finite(problem: &Problem, branches: &[Computed]) -> Result<()> {
-    let (n, h) = (problem.system.dofs(), problem.harmonics);
+    let n = problem.system.dofs();
     for c in branches {
-        for p in c.response.points() {
+        for (p, a) in c.response.points().iter().zip(&c.amplitudes) {
             super::finite::ensure_finite(std::iter::once(("omega of a point", p.omega)).chain(
                 (0..n).flat_map(|k| {
                     [
-                        ("amplitude of a point", max_abs(&p.x, n, h, k)),
+                        ("amplitude of a point", a[k]),
                         ("amplitude_h1 of a point", amplitude_h1(&p.x, n, k)),
                     ]
                 }),
             ))?;
         }
-        for b in &c.response.bifurcations {
+        for (b, a) in c
+            .response
+            .bifurcations
+            .iter()
+            .zip(&c.bifurcation_amplitudes)
+        {
             super::finite::ensure_finite(
                 [("omega of a bifurcation", b.omega)]
                     .into_iter()
-                    .chain((0..n).map(|k| ("amplitude of a bifurcation", max_abs(&b.x, n, h, k))))
+                    .chain(a.iter().map(|&v| ("amplitude of a bifurcation", v)))
                     .chain(b.critical_multipliers.iter().flat_map(|m| {
                         [
                             ("critical_multipliers", m.re),

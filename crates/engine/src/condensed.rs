@@ -711,27 +711,23 @@ fn reduced_stability(
     let mut on_fine = ReducedStability::new(&fine, options.hb, options.stability)?;
     let mut on_coarse = ReducedStability::new(&coarse, options.hb, options.stability)?;
     let total = branch.points.len();
-    let mut floquet = Vec::with_capacity(total);
-    for (i, p) in branch.points.iter().enumerate() {
-        floquet.push(on_fine.floquet(balance, &p.x, p.omega)?);
-        observe(Event::Stability { done: i + 1, total });
-    }
+    let all: Vec<&BranchPoint> = branch.points.iter().collect();
+    let floquet = floquet_in_parallel(system, options, &fine, &all, |done| {
+        observe(Event::Stability { done, total })
+    })?;
     // The check model at every CHECK_EVERY-th point and on both sides of every change.
     let changes: Vec<usize> = (1..total)
         .filter(|&i| floquet[i].stable != floquet[i - 1].stable)
         .collect();
-    let checked_at =
-        |i: usize| i % CHECK_EVERY == 0 || changes.iter().any(|&c| i + 1 == c || i == c);
+    let checked: Vec<usize> = (0..total)
+        .filter(|&i| i % CHECK_EVERY == 0 || changes.iter().any(|&c| i + 1 == c || i == c))
+        .collect();
+    let at: Vec<&BranchPoint> = checked.iter().map(|&i| &branch.points[i]).collect();
+    let coarse_floquet = floquet_in_parallel(system, options, &coarse, &at, |_| {})?;
     let (mut exponent_error, mut flag_disagreements) = (0.0f64, 0);
-    for (i, p) in branch
-        .points
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| checked_at(*i))
-    {
-        let c = on_coarse.floquet(balance, &p.x, p.omega)?;
-        let f = &floquet[i];
-        exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / p.omega);
+    for (&i, c) in checked.iter().zip(&coarse_floquet) {
+        let (f, omega) = (&floquet[i], branch.points[i].omega);
+        exponent_error = exponent_error.max((f.max_real() - c.max_real()).abs() / omega);
         flag_disagreements += usize::from(f.stable != c.stable);
     }
     observe(Event::Bifurcations);
@@ -780,6 +776,69 @@ fn reduced_stability(
         flag_disagreements,
         omega_errors,
     })
+}
+
+/// The Floquet data of `points` on `model` (by `options.stability`), on as many threads
+/// as rayon's pool has, each with its own condensed balance and scratch; `done(k)` is
+/// told each time a point is finished, `k` of them so far. Each point's result depends on
+/// that point only, so the results are bit-identical to one thread's.
+fn floquet_in_parallel(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    model: &CraigBampton,
+    points: &[&BranchPoint],
+    mut done: impl FnMut(usize),
+) -> Result<Vec<Floquet>, EngineError> {
+    let threads = rayon::current_num_threads().clamp(1, points.len().max(1));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let mut results: Vec<Option<Floquet>> = vec![None; points.len()];
+    let mut failure = None;
+    std::thread::scope(|scope| {
+        for first in 0..threads {
+            let tx = tx.clone();
+            scope.spawn(move || {
+                let worker = CondensedBalance::new(system, options.hb).and_then(|balance| {
+                    Ok((
+                        balance,
+                        ReducedStability::new(model, options.hb, options.stability)?,
+                    ))
+                });
+                let (mut balance, mut on_model) = match worker {
+                    Ok(w) => w,
+                    Err(e) => return drop(tx.send((first, Err(e)))),
+                };
+                for i in (first..points.len()).step_by(threads) {
+                    let p = points[i];
+                    let result = on_model.floquet(&mut balance, &p.x, p.omega);
+                    let failed = result.is_err();
+                    if tx.send((i, result)).is_err() || failed {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut count = 0;
+        for (i, result) in rx {
+            match result {
+                Ok(f) => {
+                    results[i] = Some(f);
+                    count += 1;
+                    done(count);
+                }
+                Err(e) => {
+                    failure.get_or_insert(e);
+                }
+            }
+        }
+    });
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(results
+            .into_iter()
+            .map(|f| f.expect("every point sent"))
+            .collect()),
+    }
 }
 
 /// `options` with the tolerance raised to `10 ε κ` when that is larger (at most 1e-6).

@@ -107,8 +107,11 @@ pub fn analyse(
 }
 
 /// `|μ − 1|` within which a located fold's critical multiplier counts as the fold's `+1`
-/// (see [`analyse`]); the monodromy along a resolved orbit meets it to about 1e-6.
-pub const FOLD_MULTIPLIER_TOLERANCE: f64 = 1e-4;
+/// (see [`analyse`]). On the paper's systems the monodromy's `|μ − 1|` at a fold is 1e-9
+/// to 5e-4 at H = 5 (the largest at the high-amplitude folds near Ω = 2), 4e-8 at H = 9,
+/// but 5e-3 to 6e-2 at H = 3 and 0.6 to 0.7 at H = 1. Within 1e-3 the stability of the
+/// branch points can differ from Hill's only within about 1e-3 of the fold in arclength.
+pub const FOLD_MULTIPLIER_TOLERANCE: f64 = 1e-3;
 
 /// Whether `b`, if a located fold, has a critical multiplier within
 /// [`FOLD_MULTIPLIER_TOLERANCE`] of `+1` (anything else: true).

@@ -346,3 +346,26 @@ fn reduced_multipliers_match_time_integration_n100() {
         }
     }
 }
+
+/// The reduced stability runs its points on every thread of rayon's pool: one thread and
+/// two give bit-identical Floquet data, bifurcations and error estimates (the rod with two
+/// folds).
+#[test]
+fn the_reduced_stability_is_the_same_on_one_thread_and_two() {
+    let sys = rod(20, 0.4, 1.0);
+    let opts = options(0.6, 1.5);
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let r = pool.install(|| condensed::frequency_response(&sys, &opts, |_| {}).unwrap());
+        r.stability.unwrap()
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.floquet, two.floquet);
+    assert!(one.bifurcations.len() >= 2);
+    assert_eq!(one.bifurcations, two.bifurcations);
+    assert_eq!(one.exponent_error.to_bits(), two.exponent_error.to_bits());
+    assert_eq!(one.flag_disagreements, two.flag_disagreements);
+}

@@ -159,7 +159,7 @@ fn the_orbit_monodromy_agrees_with_hill_at_every_point() {
 }
 
 /// `Auto` keeps the monodromy where the balance resolves the orbit (the Duffing oscillator
-/// at H = 15: both folds carry a multiplier within 1e-4 of +1) and falls back to Hill's
+/// at H = 15: both folds carry a multiplier within 1e-3 of +1) and falls back to Hill's
 /// method where it does not (the same oscillator at H = 1, where the monodromy along the
 /// one-harmonic orbit puts +1 away from the branch's folds).
 #[test]
