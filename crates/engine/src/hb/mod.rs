@@ -80,8 +80,6 @@ pub struct HarmonicBalance<'a> {
     ns: usize,
     /// `phi[c * ns + j]`: basis function of slot `c` at sample `j`.
     phi: Vec<f64>,
-    /// `dphi[c * ns + j]`: its derivative with respect to the phase `θ = Ω t`.
-    dphi: Vec<f64>,
     forward: Arc<dyn RealToComplex<f64>>,
     inverse: Arc<dyn ComplexToReal<f64>>,
     spectrum: Vec<Complex<f64>>,
@@ -99,6 +97,12 @@ pub struct HarmonicBalance<'a> {
     qd_j: Vec<f64>,
     f_j: Vec<f64>,
     weights: Vec<f64>,
+    /// `cos kθ_j`, `sin kθ_j` for `k = 0..=2H` (`[k * ns + j]`), and the sums of
+    /// [`Self::fourier_sums`].
+    cos_2h: Vec<f64>,
+    sin_2h: Vec<f64>,
+    sums_cos: Vec<f64>,
+    sums_sin: Vec<f64>,
     /// Hysteretic elements: relative displacement and force samples of one element, the
     /// anchors of every Jenkins element (`[e * ns + j]`), and the `slots × slots` memory
     /// block of one element's Jacobian.
@@ -150,17 +154,22 @@ impl<'a> HarmonicBalance<'a> {
         let scratch_len = forward.get_scratch_len().max(inverse.get_scratch_len());
         let slots = 2 * h + 1;
         let mut phi = vec![0.0; slots * ns];
-        let mut dphi = vec![0.0; slots * ns];
         for j in 0..ns {
             let theta = 2.0 * PI * j as f64 / ns as f64;
             phi[j] = 1.0;
             for k in 1..=h {
                 let (s, c) = (k as f64 * theta).sin_cos();
-                let kf = k as f64;
                 phi[cos_slot(k) * ns + j] = c;
                 phi[sin_slot(k) * ns + j] = s;
-                dphi[cos_slot(k) * ns + j] = -kf * s;
-                dphi[sin_slot(k) * ns + j] = kf * c;
+            }
+        }
+        let mut cos_2h = vec![0.0; (2 * h + 1) * ns];
+        let mut sin_2h = vec![0.0; (2 * h + 1) * ns];
+        for k in 0..=2 * h {
+            for j in 0..ns {
+                let (s, c) = (2.0 * PI * ((k * j) % ns) as f64 / ns as f64).sin_cos();
+                cos_2h[k * ns + j] = c;
+                sin_2h[k * ns + j] = s;
             }
         }
         let n = system.dofs();
@@ -169,7 +178,10 @@ impl<'a> HarmonicBalance<'a> {
             h,
             ns,
             phi,
-            dphi,
+            cos_2h,
+            sin_2h,
+            sums_cos: vec![0.0; 2 * h + 1],
+            sums_sin: vec![0.0; 2 * h + 1],
             forward,
             inverse,
             spectrum: vec![Complex::new(0.0, 0.0); ns / 2 + 1],
@@ -494,6 +506,7 @@ impl<'a> HarmonicBalance<'a> {
         let ns = self.ns;
         let slots = 2 * self.h + 1;
         let nn = n * n;
+        let harmonic = |c: usize| ((c + 1) / 2, c > 0 && c % 2 == 0);
         for i in 0..n {
             for l in 0..n {
                 let mut any_q = false;
@@ -502,36 +515,41 @@ impl<'a> HarmonicBalance<'a> {
                     any_q |= self.dq_t[j * nn + i * n + l] != 0.0;
                     any_qd |= self.dqd_t[j * nn + i * n + l] != 0.0;
                 }
-                for c in 0..slots {
-                    let ck = if c == 0 { 1.0 } else { 2.0 } / ns as f64;
-                    let row = c * n + i;
-                    if any_q {
-                        for j in 0..ns {
-                            self.weights[j] =
-                                ck * self.phi[c * ns + j] * self.dq_t[j * nn + i * n + l];
-                        }
+                if any_q {
+                    self.fourier_sums(|t, j| t.dq_t[j * nn + i * n + l]);
+                    for c in 0..slots {
+                        let ck = if c == 0 { 1.0 } else { 2.0 } / ns as f64;
+                        let (a, a_sin) = harmonic(c);
+                        let row = (c * n + i) * len;
                         for m in 0..slots {
-                            let s: f64 = (0..ns)
-                                .map(|j| self.weights[j] * self.phi[m * ns + j])
-                                .sum();
-                            jx[row * len + m * n + l] += s;
+                            let (b, b_sin) = harmonic(m);
+                            jx[row + m * n + l] += ck * self.product_sum(a, a_sin, b, b_sin);
                         }
                     }
-                    if any_qd {
-                        for j in 0..ns {
-                            self.weights[j] =
-                                ck * self.phi[c * ns + j] * self.dqd_t[j * nn + i * n + l];
-                        }
-                        let mut so = 0.0;
-                        for j in 0..ns {
-                            so += self.weights[j] * self.qd_t[l * ns + j] / omega;
-                        }
-                        jo[row] += so;
-                        for m in 0..slots {
-                            let s: f64 = (0..ns)
-                                .map(|j| self.weights[j] * self.dphi[m * ns + j])
-                                .sum();
-                            jx[row * len + m * n + l] += omega * s;
+                }
+                if any_qd {
+                    self.fourier_sums(|t, j| t.dqd_t[j * nn + i * n + l]);
+                    for c in 0..slots {
+                        let ck = if c == 0 { 1.0 } else { 2.0 } / ns as f64;
+                        let (a, a_sin) = harmonic(c);
+                        let row = c * n + i;
+                        let so: f64 = (0..ns)
+                            .map(|j| {
+                                self.phi[c * ns + j]
+                                    * self.dqd_t[j * nn + i * n + l]
+                                    * self.qd_t[l * ns + j]
+                            })
+                            .sum();
+                        jo[row] += ck * so / omega;
+                        // d/dθ of cos bθ is −b sin bθ, of sin bθ is b cos bθ.
+                        for m in 1..slots {
+                            let (b, b_sin) = harmonic(m);
+                            let d = if b_sin {
+                                b as f64 * self.product_sum(a, a_sin, b, false)
+                            } else {
+                                -(b as f64) * self.product_sum(a, a_sin, b, true)
+                            };
+                            jx[row * len + m * n + l] += omega * ck * d;
                         }
                     }
                 }
@@ -539,6 +557,44 @@ impl<'a> HarmonicBalance<'a> {
         }
         if self.system.internal_states() > 0 {
             self.add_memory_jacobian(jx);
+        }
+    }
+
+    /// `sums_cos[k] = Σ_j g_j cos kθ_j`, `sums_sin[k] = Σ_j g_j sin kθ_j` for `k = 0..=2H`,
+    /// `g_j = sample(self, j)`: with them each entry of a Galerkin block
+    /// `Σ_j φ_c g_j φ_m` is one [`Self::product_sum`], `O(H)` sums of `ns` terms instead
+    /// of the `O(H²)` of summing every product of basis functions.
+    fn fourier_sums(&mut self, sample: impl Fn(&Self, usize) -> f64) {
+        let ns = self.ns;
+        for j in 0..ns {
+            self.weights[j] = sample(self, j);
+        }
+        for k in 0..=2 * self.h {
+            let (cos, sin) = (&self.cos_2h[k * ns..], &self.sin_2h[k * ns..]);
+            let (mut c, mut s) = (0.0, 0.0);
+            for j in 0..ns {
+                c += self.weights[j] * cos[j];
+                s += self.weights[j] * sin[j];
+            }
+            self.sums_cos[k] = c;
+            self.sums_sin[k] = s;
+        }
+    }
+
+    /// `Σ_j g_j φ(θ_j) ψ(θ_j)` for `φ = cos aθ` (or `sin aθ` if `a_sin`) and `ψ = cos bθ`
+    /// (or `sin bθ`), from the sums of [`Self::fourier_sums`] by the product-to-sum
+    /// identities, which hold at every sample (so the discrete sums are exactly those of
+    /// the products).
+    fn product_sum(&self, a: usize, a_sin: bool, b: usize, b_sin: bool) -> f64 {
+        let (cs, ss) = (&self.sums_cos, &self.sums_sin);
+        let (d, p) = (a.abs_diff(b), a + b);
+        // Σ g sin((a − b)θ).
+        let sd = if a >= b { ss[d] } else { -ss[d] };
+        0.5 * match (a_sin, b_sin) {
+            (false, false) => cs[d] + cs[p],
+            (false, true) => ss[p] - sd,
+            (true, false) => ss[p] + sd,
+            (true, true) => cs[d] - cs[p],
         }
     }
 
@@ -677,6 +733,45 @@ mod tests {
             vec![NonlinearElement::cubic(0, None, gamma)],
         )
         .unwrap()
+    }
+
+    #[test]
+    fn product_sums_are_the_sums_of_the_products() {
+        // Every Galerkin entry from the Fourier sums equals the direct sum over the samples
+        // (an odd sample count, and harmonics up to 2H above ns/2).
+        let sys = duffing(0.05, 0.5, 0.3);
+        let options = HbOptions {
+            harmonics: 4,
+            time_samples: Some(11),
+        };
+        let mut hb = HarmonicBalance::new(&sys, options).unwrap();
+        let ns = hb.ns;
+        let g: Vec<f64> = (0..ns)
+            .map(|j| (0.37 * j as f64).sin() + 0.1 * j as f64)
+            .collect();
+        hb.fourier_sums(|_, j| g[j]);
+        let basis = |k: usize, sin: bool, j: usize| {
+            let t = 2.0 * PI * (k * j) as f64 / ns as f64;
+            if sin {
+                t.sin()
+            } else {
+                t.cos()
+            }
+        };
+        for a in 0..=4 {
+            for b in 0..=4 {
+                for (a_sin, b_sin) in [(false, false), (false, true), (true, false), (true, true)] {
+                    let direct: f64 = (0..ns)
+                        .map(|j| g[j] * basis(a, a_sin, j) * basis(b, b_sin, j))
+                        .sum();
+                    let fast = hb.product_sum(a, a_sin, b, b_sin);
+                    assert!(
+                        (fast - direct).abs() < 1e-12 * (1.0 + direct.abs()),
+                        "{a} {a_sin} {b} {b_sin}: {fast} vs {direct}"
+                    );
+                }
+            }
+        }
     }
 
     /// A velocity-dependent law `c3 q'^3 + k q² q'` on DOF 0 of a 2-DOF system, to exercise
