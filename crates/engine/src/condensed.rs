@@ -887,7 +887,9 @@ fn full_stability_of(
     let slowest = (branch.points.iter())
         .map(|p| p.omega)
         .fold(f64::INFINITY, f64::min);
-    let method = options.stability.resolve(&full, slowest);
+    let method = options
+        .stability
+        .resolve(&full, options.hb.harmonics, slowest);
     let floquet = branch
         .points
         .iter()

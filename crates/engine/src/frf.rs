@@ -63,9 +63,9 @@ pub fn frequency_response(
 /// `options.skip_stability`.
 ///
 /// With [`StabilityMethod::Auto`] the monodromy matrix is used (where
-/// [`StabilityMethod::resolve`] picks it, for the branch's lowest Ω) unless a located fold has
-/// no multiplier within [`FOLD_MULTIPLIER_TOLERANCE`] of `+1`; then the whole branch is
-/// analysed again by Hill's method. At a fold of the balance the exact solution has a
+/// [`StabilityMethod::resolve`] picks it, for the branch's lowest Ω) unless it fails at a
+/// point or a located fold has no multiplier within [`FOLD_MULTIPLIER_TOLERANCE`] of `+1`;
+/// then the whole branch is analysed again by Hill's method. At a fold of the balance the exact solution has a
 /// multiplier `+1`; Hill's method finds it there by construction (its matrix at `λ = 0`
 /// is the balance's singular Jacobian), the monodromy along the orbit only when the
 /// balance resolves the orbit (enough harmonics). Otherwise the two disagree on the
@@ -78,7 +78,9 @@ pub fn analyse(
     let slowest = (branch.points.iter())
         .map(|p| p.omega)
         .fold(f64::INFINITY, f64::min);
-    let method = options.stability.resolve(hb.system(), slowest);
+    let method = options
+        .stability
+        .resolve(hb.system(), options.hb.harmonics, slowest);
     if options.skip_stability {
         return Ok(FrequencyResponse {
             harmonics: options.hb.harmonics,
@@ -88,15 +90,15 @@ pub fn analyse(
             bifurcations: vec![],
         });
     }
-    let (mut method, (mut floquet, mut bifurcations)) =
-        (method, stability_along(hb, options, &branch, method)?);
-    if options.stability == StabilityMethod::Auto
-        && method == StabilityMethod::Monodromy
-        && !bifurcations.iter().all(fold_has_multiplier_one)
-    {
-        method = StabilityMethod::Hill;
-        (floquet, bifurcations) = stability_along(hb, options, &branch, method)?;
-    }
+    let auto = options.stability == StabilityMethod::Auto && method == StabilityMethod::Monodromy;
+    let (method, (floquet, bifurcations)) = match stability_along(hb, options, &branch, method) {
+        Ok((f, b)) if !auto || b.iter().all(fold_has_multiplier_one) => (method, (f, b)),
+        Err(e) if !auto => return Err(e),
+        _ => (
+            StabilityMethod::Hill,
+            stability_along(hb, options, &branch, StabilityMethod::Hill)?,
+        ),
+    };
     Ok(FrequencyResponse {
         harmonics: options.hb.harmonics,
         branch,

@@ -2,7 +2,7 @@
 //!
 //! `nalgebra`'s LU takes its matrix by value, so a Newton loop using it would allocate a
 //! copy per iteration. [`LuWorkspace`] factors in place in storage allocated once.
-//! Eigenvalues (the monodromy's multipliers) come from [`eigenvalues`]: `nalgebra`'s
+//! Eigenvalues (the structure's closed-loop poles) come from [`eigenvalues`]: `nalgebra`'s
 //! Hessenberg reduction followed by a Francis double-shift QR iteration with a bounded
 //! number of iterations (`nalgebra`'s own eigenvalue routine iterates without a limit and
 //! never returns on some badly scaled matrices).

@@ -160,12 +160,12 @@ fn the_orbit_monodromy_agrees_with_hill_at_every_point() {
 
 /// `Auto` keeps the monodromy where the balance resolves the orbit (the Duffing oscillator
 /// at H = 15: both folds carry a multiplier within 1e-3 of +1) and falls back to Hill's
-/// method where it does not (the same oscillator at H = 1, where the monodromy along the
-/// one-harmonic orbit puts +1 away from the branch's folds).
+/// method where it does not (the same oscillator at H = 3: the monodromy along the
+/// three-harmonic orbit has |μ − 1| = 5e-3 at the upper fold).
 #[test]
 fn auto_falls_back_to_hill_where_a_fold_has_no_multiplier_one() {
     let sys = support::duffing(0.05, 0.5, 0.3);
-    for (h, used) in [(15, StabilityMethod::Monodromy), (1, StabilityMethod::Hill)] {
+    for (h, used) in [(15, StabilityMethod::Monodromy), (3, StabilityMethod::Hill)] {
         let mut opts = options(h, (0.5, 2.5));
         let frf = frequency_response(&sys, &opts, |_| {}).unwrap();
         assert_eq!(frf.stability, used, "H = {h}");
@@ -185,11 +185,12 @@ fn auto_falls_back_to_hill_where_a_fold_has_no_multiplier_one() {
     }
 }
 
-/// `Auto` takes Hill's method for a stiff linear part: damping 1e9 would cost the explicit
-/// integration billions of steps a period; the paper-like oscillators a few dozen.
+/// `Auto` takes Hill's method where the monodromy would cost more: a stiff linear part
+/// (damping 1e9 would cost the explicit integration billions of steps a period), or one
+/// harmonic (Hill's matrix is then tiny); the paper-like oscillators take a few dozen.
 #[test]
-fn auto_takes_hill_for_a_stiff_system() {
-    use nppf_engine::stability::monodromy::{steps_estimate, STEP_BUDGET};
+fn auto_takes_hill_where_the_monodromy_costs_more() {
+    use nppf_engine::stability::monodromy::{cheaper_than_hill, steps_estimate, ACCURACY_STEPS};
     let soft = support::duffing(0.05, 0.5, 0.3);
     let stiff = MechanicalSystem::new(
         DMatrix::identity(1, 1),
@@ -199,17 +200,18 @@ fn auto_takes_hill_for_a_stiff_system() {
         vec![],
     )
     .unwrap();
-    // The bound against the closed-form rates: 1 and about 1e9 (λ² + cλ + 1 = 0).
+    // The rate bound against the closed form, about 1e9 (λ² + cλ + 1 = 0); the soft
+    // oscillator is limited by accuracy, not stability.
     let period = std::f64::consts::TAU / 0.6;
-    let soft_rate = steps_estimate(&soft, 0.6) * 3.0 / period;
-    assert!(soft_rate >= 1.0 && soft_rate < 1.2, "{soft_rate}");
-    let stiff_rate = steps_estimate(&stiff, 0.6) * 3.0 / period;
+    let stiff_rate = steps_estimate(&stiff, 0.6) / period;
     assert!((stiff_rate / 1e9 - 1.0).abs() < 1e-6, "{stiff_rate}");
-    assert!(steps_estimate(&soft, 0.6) < STEP_BUDGET);
-    assert!(steps_estimate(&stiff, 0.6) > STEP_BUDGET);
+    assert_eq!(steps_estimate(&soft, 0.6), ACCURACY_STEPS);
+    assert!(cheaper_than_hill(&soft, 5, 0.6));
+    assert!(!cheaper_than_hill(&soft, 1, 0.6));
+    assert!(!cheaper_than_hill(&stiff, 5, 0.6));
     let auto = StabilityMethod::Auto;
-    assert_eq!(auto.resolve(&soft, 0.6), StabilityMethod::Monodromy);
-    assert_eq!(auto.resolve(&stiff, 0.6), StabilityMethod::Hill);
+    assert_eq!(auto.resolve(&soft, 5, 0.6), StabilityMethod::Monodromy);
+    assert_eq!(auto.resolve(&stiff, 5, 0.6), StabilityMethod::Hill);
     let frf = frequency_response(&stiff, &options(3, (0.6, 1.5)), |_| {}).unwrap();
     assert_eq!(frf.stability, StabilityMethod::Hill);
     assert!(frf.floquet.iter().all(|f| f.stable));

@@ -41,14 +41,14 @@ pub enum StabilityMethod {
 }
 
 impl StabilityMethod {
-    /// The method used for `system` at frequencies from `omega` up: [`Self::Auto`] made
-    /// concrete, Hill's method for a hysteretic system or one too stiff for the monodromy
-    /// ([`monodromy::steps_estimate`] above [`monodromy::STEP_BUDGET`] at `omega`).
-    pub fn resolve(self, system: &MechanicalSystem, omega: f64) -> Self {
+    /// The method used for `system` with `harmonics` at frequencies from `omega` up:
+    /// [`Self::Auto`] made concrete, Hill's method for a hysteretic system or where the
+    /// monodromy would cost more ([`monodromy::cheaper_than_hill`]: a stiff linear part).
+    pub fn resolve(self, system: &MechanicalSystem, harmonics: usize, omega: f64) -> Self {
         match self {
             Self::Auto
                 if system.internal_states() > 0
-                    || monodromy::steps_estimate(system, omega) > monodromy::STEP_BUDGET =>
+                    || !monodromy::cheaper_than_hill(system, harmonics, omega) =>
             {
                 Self::Hill
             }
@@ -73,7 +73,7 @@ impl StabilityMethod {
         x: &[f64],
         omega: f64,
     ) -> Result<Floquet, EngineError> {
-        match self.resolve(hb.system(), omega) {
+        match self.resolve(hb.system(), hb.harmonics(), omega) {
             Self::Hill => hill(hb, x, omega),
             _ => monodromy(hb, x, omega),
         }

@@ -16,6 +16,7 @@
 use std::f64::consts::TAU;
 
 use nalgebra::DMatrix;
+use num_complex::Complex;
 
 use super::Floquet;
 use crate::hb::{cos_slot, sin_slot, HarmonicBalance};
@@ -31,16 +32,26 @@ pub const RTOL: f64 = 1e-9;
 /// must not flicker.
 pub const MULTIPLIER_TOLERANCE: f64 = 1e-6;
 
-/// Integration steps over one period above which [`super::StabilityMethod::Auto`] takes
-/// Hill's method instead (about 10 ms at 2 DOFs): a stiff linear part makes the explicit
-/// integrator crawl, while Hill's eigenproblem does not care.
-pub const STEP_BUDGET: f64 = 2e4;
+/// Steps DOP853 takes over one period at [`RTOL`] on a slow orbit (25 on the paper's
+/// systems at Ω = 0.6).
+pub const ACCURACY_STEPS: f64 = 25.0;
 
-/// The steps DOP853 needs over one period `2π/ω` for the stability of the linear part of
-/// `system`, about `ρ T / 3`: `ρ` bounds the rates `|λ|` of `[[0, I], [−A, −B]]`
-/// (`A = M⁻¹K`, `B = M⁻¹C`) by `(‖B‖ + sqrt(‖B‖² + 4‖A‖)) / 2` (∞-norms; from
-/// `|λ|² ≤ |λ| ‖B‖ + ‖A‖`), and 3 is about the widest stable `|h λ|` of the method at
-/// this accuracy.
+/// Whether the monodromy is expected to cost less than Hill's method for `system` with
+/// `harmonics` at `omega`: [`steps_estimate`] steps below `(2H + 1)³ / 6`. Measured
+/// (callgrind, the paper's NPPF): a step costs about 500 `(2N)³` instructions, Hill's
+/// eigendecomposition with eigenvectors about 80 `(2N(2H + 1))³`. A stiff or fast linear
+/// part (a heavily damped DOF, a residual-flexibility mode far above the range) makes the
+/// explicit integrator crawl, while Hill's eigenproblem does not care.
+pub fn cheaper_than_hill(system: &MechanicalSystem, harmonics: usize, omega: f64) -> bool {
+    steps_estimate(system, omega) < ((2 * harmonics + 1) as f64).powi(3) / 6.0
+}
+
+/// The steps DOP853 needs over one period `T = 2π/ω` on the linear part of `system`: at
+/// least [`ACCURACY_STEPS`], else about `ρ T`, with `ρ` the bound
+/// `(‖B‖ + sqrt(‖B‖² + 4‖A‖)) / 2` of the rates `|λ|` of `[[0, I], [−A, −B]]`
+/// (`A = M⁻¹K`, `B = M⁻¹C`, ∞-norms; from `|λ|² ≤ |λ| ‖B‖ + ‖A‖`). Measured at rtol 1e-9:
+/// 185 steps for `ρ T` = 192 (issue 13's rod on its Craig-Bampton model), 1665 for 1480
+/// (the test-bed beam's closed loop).
 pub fn steps_estimate(system: &MechanicalSystem, omega: f64) -> f64 {
     let minv = system.mass_inverse();
     let norm = |m: DMatrix<f64>| {
@@ -53,7 +64,7 @@ pub fn steps_estimate(system: &MechanicalSystem, omega: f64) -> f64 {
         norm(minv * system.damping()),
     );
     let rate = 0.5 * (b + (b * b + 4.0 * a).sqrt());
-    rate * TAU / omega / 3.0
+    (rate * TAU / omega).max(ACCURACY_STEPS)
 }
 
 /// Floquet exponents of the periodic solution `x` of `hb` at `omega` from the monodromy
@@ -92,7 +103,19 @@ pub fn monodromy(hb: &HarmonicBalance<'_>, x: &[f64], omega: f64) -> Result<Floq
             )),
             other => other,
         })?;
-    let multipliers = crate::linalg::eigenvalues(DMatrix::from_column_slice(2 * n, 2 * n, &phi))?;
+    // faer's eigenvalues: Φ(T) of a structure with strongly damped fast modes holds
+    // multipliers from 1 down to e^{−ζωT} (1e-30 and below), which the bounded QR of
+    // `linalg::eigenvalues` can fail to converge on.
+    let multipliers: Vec<Complex<f64>> = faer::MatRef::from_column_major_slice(&phi, 2 * n, 2 * n)
+        .eigenvalues()
+        .map_err(|e| {
+            EngineError::Diverged(format!(
+                "monodromy along the orbit at Omega = {omega:.6e}: the multipliers did not converge ({e:?})"
+            ))
+        })?
+        .into_iter()
+        .map(|z| Complex::new(z.re, z.im))
+        .collect();
     let mut pairs: Vec<_> = multipliers
         .into_iter()
         .map(|mu| (mu.ln() / period, mu))
