@@ -111,7 +111,8 @@ def frf(
     solver: Optional[str] = None,
 ) -> FrequencyResponse:
     """`nppf frf --json`: the frequency response by harmonic balance and pseudo-arclength
-    continuation with Hill stability (section 2.4), of the PPF system of eq. (5)-(6) (the
+    continuation with the stability of every point (section 2.4; the CLI's default
+    `--stability auto`), of the PPF system of eq. (5)-(6) (the
     flags) or of `system` (an `nppf.System` or a system file's path; the PPF flags are
     then refused). `all=True` also searches for isolas.
 

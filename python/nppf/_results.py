@@ -36,7 +36,8 @@ class FrequencyResponse(_Result):
 
     Arrays (one entry per point): `omega`, `amplitude` (max |q| of the output DOF over a
     period), `amplitude_h1` (its first harmonic), `amplitudes` (points x N, max |q_k|),
-    `stable` (Hill stability; False also where it was not computed, see `stable_known`),
+    `stable` (each point's stability; False also where it was not computed, see
+    `stable_known`),
     `branch` (0 the main branch, then the detached ones), `coefficients` (points x (2H+1)
     x N: slot 0 the mean, 2k-1 the cos(kΩt), 2k the sin(kΩt) coefficient). From the JSON:
     `peaks`, `bifurcations`, `maximum`, `branches` (per branch: `id`, `kind`, `isola`,

@@ -73,9 +73,10 @@ pub struct FrfArgs {
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
     /// Stability of every point: monodromy (the monodromy matrix integrated along the
-    /// orbit), hill (the paper's Hill method: the same answers, dearer), or auto: monodromy
-    /// unless the system has a hysteretic (jenkins) element. With the condensed solver, on
-    /// its Craig-Bampton model.
+    /// orbit), hill (the paper's Hill method: the same answers, dearer), or auto: monodromy,
+    /// but Hill's method with a hysteretic (jenkins) element, where the monodromy would cost
+    /// more (a stiff or fast linear part), fails, or misses a fold's multiplier +1 (too few
+    /// harmonics). With the condensed solver, on its Craig-Bampton model (auto: Hill's).
     #[arg(long, value_enum, default_value = "auto")]
     pub stability: Stability,
 }
