@@ -109,6 +109,7 @@ def frf(
     max_step: Optional[float] = None,
     all: bool = False,
     solver: Optional[str] = None,
+    stability: Optional[str] = None,
 ) -> FrequencyResponse:
     """`nppf frf --json`: the frequency response by harmonic balance and pseudo-arclength
     continuation with the stability of every point (section 2.4; the CLI's default
@@ -123,7 +124,15 @@ def frf(
     Matrix Market matrices; the default for a file's path, as in the CLI). With a `System` and a solver other than full, the system is
     written to a temporary folder (its scipy.sparse matrices as Matrix Market files, so
     they stay sparse) and read from there as `--system` reads a file; the result's
-    `parameters` then say `{"system": "nppf.System"}`."""
+    `parameters` then say `{"system": "nppf.System"}`.
+
+    `stability` (the CLI's `--stability`): `"auto"` (the default: the monodromy matrix
+    along the orbit where it applies, else Hill's method), `"hill"` (the paper's) or
+    `"monodromy"`; each branch's `stability_method` in the JSON says which was used."""
+    if stability is not None and stability not in ("auto", "hill", "monodromy"):
+        raise ValueError(
+            f"stability: expected 'auto', 'hill' or 'monodromy', got {stability!r}"
+        )
     if solver is not None and solver not in ("full", "condensed", "auto"):
         raise ValueError(f"solver: expected 'full', 'condensed' or 'auto', got {solver!r}")
     if isinstance(system, System) and solver not in (None, "full"):
@@ -145,6 +154,7 @@ def frf(
                 max_step=max_step,
                 all=all,
                 solver=solver,
+                stability=stability,
             )
         described = {"system": "nppf.System"}
         result._json["parameters"] = described
@@ -153,6 +163,7 @@ def frf(
     path, text = _system_arg(system)
     flags = _argv(
         solver=solver,
+        stability=stability,
         controller=controller,
         g=g,
         delta=delta,

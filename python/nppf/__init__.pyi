@@ -51,6 +51,7 @@ def frf(
     max_step: Optional[float] = ...,
     all: bool = ...,
     solver: Optional[Literal["full", "condensed", "auto"]] = ...,
+    stability: Optional[Literal["auto", "hill", "monodromy"]] = ...,
 ) -> FrequencyResponse: ...
 def simulate(
     system: Union[System, PathLike, None] = ...,

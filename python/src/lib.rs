@@ -131,7 +131,8 @@ fn frf<'py>(
         }
         let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
         let general = system.is_some() || args.system.is_some();
-        let problem = Problem::from_choice(chosen, args.harmonics, omega, args.output_dof)?;
+        let mut problem = Problem::from_choice(chosen, args.harmonics, omega, args.output_dof)?;
+        problem.stability = args.stability.into();
         let isolas = match (args.all, general) {
             (false, _) => None,
             (true, true) => Some(IsolaSearch::General),

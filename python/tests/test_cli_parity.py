@@ -21,6 +21,7 @@ def test_tune_equals_cli(cli_json):
             ["--controller", "lppf", "--g", "0.04", "--delta", "0.002", "--omega", "0.7:1.4", "--harmonics", "3"],
         ),
         (dict(controller="nppf", delta=0.003, all=True, harmonics=3), ["--delta", "0.003", "--all", "--harmonics", "3"]),
+        (dict(delta=0.02, stability="hill"), ["--delta", "0.02", "--stability", "hill"]),
     ],
 )
 def test_frf_equals_cli(cli_json, kwargs, flags):
