@@ -40,6 +40,7 @@ use nppf_ppf::performance::{
 };
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::closed_loop::{LinearLoop, LoopController, ModalModel, Pole};
@@ -511,9 +512,12 @@ pub fn design_structure_with(
         progress(x * 3.0 * levels.len() as f64 / total)
     })?;
     done += 3.0 * levels.len() as f64;
-    let mut step = |done: &mut f64| {
-        *done += 1.0;
-        progress(*done / total);
+    let tally = std::sync::Mutex::new((done, progress));
+    let step = || {
+        let mut t = tally.lock().unwrap_or_else(|e| e.into_inner());
+        t.0 += 1.0;
+        let fraction = t.0 / total;
+        (t.1)(fraction);
     };
     let controller = |control: Control, beta: f64| -> Vec<LoopController> {
         if control == Control::None {
@@ -539,68 +543,89 @@ pub fn design_structure_with(
             }))
             .collect()
     };
-    let mut out = Vec::with_capacity(levels.len());
-    let mut spill_levels: Vec<Vec<SpilloverLevel>> = vec![Vec::new(); spill.len()];
     let m_per_n = model.receptance_scale();
     let hz = model.hz_scale();
-    for (li, level) in levels.iter().enumerate() {
-        let beta = sdof.levels[li].nppf.params.beta;
-        let mut run = |control: Control| -> Result<Prediction, StructureError> {
-            let params = Normalised {
-                omega_1: omega_r,
-                mu: dim.omega_f / omega_r,
-                g: if control == Control::None { 0.0 } else { nd.g },
-                delta: level.delta,
-                beta: if control == Control::Nppf { beta } else { 0.0 },
-                alpha: nd.alpha_opt,
-                zeta,
-            };
-            let sys = model.system(structure.k3, level.force, &controller(control, beta))?;
-            let p = predict_on_structure(
-                &sys,
-                model.structure_dofs(),
-                &params,
-                control,
-                &options.prediction,
-            );
-            step(&mut done);
-            p
-        };
-        let none = run(Control::None)?;
-        let lppf = run(Control::Lppf)?;
-        let nppf = run(Control::Nppf)?;
-        out.push(StructureLevel {
-            force: level.force,
-            delta: level.delta,
-            none,
-            lppf,
-            nppf,
-        });
-        for (si, &j) in spill.iter().enumerate() {
-            let wj = structure.modes.omega[j] / omega_r;
-            let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
-            let frf = frf_options(&options.prediction, window, true);
-            let mut peak = |control: Control| -> Result<PointSummary, StructureError> {
+    // The levels are independent: in parallel (rayon), each level's responses in order,
+    // so the results are bit-identical to one thread's.
+    let per_level = levels
+        .par_iter()
+        .enumerate()
+        .map(|(li, level)| -> Result<_, StructureError> {
+            let beta = sdof.levels[li].nppf.params.beta;
+            let run = |control: Control| -> Result<Prediction, StructureError> {
+                let params = Normalised {
+                    omega_1: omega_r,
+                    mu: dim.omega_f / omega_r,
+                    g: if control == Control::None { 0.0 } else { nd.g },
+                    delta: level.delta,
+                    beta: if control == Control::Nppf { beta } else { 0.0 },
+                    alpha: nd.alpha_opt,
+                    zeta,
+                };
                 let sys = model.system(structure.k3, level.force, &controller(control, beta))?;
-                let main = frequency_response(&sys, &frf, |_| {})?;
-                let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
-                step(&mut done);
-                Ok(PointSummary {
-                    frequency_hz: best.omega * hz,
-                    receptance_m_per_n: best.amplitude * m_per_n,
-                })
+                let p = predict_on_structure(
+                    &sys,
+                    model.structure_dofs(),
+                    &params,
+                    control,
+                    &options.prediction,
+                );
+                step();
+                p
             };
-            let none = peak(Control::None)?;
-            let lppf = peak(Control::Lppf)?;
-            let nppf = peak(Control::Nppf)?;
-            spill_levels[si].push(SpilloverLevel {
-                force_n: level.force,
-                lppf_reduction_db: reduction_db(none.receptance_m_per_n, lppf.receptance_m_per_n),
-                nppf_reduction_db: reduction_db(none.receptance_m_per_n, nppf.receptance_m_per_n),
-                none,
-                lppf,
-                nppf,
-            });
+            let predicted = StructureLevel {
+                force: level.force,
+                delta: level.delta,
+                none: run(Control::None)?,
+                lppf: run(Control::Lppf)?,
+                nppf: run(Control::Nppf)?,
+            };
+            let mut spills = Vec::with_capacity(spill.len());
+            for &j in &spill {
+                let wj = structure.modes.omega[j] / omega_r;
+                let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
+                let frf = frf_options(&options.prediction, window, true);
+                let peak = |control: Control| -> Result<PointSummary, StructureError> {
+                    let sys =
+                        model.system(structure.k3, level.force, &controller(control, beta))?;
+                    let main = frequency_response(&sys, &frf, |_| {})?;
+                    let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
+                    step();
+                    Ok(PointSummary {
+                        frequency_hz: best.omega * hz,
+                        receptance_m_per_n: best.amplitude * m_per_n,
+                    })
+                };
+                let (none, lppf, nppf) = (
+                    peak(Control::None)?,
+                    peak(Control::Lppf)?,
+                    peak(Control::Nppf)?,
+                );
+                spills.push(SpilloverLevel {
+                    force_n: level.force,
+                    lppf_reduction_db: reduction_db(
+                        none.receptance_m_per_n,
+                        lppf.receptance_m_per_n,
+                    ),
+                    nppf_reduction_db: reduction_db(
+                        none.receptance_m_per_n,
+                        nppf.receptance_m_per_n,
+                    ),
+                    none,
+                    lppf,
+                    nppf,
+                });
+            }
+            Ok((predicted, spills))
+        })
+        .collect::<Vec<_>>();
+    let mut out = Vec::with_capacity(levels.len());
+    let mut spill_levels: Vec<Vec<SpilloverLevel>> = vec![Vec::new(); spill.len()];
+    for result in per_level {
+        let (predicted, spills) = result?;
+        out.push(predicted);
+        for (si, s) in spills.into_iter().enumerate() {
+            spill_levels[si].push(s);
         }
     }
 

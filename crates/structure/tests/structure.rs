@@ -395,3 +395,23 @@ fn unsupported_or_uncontrollable_designs_are_refused() {
         "{e}"
     );
 }
+
+/// The levels run in parallel (rayon): one thread and two give the same design, spillover
+/// included, to the bit.
+#[test]
+fn the_design_is_the_same_on_one_thread_and_two() {
+    let mut s = two_dof(3.0);
+    s.levels = vec![0.004, 0.0165, 0.027];
+    let options = StructureOptions::default();
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| design_structure(&s, &options, |_| {}).unwrap().summary)
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.levels.len(), 3);
+    assert!(!one.spillover.is_empty(), "the test needs a spillover mode");
+    assert_eq!(one, two);
+}
