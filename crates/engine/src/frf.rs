@@ -65,11 +65,11 @@ pub fn frequency_response(
 /// With [`StabilityMethod::Auto`] the monodromy matrix is used (where
 /// [`StabilityMethod::resolve`] picks it, for the branch's lowest Ω) unless it fails at a
 /// point or a located fold has no multiplier within [`FOLD_MULTIPLIER_TOLERANCE`] of `+1`;
-/// then the whole branch is analysed again by Hill's method. At a fold of the balance the exact solution has a
-/// multiplier `+1`; Hill's method finds it there by construction (its matrix at `λ = 0`
-/// is the balance's singular Jacobian), the monodromy along the orbit only when the
-/// balance resolves the orbit (enough harmonics). Otherwise the two disagree on the
-/// stability of the points next to the fold, and Hill's agrees with the branch drawn.
+/// then the whole branch is analysed again by Hill's method. At a fold of the balance the
+/// exact solution has a multiplier `+1`; Hill's method finds it there by construction (its
+/// matrix at `λ = 0` is the balance's singular Jacobian), the monodromy along the orbit
+/// only when the balance resolves the orbit (enough harmonics). Otherwise the two disagree
+/// on the stability of the points next to the fold, and Hill's agrees with the branch drawn.
 pub fn analyse(
     hb: &mut HarmonicBalance<'_>,
     options: &FrfOptions,
@@ -90,10 +90,11 @@ pub fn analyse(
             bifurcations: vec![],
         });
     }
-    let auto = options.stability == StabilityMethod::Auto && method == StabilityMethod::Monodromy;
+    let may_fall_back =
+        options.stability == StabilityMethod::Auto && method == StabilityMethod::Monodromy;
     let (method, (floquet, bifurcations)) = match stability_along(hb, options, &branch, method) {
-        Ok((f, b)) if !auto || b.iter().all(fold_has_multiplier_one) => (method, (f, b)),
-        Err(e) if !auto => return Err(e),
+        Ok((f, b)) if !may_fall_back || b.iter().all(fold_has_multiplier_one) => (method, (f, b)),
+        Err(e) if !may_fall_back => return Err(e),
         _ => (
             StabilityMethod::Hill,
             stability_along(hb, options, &branch, StabilityMethod::Hill)?,
