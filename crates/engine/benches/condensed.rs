@@ -8,41 +8,17 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nppf_engine::condensed::CondensedBalance;
 use nppf_engine::continuation::Balance;
 use nppf_engine::hb::HbOptions;
-use nppf_engine::sparse::{SparseMatrix, SparseSystem};
 use nppf_engine::stability::reduced::{CraigBampton, ReducedStability};
 use nppf_engine::stability::StabilityMethod;
-use nppf_engine::system::NonlinearElement;
 use std::hint::black_box;
 
-fn rod(n: usize) -> SparseSystem {
-    let s = (std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
-    let k = 1.0 / (4.0 * s * s);
-    let mut e = Vec::new();
-    for i in 0..n {
-        e.push((i, i, if i == 0 { k } else { 2.0 * k }));
-        if i + 1 < n {
-            e.push((i, i + 1, -k));
-            e.push((i + 1, i, -k));
-        }
-    }
-    let stiffness = SparseMatrix::from_triplets(n, &e).unwrap();
-    let mass = SparseMatrix::identity(n);
-    let damping = SparseMatrix::combination(0.02, &mass, 0.01, &stiffness).unwrap();
-    let mut f = vec![0.0; n];
-    f[0] = 0.1;
-    SparseSystem::new(
-        mass,
-        damping,
-        stiffness,
-        f,
-        vec![NonlinearElement::cubic(0, None, 1.0)],
-    )
-    .unwrap()
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::rod;
 
 fn bench(c: &mut Criterion) {
     for n in [20, 1000, 10000] {
-        let sys = rod(n);
+        let sys = rod(n, 0.1, 1.0);
         let mut cb = CondensedBalance::new(&sys, HbOptions::default()).unwrap();
         let x = cb.linear_solution(1.0).unwrap();
         let len = cb.len();

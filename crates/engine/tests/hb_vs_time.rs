@@ -5,30 +5,17 @@
 use nalgebra::DMatrix;
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, FrfOptions};
-use nppf_engine::hb::{max_abs, sin_slot, time_value, HarmonicBalance, HbOptions};
+use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
 use nppf_engine::stability::hill;
 use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 use nppf_engine::time::{monodromy, Dop853, Dop853Options, Harmonic, HarmonicOde, OutputTimes};
 use num_complex::Complex64;
 
 mod support;
-use support::nppf;
+use support::{initial_state, nppf};
 
 fn duffing() -> MechanicalSystem {
     support::duffing(0.05, 0.5, 0.3)
-}
-
-/// State `[q(0), q'(0)]` of a harmonic-balance solution.
-fn initial_state(x: &[f64], n: usize, h: usize, omega: f64) -> (Vec<f64>, Vec<f64>) {
-    let q = (0..n).map(|i| time_value(x, n, h, i, 0.0)).collect();
-    let qd = (0..n)
-        .map(|i| {
-            (1..=h)
-                .map(|k| k as f64 * omega * x[sin_slot(k) * n + i])
-                .sum()
-        })
-        .collect();
-    (q, qd)
 }
 
 /// max |q_dof| over the `periods`-th forcing period of a trajectory started at the HB state.

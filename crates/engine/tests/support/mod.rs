@@ -4,6 +4,8 @@
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
+use nppf_engine::hb::{sin_slot, time_value};
+use nppf_engine::sparse::{SparseMatrix, SparseSystem};
 use nppf_engine::system::{MechanicalSystem, NonlinearElement};
 
 /// The Duffing oscillator `q'' + 2ζ q' + q + γ q³ = F cos Ωt`.
@@ -36,4 +38,45 @@ pub fn nppf(delta: f64) -> MechanicalSystem {
         ],
     )
     .unwrap()
+}
+
+/// Issue 13's rod (examples/rod_chain.rs): `n` unit masses, fixed-free, ω₁ = 1, Rayleigh
+/// damping 0.02 M + 0.01 K, a cubic spring and the forcing at the free end (DOF 0).
+pub fn rod(n: usize, force: f64, cubic: f64) -> SparseSystem {
+    let s = (std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
+    let k = 1.0 / (4.0 * s * s);
+    let mut e = Vec::new();
+    for i in 0..n {
+        e.push((i, i, if i == 0 { k } else { 2.0 * k }));
+        if i + 1 < n {
+            e.push((i, i + 1, -k));
+            e.push((i + 1, i, -k));
+        }
+    }
+    let stiffness = SparseMatrix::from_triplets(n, &e).unwrap();
+    let mass = SparseMatrix::identity(n);
+    let damping = SparseMatrix::combination(0.02, &mass, 0.01, &stiffness).unwrap();
+    let mut f = vec![0.0; n];
+    f[0] = force;
+    SparseSystem::new(
+        mass,
+        damping,
+        stiffness,
+        f,
+        vec![NonlinearElement::cubic(0, None, cubic)],
+    )
+    .unwrap()
+}
+
+/// `q(0)`, `q'(0)` of the harmonic coefficients `x` (`n` DOFs, `h` harmonics) at `Ω`.
+pub fn initial_state(x: &[f64], n: usize, h: usize, omega: f64) -> (Vec<f64>, Vec<f64>) {
+    let q = (0..n).map(|i| time_value(x, n, h, i, 0.0)).collect();
+    let qd = (0..n)
+        .map(|i| {
+            (1..=h)
+                .map(|k| k as f64 * omega * x[sin_slot(k) * n + i])
+                .sum()
+        })
+        .collect();
+    (q, qd)
 }
