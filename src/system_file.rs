@@ -484,6 +484,7 @@ fn engine_message(e: EngineError) -> anyhow::Error {
         EngineError::InvalidInput(m) | EngineError::Singular(m) | EngineError::Diverged(m) => {
             anyhow::anyhow!(m)
         }
+        EngineError::Interrupted => anyhow::Error::new(e),
     }
 }
 

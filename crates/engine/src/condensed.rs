@@ -793,28 +793,33 @@ fn floquet_in_parallel(
     let (tx, rx) = std::sync::mpsc::channel();
     let mut results: Vec<Option<Floquet>> = vec![None; points.len()];
     let mut failure = None;
+    let token = crate::interrupt::current();
     std::thread::scope(|scope| {
         for first in 0..threads {
             let tx = tx.clone();
+            let token = &token;
             scope.spawn(move || {
-                let worker = CondensedBalance::new(system, options.hb).and_then(|balance| {
-                    Ok((
-                        balance,
-                        ReducedStability::new(model, options.hb, options.stability)?,
-                    ))
-                });
-                let (mut balance, mut on_model) = match worker {
-                    Ok(w) => w,
-                    Err(e) => return drop(tx.send((first, Err(e)))),
-                };
-                for i in (first..points.len()).step_by(threads) {
-                    let p = points[i];
-                    let result = on_model.floquet(&mut balance, &p.x, p.omega);
-                    let failed = result.is_err();
-                    if tx.send((i, result)).is_err() || failed {
-                        return;
+                crate::interrupt::within(token, || {
+                    let worker = CondensedBalance::new(system, options.hb).and_then(|balance| {
+                        Ok((
+                            balance,
+                            ReducedStability::new(model, options.hb, options.stability)?,
+                        ))
+                    });
+                    let (mut balance, mut on_model) = match worker {
+                        Ok(w) => w,
+                        Err(e) => return drop(tx.send((first, Err(e)))),
+                    };
+                    for i in (first..points.len()).step_by(threads) {
+                        let p = points[i];
+                        let result = crate::interrupt::check()
+                            .and_then(|()| on_model.floquet(&mut balance, &p.x, p.omega));
+                        let failed = result.is_err();
+                        if tx.send((i, result)).is_err() || failed {
+                            return;
+                        }
                     }
-                }
+                })
             });
         }
         drop(tx);

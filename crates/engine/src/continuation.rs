@@ -606,6 +606,7 @@ pub fn trace_from<B: Balance>(
     // in its first direction, closes the curve.
     let mut away = false;
     let termination = loop {
+        crate::interrupt::check()?;
         let last = points.last().expect("branch has a first point");
         if points.len() >= options.max_points {
             break Termination::MaxPoints { omega: last.omega };

@@ -14,4 +14,7 @@ pub enum EngineError {
     /// A numerical process that diverged or produced non-finite values.
     #[error("diverged: {0}")]
     Diverged(String),
+    /// Stopped on request ([`crate::interrupt`]): no result, and nothing wrong.
+    #[error("interrupted")]
+    Interrupted,
 }

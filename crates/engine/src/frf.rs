@@ -94,7 +94,7 @@ pub fn analyse(
         options.stability == StabilityMethod::Auto && method == StabilityMethod::Monodromy;
     let (method, (floquet, bifurcations)) = match stability_along(hb, options, &branch, method) {
         Ok((f, b)) if !may_fall_back || b.iter().all(fold_has_multiplier_one) => (method, (f, b)),
-        Err(e) if !may_fall_back => return Err(e),
+        Err(e) if !may_fall_back || e == EngineError::Interrupted => return Err(e),
         _ => (
             StabilityMethod::Hill,
             stability_along(hb, options, &branch, StabilityMethod::Hill)?,
@@ -136,7 +136,10 @@ fn stability_along(
     let floquet = branch
         .points
         .iter()
-        .map(|p| method.floquet(hb, &p.x, p.omega))
+        .map(|p| {
+            crate::interrupt::check()?;
+            method.floquet(hb, &p.x, p.omega)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let mut corrector = Corrector::new(hb, options.continuation)?;
     let bifurcations =

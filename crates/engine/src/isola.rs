@@ -116,6 +116,7 @@ pub fn detached_from(
     {
         let mut corrector = Corrector::new(&mut hb, options.continuation)?;
         for k in 1..=probes {
+            crate::interrupt::check()?;
             let omega = a + (b - a) * k as f64 / (probes + 1) as f64;
             let mut at_probe: Vec<Vec<f64>> = Vec::new();
             for branch in &known {

@@ -23,6 +23,7 @@
 //! | [`deflation`] | every solution at one frequency by deflated Newton; isolas of general systems |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
+//! | [`interrupt`] | stopping a long computation from outside (a token polled by every loop) |
 
 pub mod bifurcation;
 pub mod condensed;
@@ -32,6 +33,7 @@ pub mod elements;
 pub mod error;
 pub mod frf;
 pub mod hb;
+pub mod interrupt;
 pub mod isola;
 pub mod linalg;
 pub mod locus;

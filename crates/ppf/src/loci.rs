@@ -30,6 +30,7 @@ use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Corrector;
 use nppf_engine::frf::{frequency_response, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
+use nppf_engine::interrupt;
 use nppf_engine::isola::{on_branch, DetachedKind};
 use nppf_engine::locus::{continue_seeds, Family, LocusOptions, LocusPoint, Seed};
 use nppf_engine::EngineError;
@@ -266,12 +267,15 @@ pub fn loci_observed(
     // The responses at the grid values are independent: in parallel (rayon), collected in
     // order, so the seeds and the loci are the serial ones bit for bit.
     let on_value = Mutex::new(on_value);
+    let token = interrupt::current();
     let computed: Vec<Result<Responses, EngineError>> = grid
         .par_iter()
         .enumerate()
         .map(|(i, &value)| {
             (on_value.lock().unwrap_or_else(|e| e.into_inner()))(value, i);
-            responses(&parameter.set(p, value), control, options)
+            interrupt::within(&token, || {
+                responses(&parameter.set(p, value), control, options)
+            })
         })
         .collect();
     for (i, (&value, r)) in grid.iter().zip(computed).enumerate() {

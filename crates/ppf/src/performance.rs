@@ -22,6 +22,7 @@ use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
 use nppf_engine::isola::DetachedKind;
 use std::sync::Mutex;
 
+use nppf_engine::interrupt;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -388,6 +389,8 @@ pub fn predict(
             tally.set(slot + k, 1.0);
             r
         };
+        let token = interrupt::current();
+        let one = |k, control| interrupt::within(&token, || one(k, control));
         let (none, (lppf, nppf)) = rayon::join(
             || one(1, Control::None),
             || rayon::join(|| one(2, Control::Lppf), || one(3, Control::Nppf)),
@@ -400,10 +403,11 @@ pub fn predict(
             nppf: nppf?,
         })
     };
+    let token = interrupt::current();
     let results: Vec<_> = levels
         .par_iter()
         .enumerate()
-        .map(|(i, l)| level(i, l))
+        .map(|(i, l)| interrupt::within(&token, || level(i, l)))
         .collect();
     let out = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Performance {

@@ -29,6 +29,7 @@
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
+use nppf_engine::interrupt;
 use nppf_engine::isola::{detached_from, DetachedKind};
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
@@ -547,76 +548,80 @@ pub fn design_structure_with(
     let hz = model.hz_scale();
     // The levels are independent: in parallel (rayon), each level's responses in order,
     // so the results are bit-identical to one thread's.
+    let token = interrupt::current();
     let per_level = levels
         .par_iter()
         .enumerate()
-        .map(|(li, level)| -> Result<_, StructureError> {
-            let beta = sdof.levels[li].nppf.params.beta;
-            let run = |control: Control| -> Result<Prediction, StructureError> {
-                let params = Normalised {
-                    omega_1: omega_r,
-                    mu: dim.omega_f / omega_r,
-                    g: if control == Control::None { 0.0 } else { nd.g },
-                    delta: level.delta,
-                    beta: if control == Control::Nppf { beta } else { 0.0 },
-                    alpha: nd.alpha_opt,
-                    zeta,
-                };
-                let sys = model.system(structure.k3, level.force, &controller(control, beta))?;
-                let p = predict_on_structure(
-                    &sys,
-                    model.structure_dofs(),
-                    &params,
-                    control,
-                    &options.prediction,
-                );
-                step();
-                p
-            };
-            let predicted = StructureLevel {
-                force: level.force,
-                delta: level.delta,
-                none: run(Control::None)?,
-                lppf: run(Control::Lppf)?,
-                nppf: run(Control::Nppf)?,
-            };
-            let mut spills = Vec::with_capacity(spill.len());
-            for &j in &spill {
-                let wj = structure.modes.omega[j] / omega_r;
-                let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
-                let frf = frf_options(&options.prediction, window, true);
-                let peak = |control: Control| -> Result<PointSummary, StructureError> {
+        .map(|(li, level)| {
+            interrupt::within(&token, || -> Result<_, StructureError> {
+                let beta = sdof.levels[li].nppf.params.beta;
+                let run = |control: Control| -> Result<Prediction, StructureError> {
+                    let params = Normalised {
+                        omega_1: omega_r,
+                        mu: dim.omega_f / omega_r,
+                        g: if control == Control::None { 0.0 } else { nd.g },
+                        delta: level.delta,
+                        beta: if control == Control::Nppf { beta } else { 0.0 },
+                        alpha: nd.alpha_opt,
+                        zeta,
+                    };
                     let sys =
                         model.system(structure.k3, level.force, &controller(control, beta))?;
-                    let main = frequency_response(&sys, &frf, |_| {})?;
-                    let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
+                    let p = predict_on_structure(
+                        &sys,
+                        model.structure_dofs(),
+                        &params,
+                        control,
+                        &options.prediction,
+                    );
                     step();
-                    Ok(PointSummary {
-                        frequency_hz: best.omega * hz,
-                        receptance_m_per_n: best.amplitude * m_per_n,
-                    })
+                    p
                 };
-                let (none, lppf, nppf) = (
-                    peak(Control::None)?,
-                    peak(Control::Lppf)?,
-                    peak(Control::Nppf)?,
-                );
-                spills.push(SpilloverLevel {
-                    force_n: level.force,
-                    lppf_reduction_db: reduction_db(
-                        none.receptance_m_per_n,
-                        lppf.receptance_m_per_n,
-                    ),
-                    nppf_reduction_db: reduction_db(
-                        none.receptance_m_per_n,
-                        nppf.receptance_m_per_n,
-                    ),
-                    none,
-                    lppf,
-                    nppf,
-                });
-            }
-            Ok((predicted, spills))
+                let predicted = StructureLevel {
+                    force: level.force,
+                    delta: level.delta,
+                    none: run(Control::None)?,
+                    lppf: run(Control::Lppf)?,
+                    nppf: run(Control::Nppf)?,
+                };
+                let mut spills = Vec::with_capacity(spill.len());
+                for &j in &spill {
+                    let wj = structure.modes.omega[j] / omega_r;
+                    let window = [wj / SPILLOVER_WINDOW, wj * SPILLOVER_WINDOW];
+                    let frf = frf_options(&options.prediction, window, true);
+                    let peak = |control: Control| -> Result<PointSummary, StructureError> {
+                        let sys =
+                            model.system(structure.k3, level.force, &controller(control, beta))?;
+                        let main = frequency_response(&sys, &frf, |_| {})?;
+                        let (_, best) = from_rest(&sys, &frf, &main, options.prediction.harmonics)?;
+                        step();
+                        Ok(PointSummary {
+                            frequency_hz: best.omega * hz,
+                            receptance_m_per_n: best.amplitude * m_per_n,
+                        })
+                    };
+                    let (none, lppf, nppf) = (
+                        peak(Control::None)?,
+                        peak(Control::Lppf)?,
+                        peak(Control::Nppf)?,
+                    );
+                    spills.push(SpilloverLevel {
+                        force_n: level.force,
+                        lppf_reduction_db: reduction_db(
+                            none.receptance_m_per_n,
+                            lppf.receptance_m_per_n,
+                        ),
+                        nppf_reduction_db: reduction_db(
+                            none.receptance_m_per_n,
+                            nppf.receptance_m_per_n,
+                        ),
+                        none,
+                        lppf,
+                        nppf,
+                    });
+                }
+                Ok((predicted, spills))
+            })
         })
         .collect::<Vec<_>>();
     let mut out = Vec::with_capacity(levels.len());

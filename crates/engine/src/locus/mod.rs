@@ -122,6 +122,8 @@ pub enum LocusEnd {
     /// The bifurcation degenerated: on a Neimark-Sacker locus the critical pair of
     /// multipliers met at `+1` (the locus reached the fold locus).
     Degenerate,
+    /// Stopped on request ([`crate::interrupt`]); the caller discards the locus.
+    Interrupted,
 }
 
 /// `|dΩ/dσ|` below which an extremum of `p` is a cusp.
@@ -346,6 +348,9 @@ impl<A: Augmented> Tracer<A> {
         let mut ds = o.initial_step;
         let mut away = false;
         let end = loop {
+            if crate::interrupt::requested() {
+                break LocusEnd::Interrupted;
+            }
             if states.len() >= o.max_points {
                 break LocusEnd::MaxPoints;
             }

@@ -396,6 +396,9 @@ impl OutputTimes<'_> {
 /// assert_eq!(samples.len(), 5);
 /// assert!((y[0] - (-2.0f64).exp()).abs() < 1e-8);
 /// ```
+/// Steps between two checks of [`crate::interrupt`] (about a millisecond on small systems).
+pub const INTERRUPT_STRIDE: usize = 256;
+
 #[derive(Debug, Clone)]
 pub struct Dop853 {
     options: Dop853Options,
@@ -434,6 +437,7 @@ impl Dop853 {
     }
 
     /// Integrates from `(t0, y)` to `t_end ≥ t0`, leaving `y(t_end)` in `y`.
+    /// Every [`INTERRUPT_STRIDE`] steps it checks [`crate::interrupt`].
     pub fn integrate<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -476,6 +480,9 @@ impl Dop853 {
         let mut t = t0;
         let mut rejected_last = false;
         loop {
+            if (self.stats.steps + self.stats.rejected) % INTERRUPT_STRIDE == 0 {
+                crate::interrupt::check()?;
+            }
             if self.stats.steps + self.stats.rejected >= opt.max_steps {
                 return Err(EngineError::Diverged(format!(
                     "DOP853 stopped at t = {t:e}: the maximum number of steps ({}) is reached",

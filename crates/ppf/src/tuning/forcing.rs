@@ -46,6 +46,7 @@
 use nppf_engine::continuation::{trace_from, Branch, BranchPoint, Corrector, Termination};
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
 use nppf_engine::hb::{max_abs, HarmonicBalance};
+use nppf_engine::interrupt;
 use nppf_engine::system::MechanicalSystem;
 use nppf_engine::EngineError;
 use rayon::prelude::*;
@@ -641,8 +642,11 @@ pub fn robust_beta_search(
         objective,
         |beta| {
             // The δ are independent: in parallel, folded in order (bit-identical).
-            let each: Vec<Result<Largest, EngineError>> =
-                tracked.par_iter_mut().map(|o| o.largest(beta)).collect();
+            let token = interrupt::current();
+            let each: Vec<Result<Largest, EngineError>> = tracked
+                .par_iter_mut()
+                .map(|o| interrupt::within(&token, || o.largest(beta)))
+                .collect();
             each.into_iter().try_fold(start, |m, l| Ok(m.max(l?)))
         },
         progress,
