@@ -11,4 +11,4 @@ pub mod figures;
 pub mod output;
 pub mod plots;
 pub mod progress;
-pub mod system_file;
+pub use nppf_api::system_file;

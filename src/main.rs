@@ -44,7 +44,7 @@ fn main() -> ExitCode {
             Ok(cli) => cli,
             Err(e) => return commands::usage_error(e),
         };
-        let result = match cli.command {
+        let (result, warnings) = nppf_api::warnings::collect(|| match cli.command {
             Command::Design(args) => commands::design::run(&args),
             Command::Tune(args) => commands::tune::run(&args),
             Command::Frf(args) => commands::frf::run(&args),
@@ -54,7 +54,10 @@ fn main() -> ExitCode {
             Command::Reproduce(args) => commands::reproduce::run(&args),
             Command::Testbed(args) => commands::testbed::run(&args),
             Command::Modes(args) => commands::modes::run(&args),
-        };
+        });
+        for w in warnings {
+            output::warn(&format!("warning: {w}"));
+        }
         // Whatever stdout still buffers must reach it, or the run failed.
         let result = result.and_then(|()| {
             std::io::stdout()

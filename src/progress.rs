@@ -70,3 +70,47 @@ impl Progress {
         self.bar.finish_and_clear();
     }
 }
+
+/// The library's progress reports ([`nppf_api::Progress`]) drawn on stderr: a bar for a
+/// measured stage, a spinner for the others, each hidden for its first second.
+#[derive(Default)]
+pub struct Bars {
+    current: std::sync::Mutex<Option<Progress>>,
+}
+
+impl nppf_api::Progress for Bars {
+    fn update(&self, update: nppf_api::Update<'_>) {
+        use nppf_api::Update;
+        // A poisoned lock only loses the bar.
+        let Ok(mut current) = self.current.lock() else {
+            return;
+        };
+        match update {
+            Update::Begin { stage, measured } => {
+                if let Some(old) = current.take() {
+                    old.finish();
+                }
+                *current = Some(if measured {
+                    Progress::bar(stage)
+                } else {
+                    Progress::spinner(stage)
+                });
+            }
+            Update::Fraction(f) => {
+                if let Some(p) = current.as_mut() {
+                    p.set_fraction(f);
+                }
+            }
+            Update::Message(m) => {
+                if let Some(p) = current.as_mut() {
+                    p.set_message(m.to_string());
+                }
+            }
+            Update::End => {
+                if let Some(p) = current.take() {
+                    p.finish();
+                }
+            }
+        }
+    }
+}

@@ -28,6 +28,7 @@ use crate::progress::Progress;
 use super::num;
 use super::system_args::{parse_range, PpfArgs, SystemChoice};
 use crate::system_file::MAX_HARMONICS;
+use nppf_api::text::short_numbers;
 
 /// Arguments of `nppf frf`.
 #[derive(Args, Debug)]
@@ -358,28 +359,6 @@ pub fn compute(
 /// An engine error as one line, its long numbers shortened.
 pub(crate) fn engine_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!(short_numbers(&e.to_string()))
-}
-
-/// `text` with every number written out in more than 16 characters (`{}` of an `f64`
-/// prints 1e300 as 301 digits) replaced by [`num`]'s short form.
-fn short_numbers(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
-        let (before, from) = rest.split_at(start);
-        let len = from
-            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
-            .unwrap_or(from.len());
-        let token = from[..len].trim_end_matches('.');
-        out.push_str(before);
-        match token.parse::<f64>() {
-            Ok(x) if token.len() > 16 => out.push_str(&num(x)),
-            _ => out.push_str(token),
-        }
-        rest = &from[token.len()..];
-    }
-    out.push_str(rest);
-    out
 }
 
 pub(crate) fn termination(t: &Termination) -> String {

@@ -9,7 +9,10 @@ pub mod modes;
 pub mod optimize;
 pub mod reproduce;
 pub mod simulate;
-pub mod system_args;
+pub mod system_args {
+    //! The PPF system's flags and system files: [`nppf_api::params`].
+    pub use nppf_api::params::*;
+}
 pub mod testbed;
 pub mod tune;
 
@@ -41,34 +44,6 @@ mod tests {
             .to_string()
             .starts_with("--plot: names the same file as --out"));
     }
-
-    #[test]
-    fn ignored_flags_are_named() {
-        assert!(refuse_ignored(&[], "").is_ok());
-        let e = refuse_ignored(&["--scale"], "without --system").unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "--scale: has no effect without --system; drop it"
-        );
-        let e = refuse_ignored(&["--g", "--mu"], "with --system").unwrap_err();
-        assert!(e.to_string().starts_with("--g, --mu: have no effect"));
-    }
-}
-
-/// Widest spacing of the isola search's probe frequencies (in Ω) below which isolas as
-/// narrow as the paper's are resolved.
-const PROBE_SPACING: f64 = 0.05;
-
-/// Warns on stderr when `probes` frequencies over `omega` are too sparse to resolve an
-/// isola as narrow as the paper's (spacing above [`PROBE_SPACING`]).
-pub fn warn_isola_resolution(omega: [f64; 2], probes: usize) {
-    let spacing = (omega[1] - omega[0]).abs() / (probes + 1) as f64;
-    if spacing > PROBE_SPACING {
-        crate::output::warnln!(
-            "warning: the isola search probes every {spacing:.3} in Omega over this range; an isola \
-             narrower than that is missed (narrow the --omega range)"
-        );
-    }
 }
 
 /// Refuses two output flags naming one file (one would silently overwrite the other):
@@ -91,16 +66,7 @@ pub fn distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
     Ok(())
 }
 
-/// Refuses flags that have no effect in this run: `flags` are the given flags that the
-/// chosen options ignore, `why` says which option makes them unused (e.g. "without
-/// --system"). Every command refuses such combinations the same way.
-pub fn refuse_ignored(flags: &[&str], why: &str) -> Result<()> {
-    match flags {
-        [] => Ok(()),
-        [one] => anyhow::bail!("{one}: has no effect {why}; drop it"),
-        many => anyhow::bail!("{}: have no effect {why}; drop them", many.join(", ")),
-    }
-}
+pub use nppf_api::check::{refuse_ignored, warn_isola_resolution};
 
 /// Reports a command-line parsing error: help and version go to stdout in full; a real
 /// error is reduced to its first line (it names the argument) with exit code 2.
@@ -144,22 +110,7 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
     }
 }
 
-/// A number with about six significant digits, in scientific notation when very large
-/// or small.
-pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-3..1e5).contains(&a) {
-        let digits = (5 - a.log10().floor().max(-3.0) as i32).max(0) as usize;
-        let s = format!("{x:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.5e}")
-    }
-}
+pub use nppf_api::text::num;
 
 /// Writes a file atomically through a buffered writer ([`crate::output::atomic_write`]):
 /// the bytes go to `.NAME.tmp-PID-N` beside it, renamed onto `path` when complete. The

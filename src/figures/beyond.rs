@@ -15,7 +15,7 @@ use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 use super::{options, paper_params, Output, Section};
 use crate::commands::num;
-use crate::row;
+use nppf_api::row;
 
 const RANGE: [f64; 2] = [0.6, 2.4];
 

@@ -6,7 +6,7 @@ use nppf_plot::{Figure, Line, Marker, Markers, Scale, CYCLE};
 use nppf_ppf::tuning::lppf::{alpha_opt, fixed_points, Lppf};
 
 use super::{Output, Section};
-use crate::row;
+use nppf_api::row;
 
 /// |y1| of eq. (8); `alpha = ∞` is its limit `1 / |1 − Ω²|` (the controller locked).
 pub fn modulus(mu: f64, alpha: f64, g: f64, omega: f64) -> f64 {

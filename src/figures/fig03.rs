@@ -7,7 +7,7 @@ use nppf_ppf::tuning::lppf::{alpha_opt, peak_bound, Lppf, MU_OPT};
 use nppf_ppf::tuning::minimax::{max_response, minimax};
 
 use super::{Output, Section};
-use crate::row;
+use nppf_api::row;
 
 pub fn run(out: &Output) -> Result<Section> {
     let mut s = Section::new(

@@ -9,7 +9,7 @@ use super::{
     describe_bifurcations, describe_peaks, paper_params, peak_gap, solve, Output, Section,
 };
 use crate::plots::FrfPlot;
-use crate::row;
+use nppf_api::row;
 
 const RANGE: [f64; 2] = [0.6, 1.5];
 

@@ -16,7 +16,7 @@ use super::{
     Output, Section,
 };
 use crate::plots::FrfPlot;
-use crate::row;
+use nppf_api::row;
 
 /// A range wide enough for the merged branch's resonance near Ω = 2 at δ = 0.008.
 const RANGE: [f64; 2] = [0.6, 2.4];

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::{Output, Section};
 use crate::commands::testbed::{fine_grid, local_maxima};
-use crate::row;
+use nppf_api::row;
 
 /// RMS of the sensor noise of every test-bed figure (m). Ideal sensor readings leave the
 /// 27 mN sweep of Figure 13 on the unstable periodic branch well past the Neimark-Sacker

@@ -10,7 +10,7 @@ use nppf_testbed::{ControllerKind, Tuning};
 use super::fig10::{colour, envelope_figure, envelope_rows, settings, sweeps, ENVELOPE_HEADER};
 use super::fig11::FORCE;
 use super::{paper_params, solve, Cell, Output, Section};
-use crate::row;
+use nppf_api::row;
 
 /// The prediction of section 2.4 for the same level, in the units of the bed: the
 /// harmonic-balance response (H = 5, g = 0.05 and 1 % damping as Figure 4(b)) with δ of

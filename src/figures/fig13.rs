@@ -14,7 +14,7 @@ use super::fig10::{
 };
 use super::{Output, Section};
 use crate::commands::testbed::min_max;
-use crate::row;
+use nppf_api::row;
 
 /// The sweep levels of panels (a) and (b) (N).
 const LEVELS: [f64; 6] = [8e-3, 12e-3, 16.5e-3, 20e-3, 23e-3, 27e-3];

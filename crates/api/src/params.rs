@@ -5,18 +5,18 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
 use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 use nppf_ppf::tuning::{lppf, nppf};
 use serde_json::{json, Value};
 
-use super::num;
 use crate::system_file;
+use crate::text::num;
 
 /// Which controller acts on the Duffing oscillator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ControllerArg {
     Lppf,
     Nppf,
@@ -34,7 +34,8 @@ impl ControllerArg {
 }
 
 /// How β is chosen when `--beta` is not given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum BetaRule {
     /// Eq. (37) as printed: β = 2g − 9/16 g².
     Series,
@@ -53,38 +54,42 @@ pub const DEFAULT_ZETA: f64 = 0.01;
 /// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
 /// optional so that one given with `--system`, or one that the chosen controller does not
 /// use (β for `lppf`; g, μ, α and β for `none`), is refused.
-#[derive(Args, Debug, Clone, Default)]
+#[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct PpfArgs {
     /// Controller on the Duffing oscillator [default: nppf].
-    #[arg(long, value_enum)]
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub controller: Option<ControllerArg>,
     /// Normalised gain g (eq. 4), in (0, mu^2) [default: 0.05].
-    #[arg(long, allow_negative_numbers = true)]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub g: Option<f64>,
     /// Normalised nonlinearity delta = k3 F_d^2 / k_t^3 (eq. 4) [default: 0.003].
-    #[arg(long, allow_negative_numbers = true)]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub delta: Option<f64>,
     /// Cubic coefficient beta of the NPPF (eq. 6) [default: --beta-ratio x the
     /// --beta-rule value].
-    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["beta_rule", "beta_ratio"])]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true, conflicts_with_all = ["beta_rule", "beta_ratio"]))]
     pub beta: Option<f64>,
     /// Rule for beta when --beta is not given: series (eq. 37) or exact (eq. 36 solved
     /// for mu = 1, alpha = alpha_opt, zeta = 0, whatever --mu, --alpha, --zeta are)
     /// [default: series].
-    #[arg(long, value_enum)]
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub beta_rule: Option<BetaRule>,
     /// beta = R x the --beta-rule value, R finite and >= 0 (Figure 4(a) uses
     /// beta / beta_opt = 1/4 to 4) [default: 1].
-    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "R", allow_negative_numbers = true)
+    )]
     pub beta_ratio: Option<f64>,
     /// Frequency ratio mu [default: eq. (11), 1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub mu: Option<f64>,
     /// Controller damping alpha [default: eq. (14), alpha_opt(g)].
-    #[arg(long, allow_negative_numbers = true)]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub alpha: Option<f64>,
     /// Modal damping ratio of the primary [default: 0.01, section 2.4].
-    #[arg(long, allow_negative_numbers = true)]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub zeta: Option<f64>,
 }
 
@@ -253,7 +258,7 @@ impl PpfArgs {
                 );
             }
             if b < 0.0 {
-                crate::output::warnln!(
+                crate::warn!(
                     "warning: --beta {}: a negative beta makes a softening controller (the \
                      paper's NPPF hardens, beta > 0)",
                     num(b)
@@ -404,10 +409,10 @@ pub struct SystemChoice {
 impl SystemChoice {
     /// The system file if `system` is given, else the PPF system. A PPF flag given with
     /// `--system`, or one the chosen controller does not use (the β flags for `lppf`; g,
-    /// μ, α and β for `none`), is refused ([`super::refuse_ignored`]).
+    /// μ, α and β for `none`), is refused ([`crate::check::refuse_ignored`]).
     pub fn from_args(ppf: &PpfArgs, system: Option<&PathBuf>) -> Result<Self> {
         if let Some(path) = system {
-            super::refuse_ignored(
+            crate::check::refuse_ignored(
                 &ppf.given(),
                 "with --system (the file defines the whole system)",
             )?;
@@ -419,7 +424,7 @@ impl SystemChoice {
                 analysis: loaded.analysis,
             });
         }
-        super::refuse_ignored(
+        crate::check::refuse_ignored(
             &ppf.unused(),
             &format!("with --controller {}", ppf.controller().name()),
         )?;
@@ -462,14 +467,14 @@ impl SystemChoice {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "clap"))]
 mod tests {
     use super::*;
     use clap::Parser;
 
-    #[derive(Parser)]
+    #[cfg_attr(feature = "clap", derive(clap::Parser))]
     struct Cli {
-        #[command(flatten)]
+        #[cfg_attr(feature = "clap", command(flatten))]
         ppf: PpfArgs,
     }
 

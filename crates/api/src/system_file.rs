@@ -282,7 +282,7 @@ impl AnalysisTable {
 }
 
 fn num(x: f64) -> String {
-    crate::commands::num(x)
+    crate::text::num(x)
 }
 
 /// A system read from a file, with its analysis settings.
