@@ -77,13 +77,17 @@ fn main() -> ExitCode {
     code
 }
 
-/// 1 when the computation or a file operation failed (a singular or diverging solve, no
+/// The library's own code when the error is an [`nppf_api::Error`] (2 refused input, 1 a
+/// failure, 130 an interrupt); otherwise 1 when the computation or a file operation failed (a singular or diverging solve, no
 /// convergence, an unstable simulated loop, a file that could not be read or written); 2
 /// when the input was refused (a flag, a key or a file's content out of its range).
 fn exit_code(e: &anyhow::Error) -> ExitCode {
     use nppf_engine::EngineError;
     use nppf_ppf::PpfError;
     use nppf_testbed::TestbedError;
+    if let Some(e) = e.chain().find_map(|c| c.downcast_ref::<nppf_api::Error>()) {
+        return ExitCode::from(e.exit_code());
+    }
     let engine_failure = |e: &EngineError| !matches!(e, EngineError::InvalidInput(_));
     let failed = e.chain().any(|c| {
         c.is::<std::io::Error>()

@@ -68,6 +68,14 @@ pub fn distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
 
 pub use nppf_api::check::{refuse_ignored, warn_isola_resolution};
 
+/// Passes a library result's warnings on to the CLI's collector (`main` prints each on
+/// stderr as `warning: ...`).
+pub fn emit(warnings: &[String]) {
+    for w in warnings {
+        nppf_api::warn!("{w}");
+    }
+}
+
 /// Reports a command-line parsing error: help and version go to stdout in full; a real
 /// error is reduced to its first line (it names the argument) with exit code 2.
 pub fn usage_error(e: clap::Error) -> ExitCode {

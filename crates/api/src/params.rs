@@ -288,6 +288,26 @@ impl PpfArgs {
     }
 }
 
+/// Deserialises a range field of a request (`omega`, `grid`, ...) from either the CLI's
+/// text `"MIN:MAX"` or a pair `[MIN, MAX]` (a Python tuple), into the text the field's
+/// parser ([`parse_range`], [`parse_interval`]) reads: the pair's numbers are written in
+/// Rust's shortest round-trip form, so they parse back to the same `f64`s.
+pub fn range_text<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    #[derive(serde::Deserialize)]
+    #[serde(untagged)]
+    enum Range {
+        Text(String),
+        Pair(f64, f64),
+    }
+    Ok(
+        match <Option<Range> as serde::Deserialize>::deserialize(d)? {
+            None => None,
+            Some(Range::Text(t)) => Some(t),
+            Some(Range::Pair(a, b)) => Some(format!("{a:?}:{b:?}")),
+        },
+    )
+}
+
 /// Parses a frequency range `START:END` (either order): both ends finite, from
 /// [`MIN_FREQUENCY`] to [`MAX_FREQUENCY`], and distinct. Errors name `flag` and state the
 /// allowed range.

@@ -11,7 +11,8 @@ thread_local! {
 /// Adds a warning to the current call's list (a leading `warning: ` is dropped: the front
 /// end says how it shows warnings). Outside a call the warning has nowhere to go and is
 /// dropped; every public function of the library runs inside one.
-pub(crate) fn warn(message: String) {
+#[doc(hidden)]
+pub fn warn(message: String) {
     let text = message
         .strip_prefix("warning: ")
         .map_or(message.clone(), str::to_string);
