@@ -3,7 +3,6 @@
 pub mod design;
 pub mod finite;
 pub mod frf;
-pub mod frf_condensed;
 pub mod loci;
 pub mod modes;
 pub mod optimize;

@@ -8,6 +8,7 @@
 //! |---|---|
 //! | [`error`] | [`Error`]: refused input (key, message), failed computation, I/O, interrupt |
 //! | [`progress`] | [`Progress`]: the caller's progress callback and interrupt token |
+//! | [`frf`] | frequency responses by harmonic balance and continuation (section 2.4) |
 //! | [`params`] | the PPF system's parameters (eq. 4-6, 11, 14, 36-37) or a system file |
 //! | [`system_file`] | the system file format (TOML, Matrix Market matrices) |
 //! | [`json`], [`table`], [`text`] | finite-only JSON, checked CSV tables, numbers in messages |
@@ -18,6 +19,7 @@
 
 pub mod check;
 pub mod error;
+pub mod frf;
 pub mod json;
 pub mod params;
 pub mod progress;

@@ -15,8 +15,9 @@ use crate::system_file;
 use crate::text::num;
 
 /// Which controller acts on the Duffing oscillator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
 pub enum ControllerArg {
     Lppf,
     Nppf,
@@ -24,7 +25,7 @@ pub enum ControllerArg {
 }
 
 impl ControllerArg {
-    fn name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             Self::Lppf => "lppf",
             Self::Nppf => "nppf",
@@ -34,8 +35,9 @@ impl ControllerArg {
 }
 
 /// How β is chosen when `--beta` is not given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
 pub enum BetaRule {
     /// Eq. (37) as printed: β = 2g − 9/16 g².
     Series,
@@ -54,8 +56,9 @@ pub const DEFAULT_ZETA: f64 = 0.01;
 /// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
 /// optional so that one given with `--system`, or one that the chosen controller does not
 /// use (β for `lppf`; g, μ, α and β for `none`), is refused.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
+#[serde(default)]
 pub struct PpfArgs {
     /// Controller on the Duffing oscillator [default: nppf].
     #[cfg_attr(feature = "clap", arg(long, value_enum))]
@@ -431,15 +434,26 @@ impl SystemChoice {
     /// `--system`, or one the chosen controller does not use (the β flags for `lppf`; g,
     /// μ, α and β for `none`), is refused ([`crate::check::refuse_ignored`]).
     pub fn from_args(ppf: &PpfArgs, system: Option<&PathBuf>) -> Result<Self> {
-        if let Some(path) = system {
-            crate::check::refuse_ignored(
-                &ppf.given(),
-                "with --system (the file defines the whole system)",
-            )?;
-            let loaded = system_file::load(path)?;
+        let source = system.map(|p| system_file::SystemSource::File(p.clone()));
+        Self::from_source(ppf, source.as_ref())
+    }
+
+    /// As [`Self::from_args`], the general system from any [`system_file::SystemSource`].
+    pub fn from_source(ppf: &PpfArgs, system: Option<&system_file::SystemSource>) -> Result<Self> {
+        if let Some(source) = system {
+            let why = match source {
+                system_file::SystemSource::File(_) => {
+                    "with --system (the file defines the whole system)"
+                }
+                system_file::SystemSource::Memory { .. } => {
+                    "with a System (it defines the whole system)"
+                }
+            };
+            crate::check::refuse_ignored(&ppf.given(), why)?;
+            let loaded = source.load()?;
             return Ok(Self {
                 dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
-                description: json!({ "system_file": path.display().to_string() }),
+                description: source.description(),
                 system: loaded.system,
                 analysis: loaded.analysis,
             });

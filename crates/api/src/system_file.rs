@@ -285,6 +285,81 @@ fn num(x: f64) -> String {
     crate::text::num(x)
 }
 
+/// The prefix of a matrix key's string that names an in-memory matrix of a
+/// [`SystemSource::Memory`] (`mass = "memory:mass"`) instead of a Matrix Market file.
+pub const MEMORY: &str = "memory:";
+
+/// Where a general system comes from: a system file, or (from a library caller such as
+/// the Python package) a system file's text whose matrices are given in memory.
+#[derive(Debug, Clone)]
+pub enum SystemSource {
+    /// A system file (TOML); Matrix Market paths relative to its folder.
+    File(std::path::PathBuf),
+    /// A system file's text; a matrix key's string `"memory:NAME"` takes the matrix
+    /// `NAME` of `matrices` (sparse, checked as a Matrix Market file's would be), any other
+    /// string is a Matrix Market path relative to the current folder. `name` describes the
+    /// system in outputs (`parameters: {"system": NAME}`).
+    Memory {
+        text: String,
+        matrices: Vec<(String, SparseMatrix)>,
+        name: String,
+    },
+}
+
+impl SystemSource {
+    /// The CLI's `--system FILE` (clap's value parser).
+    pub fn file(path: &str) -> std::result::Result<Self, String> {
+        Ok(Self::File(path.into()))
+    }
+
+    /// The JSON `parameters` of an output about this system.
+    pub fn description(&self) -> serde_json::Value {
+        match self {
+            Self::File(p) => serde_json::json!({ "system_file": p.display().to_string() }),
+            Self::Memory { name, .. } => serde_json::json!({ "system": name }),
+        }
+    }
+
+    /// Reads and checks the system (dense).
+    pub fn load(&self) -> Result<LoadedSystem> {
+        match self {
+            Self::File(path) => load(path),
+            Self::Memory { text, matrices, .. } => parse_in(text, &Base::memory(matrices)),
+        }
+    }
+
+    /// Reads and checks the system, keeping its matrices sparse.
+    pub fn load_sparse(&self) -> Result<LoadedSparse> {
+        match self {
+            Self::File(path) => load_sparse(path),
+            Self::Memory { text, matrices, .. } => parse_sparse(text, &Base::memory(matrices)),
+        }
+    }
+}
+
+/// What a system file's strings are resolved against: its folder for Matrix Market paths,
+/// and the in-memory matrices of a [`SystemSource::Memory`].
+struct Base<'a> {
+    folder: &'a Path,
+    memory: &'a [(String, SparseMatrix)],
+}
+
+impl<'a> Base<'a> {
+    fn folder(folder: &'a Path) -> Self {
+        Self {
+            folder,
+            memory: &[],
+        }
+    }
+
+    fn memory(memory: &'a [(String, SparseMatrix)]) -> Self {
+        Self {
+            folder: Path::new("."),
+            memory,
+        }
+    }
+}
+
 /// A system read from a file, with its analysis settings.
 pub struct LoadedSystem {
     pub system: MechanicalSystem,
@@ -490,10 +565,16 @@ fn engine_message(e: EngineError) -> anyhow::Error {
 
 /// A matrix key as written: rows, or the path of a Matrix Market file (relative to the
 /// system file's folder, `base`).
-fn matrix_value(name: &str, value: &toml::Value, base: &Path) -> Result<(SparseMatrix, bool)> {
+fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseMatrix, bool)> {
     match value {
+        toml::Value::String(file) if file.starts_with(MEMORY) => base
+            .memory
+            .iter()
+            .find(|(key, _)| key.as_str() == &file[MEMORY.len()..])
+            .map(|(_, m)| (m.clone(), true))
+            .with_context(|| format!("{name}: no in-memory matrix {file:?} was given")),
         toml::Value::String(file) => {
-            let path = base.join(file);
+            let path = base.folder.join(file);
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("{name}: cannot read the Matrix Market file {file}"))?;
             let m = nppf_engine::matrix_market::parse(&text)
@@ -547,7 +628,7 @@ fn damping_value(
     value: &toml::Value,
     mass: &SparseMatrix,
     stiffness: &SparseMatrix,
-    base: &Path,
+    base: &Base,
 ) -> Result<(SparseMatrix, bool)> {
     let toml::Value::Table(t) = value else {
         return matrix_value("damping", value, base);
@@ -601,7 +682,7 @@ struct Parsed {
 }
 
 /// Parses a system file's text; Matrix Market paths are relative to `base`.
-fn parse_parts(text: &str, base: &Path) -> Result<Parsed> {
+fn parse_parts(text: &str, base: &Base) -> Result<Parsed> {
     let file: SystemFile = toml::from_str(text)
         .map_err(|e| anyhow::anyhow!(nppf_ppf::config::toml_error_message(text, &e)))?;
     let (mass, mass_file) = matrix_value("mass", &file.mass, base)?;
@@ -687,11 +768,11 @@ fn dense(p: &Parsed) -> Result<MechanicalSystem> {
 /// Parses and checks a system file's text (Matrix Market paths relative to the current
 /// folder).
 pub fn parse(text: &str) -> Result<LoadedSystem> {
-    parse_in(text, Path::new("."))
+    parse_in(text, &Base::folder(Path::new(".")))
 }
 
 /// Parses and checks a system file's text, Matrix Market paths relative to `base`.
-fn parse_in(text: &str, base: &Path) -> Result<LoadedSystem> {
+fn parse_in(text: &str, base: &Base) -> Result<LoadedSystem> {
     let p = parse_parts(text, base)?;
     let system = dense(&p)?;
     Ok(LoadedSystem {
@@ -704,8 +785,11 @@ fn parse_in(text: &str, base: &Path) -> Result<LoadedSystem> {
 pub fn load(path: &Path) -> Result<LoadedSystem> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    parse_in(&text, path.parent().unwrap_or(Path::new(".")))
-        .with_context(|| format!("in {}", path.display()))
+    parse_in(
+        &text,
+        &Base::folder(path.parent().unwrap_or(Path::new("."))),
+    )
+    .with_context(|| format!("in {}", path.display()))
 }
 
 /// Largest system whose physical checks (definiteness by dense eigenvalues) are done in
@@ -725,8 +809,17 @@ pub struct LoadedSparse {
 pub fn load_sparse(path: &Path) -> Result<LoadedSparse> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_sparse(
+        &text,
+        &Base::folder(path.parent().unwrap_or(Path::new("."))),
+    )
+    .with_context(|| format!("in {}", path.display()))
+}
+
+/// Parses and checks a system file's text, keeping its matrices sparse.
+fn parse_sparse(text: &str, base: &Base) -> Result<LoadedSparse> {
     let inner = || -> Result<LoadedSparse> {
-        let p = parse_parts(&text, path.parent().unwrap_or(Path::new(".")))?;
+        let p = parse_parts(text, base)?;
         let n = p.mass.dim();
         if n <= DENSE_CHECK_DOFS {
             dense(&p)?;
@@ -769,7 +862,7 @@ pub fn load_sparse(path: &Path) -> Result<LoadedSparse> {
             from_files: p.from_files,
         })
     };
-    inner().with_context(|| format!("in {}", path.display()))
+    inner()
 }
 
 #[cfg(test)]

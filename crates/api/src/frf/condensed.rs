@@ -1,27 +1,28 @@
-//! `nppf frf --system FILE` by the condensed harmonic balance
-//! ([`nppf_engine::condensed`]): the choice of solver (`--solver`) and the output, in the
-//! CSV and JSON layouts of [`super::frf`].
-
-use std::path::Path;
+//! `frf` of a general system by the condensed harmonic balance
+//! ([`nppf_engine::condensed`]): the choice of solver (`solver`) and the output, in the
+//! CSV and JSON layouts of the full balance ([`super::full`]).
 
 use anyhow::{bail, Result};
-use clap::ValueEnum;
 use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityMethod};
-use nppf_engine::frf::Peak;
+use nppf_engine::frf::{FrequencyResponse, Peak};
 use nppf_engine::hb::{amplitude_h1, max_abs};
 use nppf_engine::sparse::SparseSystem;
 use nppf_engine::stability::reduced::ReducedOptions;
 use serde_json::{json, Value};
 
-use super::frf::{engine_error, termination, FrfArgs, Problem};
-use super::num;
-use super::system_args::parse_range;
-use crate::figures::Cell;
-use crate::progress::Progress;
-use crate::system_file::{self, MAX_HARMONICS};
+use super::full::{engine_error, termination};
+use super::problem::Problem;
+use super::FrfRequest;
+use crate::params::parse_range;
+use crate::progress::{Progress, Stage};
+use crate::system_file::{SystemSource, MAX_HARMONICS};
+use crate::table::Cell;
+use crate::text::num;
 
 /// Which harmonic balance `nppf frf --system` uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
 pub enum Solver {
     /// Every DOF's harmonics are Newton unknowns (dense).
     Full,
@@ -29,6 +30,7 @@ pub enum Solver {
     /// exactly per harmonic (sparse).
     Condensed,
     /// Condensed for more than `AUTO_DOFS` DOFs or Matrix Market input, else full.
+    #[default]
     Auto,
 }
 
@@ -39,32 +41,13 @@ pub const AUTO_DOFS: usize = 8;
 /// the nonlinear DOFs.
 pub const REPORT_ALL_DOFS: usize = 100;
 
-/// Runs `nppf frf --system` by the condensed balance when `--solver` (or `auto`) chooses
-/// it; returns false, having done nothing, when the full balance is to be used.
-pub fn run_if_condensed(args: &FrfArgs, path: &Path) -> Result<bool> {
-    let Some(out) = solve_if_condensed(args, path)? else {
-        return Ok(false);
-    };
-    if let Some(file) = &args.plot {
-        crate::plots::save(&out.figure(), file)?;
-    }
-    // As the full path: --out is the CSV file, --json what stdout holds.
-    if let Some(file) = &args.out {
-        out.csv(Some(file))?;
-    }
-    if args.json {
-        crate::output::outln!("{}", serde_json::to_string_pretty(&out.json())?)
-            .map_err(super::finite::stdout_error)?;
-    } else if args.out.is_none() {
-        out.csv(None)?;
-    }
-    Ok(true)
-}
-
-/// The condensed response of `nppf frf --system` when `--solver` (or `auto`) chooses the
-/// condensed balance, checked finite; `None` when the full balance is to be used. The CLI
-/// and the Python package call it.
-pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>> {
+/// The condensed response of a general system when `solver` (or `auto`) chooses the
+/// condensed balance, checked finite; `None` when the full balance is to be used.
+pub fn solve_if_condensed(
+    args: &FrfRequest,
+    source: &SystemSource,
+    sink: &dyn Progress,
+) -> Result<Option<Condensed>> {
     if args.solver == Solver::Full {
         return Ok(None);
     }
@@ -72,7 +55,7 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
         // The full path refuses the PPF flags with its message.
         return Ok(None);
     }
-    let loaded = system_file::load_sparse(path)?;
+    let loaded = source.load_sparse()?;
     let sys = &loaded.system;
     let n = sys.dofs();
     let linear = sys.nonlinear().is_empty();
@@ -107,7 +90,7 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
     let mut options = Problem::options(harmonics, omega, args.max_step)?;
     options.hb.time_samples = loaded.analysis.time_samples;
     options.stability = args.stability.into();
-    let mut progress = Progress::spinner("continuation (condensed)");
+    let mut progress = Stage::spinner(sink, "continuation (condensed)");
     let response =
         condensed::frequency_response_observed(sys, &options, ReducedOptions::default(), |e| {
             progress.set_message(match e {
@@ -124,7 +107,7 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
         condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_error)?;
     let main = &response.branch.termination;
     if !main.is_complete() {
-        crate::output::warnln!(
+        crate::warn!(
             "warning: the branch is incomplete ({}); the output holds what was computed",
             termination(main)
         );
@@ -138,17 +121,17 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
         reported.push(output_dof);
         reported.sort_unstable();
     }
-    let out = Output::new(
+    let out = Condensed::new(
         sys,
         &options.hb,
         response,
         peaks,
         reported,
         output_dof,
-        path,
+        source.description(),
         omega,
     )?;
-    super::finite::ensure_finite(
+    crate::json::ensure_finite(
         out.response
             .points()
             .iter()
@@ -164,7 +147,7 @@ pub fn solve_if_condensed(args: &FrfArgs, path: &Path) -> Result<Option<Output>>
 }
 
 /// A condensed response with the reported DOFs' coefficients recovered at every point.
-pub struct Output {
+pub struct Condensed {
     response: CondensedResponse,
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
@@ -177,11 +160,12 @@ pub struct Output {
     h: usize,
     n: usize,
     nonlinear: Vec<usize>,
-    file: String,
+    /// The `parameters` of the JSON.
+    description: Value,
     omega: [f64; 2],
 }
 
-impl Output {
+impl Condensed {
     #[allow(clippy::too_many_arguments)]
     fn new(
         sys: &SparseSystem,
@@ -190,7 +174,7 @@ impl Output {
         peaks: Vec<Peak>,
         reported: Vec<usize>,
         output_dof: usize,
-        path: &Path,
+        description: Value,
         omega: [f64; 2],
     ) -> Result<Self> {
         let mut balance = CondensedBalance::new(sys, *hb).map_err(engine_error)?;
@@ -221,7 +205,7 @@ impl Output {
             n: sys.dofs(),
             nonlinear: sys.nonlinear_dofs().to_vec(),
             reported,
-            file: path.display().to_string(),
+            description,
             omega,
         })
     }
@@ -277,7 +261,7 @@ impl Output {
             .map(|p| json!({ "branch": 0, "omega": p.omega, "amplitude": p.amplitude }))
             .collect();
         json!({
-            "parameters": { "system_file": self.file },
+            "parameters": self.description,
             "solver": "condensed",
             "harmonics": h,
             "output_dof": format!("q{output_dof}"),
@@ -299,9 +283,10 @@ impl Output {
         })
     }
 
-    /// The output DOF's response against Ω with its stability and bifurcations, as the
-    /// full path draws it.
-    fn figure(&self) -> nppf_plot::Figure {
+    /// The output DOF's response against Ω with its stability and bifurcations, as a
+    /// one-DOF [`FrequencyResponse`] (what a plot of the full balance's branch draws), and
+    /// the output DOF's name.
+    pub fn output_response(&self) -> (FrequencyResponse, String) {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
         // The output DOF's coefficients alone (one DOF), points and bifurcations.
         let own = |x: &[f64]| -> Vec<f64> { (0..2 * h + 1).map(|c| x[c * nr + d]).collect() };
@@ -329,18 +314,14 @@ impl Output {
             }
             None => nppf_engine::stability::StabilityMethod::Hill,
         };
-        let response = nppf_engine::frf::FrequencyResponse {
+        let response = FrequencyResponse {
             harmonics: h,
             branch,
             stability,
             floquet,
             bifurcations,
         };
-        let name = format!("q{}", self.reported[d]);
-        let mut plot =
-            crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(&name)));
-        plot.add_response(&response, |x| max_abs(x, 1, h, 0), &format!("H = {h}"));
-        plot.finish()
+        (response, format!("q{}", self.reported[d]))
     }
 
     /// How stability was computed: the reduced models and the error estimate.
@@ -371,7 +352,7 @@ impl Output {
     }
 
     /// As [`super::frf`]'s `maximum`: the highest peak, or a range end still rising.
-    fn maximum(&self) -> Value {
+    pub fn maximum(&self) -> Value {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
         let (omega, amplitude, at_end) = self
             .peaks
@@ -394,9 +375,9 @@ impl Output {
         json!({ "omega": omega, "amplitude": amplitude, "at_range_end": at_range_end })
     }
 
-    /// `branch,omega,stable,max_<dof>...,h1_<dof>...` over the reported DOFs, to `path`
-    /// or stdout, through the checked writer (finite numbers only).
-    fn csv(&self, path: Option<&std::path::Path>) -> Result<()> {
+    /// The CSV table `branch,omega,stable,max_<dof>...,h1_<dof>...` over the reported
+    /// DOFs, header and rows.
+    pub fn csv_table(&self) -> (Vec<String>, Vec<Vec<Cell>>) {
         let (nr, h) = (self.reported.len(), self.h);
         let names: Vec<String> = self.reported.iter().map(|k| format!("q{k}")).collect();
         let header: Vec<String> = ["branch".into(), "omega".into(), "stable".into()]
@@ -404,7 +385,6 @@ impl Output {
             .chain(names.iter().map(|s| format!("max_{s}")))
             .chain(names.iter().map(|s| format!("h1_{s}")))
             .collect();
-        let header: Vec<&str> = header.iter().map(String::as_str).collect();
         let rows: Vec<Vec<Cell>> = self
             .recovered
             .iter()
@@ -419,6 +399,6 @@ impl Output {
                     .collect()
             })
             .collect();
-        super::finite::write_csv(path, &header, &rows)
+        (header, rows)
     }
 }
