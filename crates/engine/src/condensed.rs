@@ -448,6 +448,20 @@ impl<'a> CondensedBalance<'a> {
     }
 }
 
+impl crate::stability::reduced::ExactBoundary for CondensedBalance<'_> {
+    fn harmonics(&self) -> usize {
+        self.harmonics()
+    }
+
+    fn boundary_dofs(&self) -> usize {
+        self.nonlinear_dofs()
+    }
+
+    fn boundary_stiffness(&mut self, omega: f64) -> Result<Vec<DMatrix<C64>>, EngineError> {
+        CondensedBalance::boundary_stiffness(self, omega)
+    }
+}
+
 impl CondensedBalance<'_> {
     /// The boundary dynamic stiffness `S_k(Ω) = (H_k)_nn⁻¹`, `k = 0..H` (complex `m × m`;
     /// the linear part of the condensed residual, module doc).

@@ -24,7 +24,7 @@
 //! has, per harmonic `k`, the linear part `D(λ + ikΩ)`; condensed onto the boundary it is `S(λ + ikΩ)`, the boundary dynamic
 //! stiffness. The reduced model gives `S_CB(s)`, exact at `s = 0` only. The boundary
 //! block of harmonic `k` of the reduced Jacobian is corrected by the constant
-//! `S(ikΩ) − S_CB(ikΩ)` (the exact `S` from [`CondensedBalance::boundary_stiffness`]), so
+//! `S(ikΩ) − S_CB(ikΩ)` (the exact `S` from [`ExactBoundary::boundary_stiffness`]), so
 //! the corrected Hill problem condensed onto the boundary is exact at `λ = 0` (the
 //! singular Jacobian of a fold or a branch point is the condensed balance's own), and off
 //! it the error is `S(λ + ikΩ) − S_CB(λ + ikΩ) − (S(ikΩ) − S_CB(ikΩ)) = O(|λ| ∂_s(S − S_CB))`,
@@ -48,7 +48,6 @@ use num_complex::Complex;
 use super::hill::hill_with_jacobian;
 use super::monodromy::monodromy;
 use super::{Floquet, StabilityMethod};
-use crate::condensed::CondensedBalance;
 use crate::hb::{cos_slot, sin_slot, HarmonicBalance, HbOptions};
 use crate::modal::{lowest_modes, ModeRequest, RealLu};
 use crate::sparse::{SparseMatrix, SparseSystem};
@@ -56,6 +55,20 @@ use crate::system::MechanicalSystem;
 use crate::EngineError;
 
 type C64 = Complex<f64>;
+
+/// The exact side of the reduced model's correction: a balance condensed onto the
+/// boundary (nonlinear) DOFs that gives their exact dynamic stiffness per harmonic
+/// (`crate::condensed::CondensedBalance` implements it). Defined here so that this module
+/// does not depend on the condensed balance, which depends on it.
+pub trait ExactBoundary {
+    /// Number of harmonics H.
+    fn harmonics(&self) -> usize;
+    /// Number of boundary DOFs `m`.
+    fn boundary_dofs(&self) -> usize;
+    /// The boundary dynamic stiffness `S_k(Ω)`, `k = 0..H` (complex `m × m`).
+    fn boundary_stiffness(&mut self, omega: f64)
+        -> Result<Vec<DMatrix<Complex<f64>>>, EngineError>;
+}
 
 /// Cut-offs of the reduced models, as multiples of `(H + 1) Ω_max`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -285,18 +298,18 @@ impl<'m> ReducedStability<'m> {
     }
 
     /// The model's coefficients at the condensed solution `x` (the nonlinear DOFs'
-    /// coefficients, layout of [`CondensedBalance`]): the boundary DOFs' are `x`'s, the
+    /// coefficients, layout of the [`ExactBoundary`]): the boundary DOFs' are `x`'s, the
     /// modal coordinates' are zero (no element acts on them, so neither the Jacobian nor
     /// the variational equation depends on them).
-    fn lift(&mut self, balance: &CondensedBalance<'_>, x: &[f64]) -> Result<(), EngineError> {
+    fn lift(&mut self, balance: &dyn ExactBoundary, x: &[f64]) -> Result<(), EngineError> {
         let m = self.model.boundary();
         let nr = self.model.system.dofs();
         let slots = 2 * self.h + 1;
-        if balance.harmonics() != self.h || balance.nonlinear_dofs() != m || x.len() != m * slots {
+        if balance.harmonics() != self.h || balance.boundary_dofs() != m || x.len() != m * slots {
             return Err(EngineError::InvalidInput(format!(
                 "reduced stability: the condensed balance ({} nonlinear DOFs, H = {}) and its \
                  solution ({} values) do not match the model ({m} boundary DOFs, H = {})",
-                balance.nonlinear_dofs(),
+                balance.boundary_dofs(),
                 balance.harmonics(),
                 x.len(),
                 self.h
@@ -313,7 +326,7 @@ impl<'m> ReducedStability<'m> {
     /// condensed solution `x` and `Ω`.
     pub fn jacobian(
         &mut self,
-        balance: &mut CondensedBalance<'_>,
+        balance: &mut dyn ExactBoundary,
         x: &[f64],
         omega: f64,
     ) -> Result<&[f64], EngineError> {
@@ -348,7 +361,7 @@ impl<'m> ReducedStability<'m> {
     /// Floquet exponents and multipliers at the condensed solution `(x, Ω)`.
     pub fn floquet(
         &mut self,
-        balance: &mut CondensedBalance<'_>,
+        balance: &mut dyn ExactBoundary,
         x: &[f64],
         omega: f64,
     ) -> Result<Floquet, EngineError> {
