@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json as _json
 import os
+import warnings as _warnings
 import tempfile
 from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
@@ -37,6 +38,9 @@ __version__ = _native.__version__
 
 __all__ = [
     "System",
+    "InputError",
+    "ComputationError",
+    "NppfWarning",
     "tune",
     "frf",
     "simulate",
@@ -71,6 +75,28 @@ def _refuse_files(flags: Dict[str, Any]) -> None:
                 f"--{key}: not available from Python: the function returns the data "
                 "(result.to_dict(), result.plot())"
             )
+
+
+class NppfWarning(UserWarning):
+    """A warning of an nppf computation (its result holds what was computed)."""
+
+
+InputError = _native.InputError
+ComputationError = _native.ComputationError
+
+
+def _warn(warnings: Sequence[str]) -> None:
+    for w in warnings:
+        _warnings.warn(w, NppfWarning, stacklevel=3)
+
+
+def _system(system: Any) -> Any:
+    """`system` as the native module takes it: None, a path, or a `System`."""
+    if system is None or isinstance(system, System):
+        return system
+    if isinstance(system, (str, os.PathLike)):
+        return os.fspath(system)
+    raise ValueError(f"system: expected an nppf.System or a file path, got {type(system).__name__}")
 
 
 def _system_arg(system: Any) -> Tuple[Optional[str], Optional[str]]:
@@ -111,57 +137,31 @@ def frf(
     solver: Optional[str] = None,
     stability: Optional[str] = None,
 ) -> FrequencyResponse:
-    """`nppf frf --json`: the frequency response by harmonic balance and pseudo-arclength
-    continuation with the stability of every point (section 2.4; the CLI's default
-    `--stability auto`), of the PPF system of eq. (5)-(6) (the
-    flags) or of `system` (an `nppf.System` or a system file's path; the PPF flags are
-    then refused). `all=True` also searches for isolas.
+    """`nppf frf --json` (`nppf_api::frf::frf`): the frequency response by harmonic
+    balance and pseudo-arclength continuation with the stability of every point (section
+    2.4; the CLI's default `--stability auto`), of the PPF system of eq. (5)-(6) (the
+    keyword arguments) or of `system` (an `nppf.System` or a system file's path; the PPF
+    arguments are then refused). `all=True` also searches for isolas.
 
     `solver` (the CLI's `--solver`, for a `system`): `"full"` (every DOF's harmonics are
-    unknowns; the default for a `System`), `"condensed"` (only the nonlinear DOFs' harmonics, the linear
-    DOFs solved exactly per harmonic with sparse LU; the result reports every DOF up to 100
-    DOFs, else the output and nonlinear DOFs) or `"auto"` (condensed above 8 DOFs or with
-    Matrix Market matrices; the default for a file's path, as in the CLI). With a `System` and a solver other than full, the system is
-    written to a temporary folder (its scipy.sparse matrices as Matrix Market files, so
-    they stay sparse) and read from there as `--system` reads a file; the result's
-    `parameters` then say `{"system": "nppf.System"}`.
+    unknowns; the default for a `System`), `"condensed"` (only the nonlinear DOFs'
+    harmonics, the linear DOFs solved exactly per harmonic with sparse LU; the result
+    reports every DOF up to 100 DOFs, else the output and nonlinear DOFs) or `"auto"`
+    (condensed above 8 DOFs or with sparse matrices; the default for a file's path, as in
+    the CLI). A `System`'s matrices go to the library in memory (scipy.sparse ones stay
+    sparse), never through a file; the result's `parameters` say
+    `{"system": "nppf.System"}`.
 
     `stability` (the CLI's `--stability`): `"auto"` (the default: the monodromy matrix
     along the orbit where it applies, else Hill's method), `"hill"` (the paper's) or
-    `"monodromy"`; each branch's `stability_method` in the JSON says which was used."""
-    if stability is not None and stability not in ("auto", "hill", "monodromy"):
-        raise ValueError(
-            f"stability: expected 'auto', 'hill' or 'monodromy', got {stability!r}"
-        )
-    if solver is not None and solver not in ("full", "condensed", "auto"):
-        raise ValueError(f"solver: expected 'full', 'condensed' or 'auto', got {solver!r}")
-    if isinstance(system, System) and solver not in (None, "full"):
-        with tempfile.TemporaryDirectory(prefix="nppf-") as folder:
-            result = frf(
-                system.write(folder),
-                controller=controller,
-                g=g,
-                delta=delta,
-                beta=beta,
-                beta_rule=beta_rule,
-                beta_ratio=beta_ratio,
-                mu=mu,
-                alpha=alpha,
-                zeta=zeta,
-                harmonics=harmonics,
-                omega=omega,
-                output_dof=output_dof,
-                max_step=max_step,
-                all=all,
-                solver=solver,
-                stability=stability,
-            )
-        described = {"system": "nppf.System"}
-        result._json["parameters"] = described
-        result.parameters = dict(described)
-        return result
-    path, text = _system_arg(system)
-    flags = _argv(
+    `"monodromy"`; each branch's `stability_method` in the JSON says which was used.
+
+    Warnings of the call (a resonance beyond the range, an incomplete branch) are issued
+    as `nppf.NppfWarning`; Ctrl-C stops the call within one continuation step."""
+    if isinstance(system, System) and solver is None:
+        solver = "full"
+    data, coefficients, warnings = _native.frf(
+        _system(system),
         solver=solver,
         stability=stability,
         controller=controller,
@@ -178,10 +178,9 @@ def frf(
         output_dof=output_dof,
         max_step=max_step,
         all=all,
-        system=path,
     )
-    data, coefficients = _native.frf(flags, text)
-    return FrequencyResponse(_json.loads(data), coefficients)
+    _warn(warnings)
+    return FrequencyResponse(data, coefficients)
 
 
 def simulate(

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Iterable, List, Mapping, Optional
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -132,6 +132,33 @@ class System:
                         text = _number(v) if key == "k" else str(int(v))
                         lines.append(f"{key} = {text}")
         return "\n".join(lines) + "\n"
+
+    def _memory(self) -> Tuple[str, List[Tuple[str, int, Any, Any, Any]]]:
+        """The system for the native module: the system file's text with every matrix key
+        naming an in-memory matrix (`"memory:mass"`), and those matrices as
+        `(name, n, rows, cols, values)` (COO, 0-based; a dense matrix's nonzeros)."""
+        matrices = []
+        for key in ("mass", "damping", "stiffness"):
+            a = getattr(self, key)
+            if a.shape[0] != a.shape[1]:
+                raise ValueError(f"{key}: the matrix is {a.shape[0]} x {a.shape[1]}, not square")
+            if _is_sparse(a):
+                m = a.tocoo()
+                rows, cols, values = m.row, m.col, m.data
+            else:
+                rows, cols = np.nonzero(a)
+                values = a[rows, cols]
+            matrices.append(
+                (
+                    key,
+                    int(a.shape[0]),
+                    np.asarray(rows, dtype=np.int64).tolist(),
+                    np.asarray(cols, dtype=np.int64).tolist(),
+                    np.asarray(values, dtype=float).tolist(),
+                )
+            )
+        text = self.to_toml({key: f"memory:{key}" for key in ("mass", "damping", "stiffness")})
+        return text, matrices
 
     def write(self, folder: str) -> str:
         """Writes the system file `system.toml` into `folder`, each scipy.sparse matrix as a

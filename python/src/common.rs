@@ -1,100 +1,183 @@
-//! What every binding shares: errors, the GIL released around a call, systems and reports.
+//! What every binding shares: keyword arguments to a typed request, a call on a worker
+//! thread that Ctrl-C stops, the library's errors as Python exceptions, results as Python
+//! objects, and systems from Python (a file path or an `nppf.System` in memory).
 
-#![allow(unused_imports)]
-use anyhow::Result;
-use clap::{Args, Parser};
-use nppf::commands::design::DesignArgs;
-use nppf::commands::frf::{FrfArgs, IsolaSearch, Problem};
-use nppf::commands::loci::LociArgs;
-use nppf::commands::modes::ModesArgs;
-use nppf::commands::optimize::OptimizeArgs;
-use nppf::commands::simulate::SimulateArgs;
-use nppf::commands::system_args::{parse_range, SystemChoice};
-use nppf::commands::testbed::TestbedArgs;
-use nppf::commands::tune::TuneArgs;
-use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use nppf_api::system_file::SystemSource;
+use nppf_api::{Error, Interrupt, Progress};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::PyDict;
+use serde::de::DeserializeOwned;
 
-/// One command's flags, parsed by clap as `nppf COMMAND` would.
-#[derive(Parser)]
-#[command(name = "nppf", no_binary_name = true)]
-struct Flags<T: Args> {
-    #[command(flatten)]
-    args: T,
-}
+create_exception!(
+    _native,
+    InputError,
+    PyValueError,
+    "Input refused by nppf: `.key` names the keyword argument or system key."
+);
+create_exception!(
+    _native,
+    ComputationError,
+    PyRuntimeError,
+    "A computation of nppf that failed (no convergence, a singular solve, ...)."
+);
 
-/// The flags of `command`, or a `ValueError` with clap's first line (the one that names
-/// the argument, as the CLI prints it).
-pub fn parse<T: Args>(argv: Vec<String>) -> PyResult<T> {
-    Flags::<T>::try_parse_from(argv)
-        .map(|f| f.args)
-        .map_err(|e| {
-            let text = e.to_string();
-            let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-            let first = lines
-                .next()
-                .unwrap_or("error: invalid arguments")
-                .to_string();
-            let line = if e.kind() == clap::error::ErrorKind::MissingRequiredArgument {
-                let names: Vec<&str> = lines
-                    .take_while(|l| l.starts_with(' '))
-                    .map(str::trim)
-                    .collect();
-                format!("{first} {}", names.join(", "))
-            } else {
-                first
-            };
-            PyValueError::new_err(line.trim_start_matches("error: ").to_string())
-        })
-}
+/// How often a running call looks for Ctrl-C (Python's signal handlers).
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// An error of the library as the CLI prints it (after `error: `).
-pub fn value_error(e: anyhow::Error) -> PyErr {
-    PyValueError::new_err(format!("{e:#}"))
-}
-
-/// `f` with the GIL released, its error a `ValueError`.
-pub fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T> + Send) -> PyResult<T> {
-    py.detach(f).map_err(value_error)
-}
-
-/// A system given as the text of a system file (the Python `System`), checked as the CLI
-/// checks a file; the PPF flags are refused beside it, as with `--system`.
-pub fn text_choice(ppf: &nppf::commands::system_args::PpfArgs, text: &str) -> Result<SystemChoice> {
-    nppf::commands::refuse_ignored(&ppf.given(), "with a System (it defines the whole system)")?;
-    let loaded = nppf::system_file::parse(text)?;
-    Ok(SystemChoice {
-        dof_names: (0..loaded.system.dofs()).map(|i| format!("q{i}")).collect(),
-        description: serde_json::json!({ "system": "nppf.System" }),
-        system: loaded.system,
-        analysis: loaded.analysis,
-    })
-}
-
-/// The chosen system: a `System`'s text, `--system FILE`, or the PPF system of the flags.
-pub fn choice(
-    ppf: &nppf::commands::system_args::PpfArgs,
-    file: Option<&std::path::PathBuf>,
-    text: Option<&str>,
-) -> Result<SystemChoice> {
-    match text {
-        Some(t) => text_choice(ppf, t),
-        None => SystemChoice::from_args(ppf, file),
+/// The library's error as a Python exception: refused input an `InputError` (a
+/// `ValueError`) with `.key`, a failed computation a `ComputationError` (a
+/// `RuntimeError`), a file an `OSError`, a stop a `KeyboardInterrupt`.
+pub fn error(py: Python<'_>, e: Error) -> PyErr {
+    match e {
+        Error::Input { key, message } => {
+            let err = InputError::new_err(message);
+            let _ = err.value(py).setattr("key", key);
+            err
+        }
+        Error::Computation(m) => ComputationError::new_err(m),
+        Error::Io(m) => PyOSError::new_err(m),
+        Error::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
     }
 }
 
-/// A report as JSON text and named numpy series.
-pub fn report_out<'py>(
-    py: Python<'py>,
-    r: Report,
-) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
-    let series = r
-        .series
-        .into_iter()
-        .map(|(name, v)| (name, PyArray1::from_vec(py, v)))
-        .collect();
-    Ok((r.json.to_string(), series))
+/// Refused input naming `key`.
+pub fn input_error(py: Python<'_>, key: &str, message: String) -> PyErr {
+    error(
+        py,
+        Error::Input {
+            key: key.into(),
+            message,
+        },
+    )
+}
+
+/// The request `T` from keyword arguments (`None` values left out: the default). An
+/// unknown or mistyped argument is an `InputError` naming it.
+pub fn request<T: DeserializeOwned>(py: Python<'_>, kwargs: &Bound<'_, PyDict>) -> PyResult<T> {
+    let given = PyDict::new(py);
+    for (k, v) in kwargs.iter() {
+        if !v.is_none() {
+            given.set_item(k, v)?;
+        }
+    }
+    let mut de = pythonize::Depythonizer::from_object(given.as_any());
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        // An unknown argument is reported at the top level, its name in the message.
+        let key = if path == "." || path.is_empty() {
+            inner.split('`').nth(1).unwrap_or("").to_string()
+        } else {
+            path
+        };
+        input_error(py, &key, format!("{key}: {inner}"))
+    })
+}
+
+/// The progress sink of a Python call: no display, the call's interrupt token.
+struct Sink(Interrupt);
+
+impl Progress for Sink {
+    fn interrupt(&self) -> Option<&Interrupt> {
+        Some(&self.0)
+    }
+}
+
+/// Runs `f` on a worker thread with the GIL released, looking for Ctrl-C every
+/// [`SIGNAL_POLL`]: on one the call's token is requested, the worker stops at its next
+/// check (within one continuation step or block of time steps) and `KeyboardInterrupt` is
+/// raised. Errors become Python exceptions ([`error`]).
+pub fn call<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce(&dyn Progress) -> nppf_api::Result<T> + Send,
+) -> PyResult<T> {
+    let sink = Sink(Interrupt::new());
+    let outcome = std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel();
+        let sink = &sink;
+        s.spawn(move || {
+            // A panic in the library drops `tx`: reported below as a failure.
+            let _ = tx.send(f(sink));
+        });
+        let mut rx = Some(rx);
+        loop {
+            // The receiver goes into the GIL-free wait and comes back (it is not `Sync`).
+            let (received, back) = py.detach(|| {
+                let rx = rx.take().expect("the receiver is back after each wait");
+                (rx.recv_timeout(SIGNAL_POLL), rx)
+            });
+            rx = Some(back);
+            match received {
+                Ok(r) => return Ok(r),
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Ok(Err(Error::Computation(
+                        "internal error: the computation panicked (please report it)".into(),
+                    )))
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(signal) = py.check_signals() {
+                        sink.0.request();
+                        // The worker ends at its next check; its result is dropped.
+                        let rx = rx.take().expect("the receiver is back after each wait");
+                        let _ = py.detach(move || rx.recv());
+                        return Err(signal);
+                    }
+                }
+            }
+        }
+    })?;
+    outcome.map_err(|e| error(py, e))
+}
+
+/// A system from Python: `None`, a file path (`str` or `os.PathLike`), or an
+/// `nppf.System`, which hands over its file text and its matrices (`System._memory()`:
+/// `(text, [(name, n, rows, cols, values)])`, matrix keys `"memory:NAME"`).
+pub fn system_source(system: Option<&Bound<'_, PyAny>>) -> PyResult<Option<SystemSource>> {
+    let Some(system) = system.filter(|s| !s.is_none()) else {
+        return Ok(None);
+    };
+    if system.hasattr("_memory")? {
+        type Matrix = (String, usize, Vec<usize>, Vec<usize>, Vec<f64>);
+        let (text, matrices): (String, Vec<Matrix>) = system.call_method0("_memory")?.extract()?;
+        let matrices = matrices
+            .into_iter()
+            .map(|(name, n, rows, cols, values)| {
+                let entries: Vec<(usize, usize, f64)> = (rows.into_iter().zip(cols))
+                    .zip(values)
+                    .map(|((i, j), v)| (i, j, v))
+                    .collect();
+                nppf_engine::sparse::SparseMatrix::from_triplets(n, &entries)
+                    .map(|m| (name.clone(), m))
+                    .map_err(|e| {
+                        input_error(system.py(), &name, format!("{name}: {e}"))
+                    })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(Some(SystemSource::Memory {
+            text,
+            matrices,
+            name: "nppf.System".into(),
+        }));
+    }
+    let path: std::path::PathBuf = system.extract().map_err(|_| {
+        input_error(
+            system.py(),
+            "system",
+            format!(
+                "system: expected an nppf.System or a file path, got {}",
+                system.get_type().name().map_or("?".into(), |n| n.to_string())
+            ),
+        )
+    })?;
+    Ok(Some(SystemSource::File(path)))
+}
+
+/// A JSON value as the Python object `json.loads` would give.
+pub fn to_python<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(pythonize::pythonize(py, value)?)
 }

@@ -6,6 +6,7 @@
 //! as numpy arrays. Errors are `ValueError`s holding the CLI's message.
 
 mod common;
+mod legacy;
 mod design;
 mod frf;
 mod loci;
@@ -20,6 +21,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("InputError", m.py().get_type::<common::InputError>())?;
+    m.add("ComputationError", m.py().get_type::<common::ComputationError>())?;
     m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     m.add_function(wrap_pyfunction!(frf::frf, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;

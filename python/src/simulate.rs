@@ -1,11 +1,10 @@
 //! `nppf.simulate`.
 
 #![allow(unused_imports)]
-use crate::common::*;
+use crate::legacy::*;
 use anyhow::Result;
 use clap::{Args, Parser};
 use nppf::commands::design::DesignArgs;
-use nppf::commands::frf::{FrfArgs, IsolaSearch, Problem};
 use nppf::commands::loci::LociArgs;
 use nppf::commands::modes::ModesArgs;
 use nppf::commands::optimize::OptimizeArgs;
