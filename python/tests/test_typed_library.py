@@ -1,0 +1,88 @@
+"""The typed library under the package (issue 21): a large scipy.sparse system in memory,
+errors that name the key, warnings through `warnings`, and Ctrl-C stopping a call."""
+
+import _thread
+import threading
+import time
+import warnings
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+import nppf
+
+
+def chain(n, k_cubic):
+    """A fixed-free chain of n unit masses and unit springs, 1 % Rayleigh stiffness damping,
+    forced at its free end, a cubic spring at its first DOF."""
+    main = np.full(n, 2.0)
+    main[-1] = 1.0
+    k = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1], format="csr")
+    m = sp.identity(n, format="csr")
+    force = np.zeros(n)
+    force[-1] = 1e-3
+    return m, 0.01 * k, k, force
+
+
+def test_a_3000_dof_sparse_system_goes_to_the_engine_in_memory():
+    n = 3000
+    m, c, k, f = chain(n, 1e-12)
+    system = nppf.System(mass=m, damping=c, stiffness=k, force=f, cubic=[{"dof": 0, "k": 1e-12}])
+    # Below the first mode (about pi/(2n+1) = 5.2e-4): the chain moves quasi-statically.
+    omega = (2e-4, 3e-4)
+    r = nppf.frf(system, solver="auto", omega=omega, harmonics=1, output_dof=n - 1)
+    assert r.to_dict()["solver"] == "condensed"
+    assert r.parameters == {"system": "nppf.System"}
+    # The cubic spring is negligible: each point's first harmonic is the linear receptance
+    # (K - Ω²M + iΩC)⁻¹ F at the output DOF, solved here independently by scipy.
+    for w, a in list(zip(r.omega, r.amplitude_h1))[:: max(1, len(r.omega) // 5)]:
+        x = spla.spsolve((k - w * w * m + 1j * w * c).tocsc(), f.astype(complex))
+        assert a == pytest.approx(abs(x[n - 1]), rel=1e-6)
+
+
+def test_input_errors_name_the_key():
+    with pytest.raises(nppf.InputError) as e:
+        nppf.frf(max_step=5.0)
+    assert e.value.key == "max_step"
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(nppf.InputError) as e:
+        nppf.frf(harmonics="five")
+    assert e.value.key == "harmonics"
+    with pytest.raises(nppf.InputError) as e:
+        nppf.frf(stability="fast")
+    assert e.value.key == "stability"
+
+
+def test_a_range_without_the_resonance_warns():
+    with pytest.warns(nppf.NppfWarning, match="at the range's end, Omega = 0.6"):
+        nppf.frf(omega=(0.3, 0.6), harmonics=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        nppf.frf(omega=(0.6, 1.5), harmonics=3)
+
+
+def interrupt_after(seconds):
+    """Sends the main thread a KeyboardInterrupt (as Ctrl-C does) after `seconds`;
+    returns a list that receives the time it was sent."""
+    sent = []
+
+    def fire():
+        time.sleep(seconds)
+        sent.append(time.monotonic())
+        _thread.interrupt_main()
+
+    threading.Thread(target=fire, daemon=True).start()
+    return sent
+
+
+def test_ctrl_c_stops_a_long_frf_within_a_second():
+    start = time.monotonic()
+    sent = interrupt_after(0.5)
+    with pytest.raises(KeyboardInterrupt):
+        # Minutes uninterrupted: 40 harmonics, tiny steps, the isola search.
+        nppf.frf(harmonics=40, max_step=1e-4, all=True)
+    stopped = time.monotonic()
+    assert sent, f"the call ended after {stopped - start:.2f} s, before the interrupt"
+    assert stopped - sent[0] < 1.0
