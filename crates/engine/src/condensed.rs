@@ -573,7 +573,7 @@ impl Balance for CondensedBalance<'_> {
 
 /// How the stability of a condensed response was computed.
 #[derive(Debug, Clone, PartialEq)]
-pub enum StabilityMethod {
+pub enum StabilityModel {
     /// A Craig-Bampton model ([`crate::stability::reduced`]).
     Reduced {
         /// Hill's method (the default) or the monodromy matrix on the model.
@@ -592,11 +592,11 @@ pub enum StabilityMethod {
 /// Stability of a condensed response.
 #[derive(Debug, Clone)]
 pub struct Stability {
-    pub method: StabilityMethod,
+    pub method: StabilityModel,
     /// Floquet data per branch point.
     pub floquet: Vec<Floquet>,
     /// Located bifurcations. Their `x` holds the nonlinear DOFs' coefficients (the full
-    /// coefficients, all `N` DOFs, for [`StabilityMethod::Full`]).
+    /// coefficients, all `N` DOFs, for [`StabilityModel::Full`]).
     pub bifurcations: Vec<Bifurcation>,
     /// Error estimate of the reduction: the largest difference of the largest real part
     /// of the exponents between the model and the check model, divided by Ω, over every
@@ -777,7 +777,7 @@ fn reduced_stability(
         })
         .collect();
     Ok(Stability {
-        method: StabilityMethod::Reduced {
+        method: StabilityModel::Reduced {
             floquet: on_fine.method(),
             modes: fine.modes(),
             cutoff: fine.cutoff(),
@@ -952,7 +952,7 @@ fn full_stability_of(
         method.floquet(hb, x, w)
     });
     Ok(Stability {
-        method: StabilityMethod::Full { floquet: method },
+        method: StabilityModel::Full { floquet: method },
         omega_errors: vec![Some(0.0); bifurcations.len()],
         floquet,
         bifurcations,

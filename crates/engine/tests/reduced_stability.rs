@@ -10,7 +10,7 @@ mod support;
 use support::{initial_state, rod};
 
 use nppf_engine::bifurcation::BifurcationKind;
-use nppf_engine::condensed::{self, CondensedBalance, StabilityMethod};
+use nppf_engine::condensed::{self, CondensedBalance, StabilityModel};
 use nppf_engine::continuation::{Balance, ContinuationOptions};
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::HbOptions;
@@ -93,7 +93,7 @@ fn compare_on(sys: &SparseSystem, reference: Floquet) -> Vec<BifurcationKind> {
     let response = condensed::frequency_response(sys, &opts, |_| {}).unwrap();
     opts.stability = reference;
     let full = condensed::full_stability(sys, &opts, &response.branch).unwrap();
-    assert!(matches!(full.method, StabilityMethod::Full { floquet } if floquet == reference));
+    assert!(matches!(full.method, StabilityModel::Full { floquet } if floquet == reference));
     opts.stability = Floquet::Monodromy;
     let by_monodromy = condensed::frequency_response(sys, &opts, |_| {}).unwrap();
     assert_eq!(by_monodromy.points().len(), response.points().len());
@@ -103,7 +103,7 @@ fn compare_on(sys: &SparseSystem, reference: Floquet) -> Vec<BifurcationKind> {
     ] {
         let reduced = r.stability.as_ref().unwrap();
         assert!(
-            matches!(reduced.method, StabilityMethod::Reduced { floquet, .. } if floquet == method)
+            matches!(reduced.method, StabilityModel::Reduced { floquet, .. } if floquet == method)
         );
         compare(n, r, reduced, &full, method);
     }

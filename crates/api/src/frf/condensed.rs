@@ -3,7 +3,7 @@
 //! CSV and JSON layouts of the full balance ([`super::full`]).
 
 use anyhow::{bail, Result};
-use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityMethod};
+use nppf_engine::condensed::{self, CondensedBalance, CondensedResponse, Event, StabilityModel};
 use nppf_engine::frf::{FrequencyResponse, Peak};
 use nppf_engine::hb::{amplitude_h1, max_abs};
 use nppf_engine::sparse::SparseSystem;
@@ -309,7 +309,7 @@ impl Condensed {
             None => (vec![], vec![]),
         };
         let stability = match self.response.stability.as_ref().map(|s| &s.method) {
-            Some(StabilityMethod::Reduced { floquet, .. } | StabilityMethod::Full { floquet }) => {
+            Some(StabilityModel::Reduced { floquet, .. } | StabilityModel::Full { floquet }) => {
                 *floquet
             }
             None => nppf_engine::stability::StabilityMethod::Hill,
@@ -329,7 +329,7 @@ impl Condensed {
         match self.response.stability.as_ref() {
             None => Value::Null,
             Some(s) => match &s.method {
-                StabilityMethod::Reduced {
+                StabilityModel::Reduced {
                     floquet,
                     modes,
                     cutoff,
@@ -344,7 +344,7 @@ impl Condensed {
                     "exponent_error_estimate": s.exponent_error,
                     "flag_disagreements": s.flag_disagreements,
                 }),
-                StabilityMethod::Full { floquet } => {
+                StabilityModel::Full { floquet } => {
                     json!({ "method": format!("{}_full", floquet.name()) })
                 }
             },
