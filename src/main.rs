@@ -22,7 +22,7 @@ enum Command {
     Design(commands::design::DesignArgs),
     /// The controller parameters alone, from the closed-form H-infinity rules (eq. 7-37) and the exact minimax; no responses.
     Tune(commands::tune::TuneArgs),
-    /// Frequency response by harmonic balance + continuation, with Hill stability and bifurcations (section 2.4).
+    /// Frequency response by harmonic balance + continuation, with the stability of every point (monodromy or Hill) and bifurcations (section 2.4).
     Frf(commands::frf::FrfArgs),
     /// Direct time integration: steady states, stepped and continuous sine sweeps.
     Simulate(commands::simulate::SimulateArgs),

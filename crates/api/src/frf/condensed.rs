@@ -29,12 +29,13 @@ pub enum Solver {
     /// Only the harmonics of the DOFs with a nonlinear element; the linear DOFs solved
     /// exactly per harmonic (sparse).
     Condensed,
-    /// Condensed for more than `AUTO_DOFS` DOFs or Matrix Market input, else full.
+    /// Condensed above 8 DOFs or with Matrix Market (sparse) matrices, else full.
     #[default]
     Auto,
 }
 
-/// Systems with more DOFs than this use the condensed balance under `--solver auto`.
+/// Systems with more DOFs than this use the condensed balance under `--solver auto` (the
+/// help of [`Solver::Auto`] says 8: a test keeps them equal).
 pub const AUTO_DOFS: usize = 8;
 
 /// Systems with at most this many DOFs report every DOF; larger ones the output DOF and
@@ -400,5 +401,14 @@ impl Condensed {
             })
             .collect();
         (header, rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_help_states_the_auto_rule() {
+        // Solver::Auto's doc comment (the CLI's help) says "above 8 DOFs".
+        assert_eq!(super::AUTO_DOFS, 8);
     }
 }
