@@ -15,7 +15,8 @@ use crate::system_file;
 use crate::text::num;
 
 /// Which controller acts on the Duffing oscillator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ControllerArg {
     Lppf,
@@ -34,7 +35,8 @@ impl ControllerArg {
 }
 
 /// How β is chosen when `--beta` is not given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum BetaRule {
     /// Eq. (37) as printed: β = 2g − 9/16 g².
@@ -53,8 +55,10 @@ pub const DEFAULT_ZETA: f64 = 0.01;
 
 /// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
 /// optional so that one given with `--system`, or one that the chosen controller does not
-/// use (β for `lppf`; g, μ, α and β for `none`), is refused.
-#[derive(Debug, Clone, Default)]
+/// use (β for `lppf`; g, μ, α and β for `none`), is refused. A request flattens it
+/// (`#[serde(flatten)]`: its fields are the request's keys).
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(default)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct PpfArgs {
     /// Controller on the Duffing oscillator [default: nppf].
