@@ -1,6 +1,7 @@
-//! `nppf testbed`: the experiment of section 3 on the virtual test bed (`nppf-testbed`):
-//! the beam's first mode under the sampled-data loop of Figure 7 at 10 kHz, with the
-//! controller tuned by the code of section 2, or a `--config` design file.
+//! `nppf testbed`: the experiment of section 3 on the virtual test bed
+//! ([`nppf_api::testbed`]): the beam's first mode under the sampled-data loop of Figure 7
+//! at 10 kHz, with the controller tuned by the code of section 2, or a `--config` design
+//! file.
 //!
 //! - `white-noise`: band-limited noise, the H1 receptance estimate (Figures 8-9);
 //! - `sweep`: a linear sine sweep, `x / F_d` and its envelope (Figures 10-13(b));
@@ -13,25 +14,20 @@
 //! prints a summary (`--json` for one JSON object). Frequencies are in Hz, displacements
 //! in m, forces in N, receptances in m/N.
 
-use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Context, Result};
-use clap::{Args, Subcommand, ValueEnum};
+use anyhow::{bail, Result};
+use clap::{Args, Subcommand};
+use nppf_api::testbed::{SineRequest, SweepRequest, WhiteNoiseRequest};
 use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, Scale, CYCLE};
-use nppf_ppf::model::Setup;
-use nppf_testbed::sine::SineOptions;
-use nppf_testbed::sweep::SweepOptions;
-use nppf_testbed::white_noise::WhiteNoiseOptions;
-use nppf_testbed::{
-    BedConfig, BetaRule, ControllerKind, ModalPlant, Peak, PlantMode, PlantModel, Signals, TestBed,
-    Tuning, MAX_SAMPLES,
-};
-use serde_json::{json, Value};
+use nppf_testbed::Peak;
+use serde_json::Value;
 
-use super::{distinct_outputs, num, refuse_ignored, write_file, Report};
+use super::{distinct_outputs, num, write_file};
 use crate::output::outln;
-use crate::progress::Progress;
+use crate::progress::Bars;
+
+pub use nppf_api::testbed::{beam_plant, BEAM_MODES};
 
 /// Arguments of `nppf testbed`.
 #[derive(Args, Debug)]
@@ -50,109 +46,6 @@ pub enum Test {
     Sweep(SweepArgs),
     /// Fixed-frequency sine excitation: the time series and its frequencies (Figure 13(c)).
     Sine(SineArgs),
-}
-
-/// The compensator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    Lppf,
-    Nppf,
-    None,
-}
-
-/// Which beta_opt the NPPF's kappa comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum BetaRuleArg {
-    /// Eq. (37) as printed (Table 1).
-    Series,
-    /// The root of eq. (36).
-    Exact,
-}
-
-/// The structure under the actuator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// The beam's first mode, Table 1 (section 3).
-    SingleMode,
-    /// `builtin:testbed-beam`: its first 5 modes (8.58, 61.9, 183.7, 372.7, 629.8 Hz)
-    /// with the static correction of the rest; the controller tuned on Table 1, which
-    /// its mode 1 reproduces.
-    Beam,
-}
-
-/// How many modes of `builtin:testbed-beam` the `--model beam` bed keeps (the rest enter
-/// as a residual flexibility). Five modes reach about 1 kHz, ten times the noise and
-/// sweep bands and well above the controller's 8.6 Hz filter.
-pub const BEAM_MODES: usize = 5;
-
-/// The first [`BEAM_MODES`] modes of `builtin:testbed-beam` as the bed's modal plant:
-/// frequency, damping ratio, the mass-normalised shape at the actuator and at the sensor,
-/// and the residual flexibility `c^T K^-1 b - sum_kept (c^T phi_r)(b^T phi_r) / omega_r^2`.
-pub fn beam_plant() -> Result<ModalPlant> {
-    let st = nppf_structure::testbed::testbed_beam().context("--model beam")?;
-    let kept = BEAM_MODES.min(st.modes.len());
-    let modes: Vec<PlantMode> = (0..kept)
-        .map(|r| PlantMode {
-            omega: st.modes.omega[r],
-            zeta: st.modes.damping_ratio(r, &st.damping),
-            input: st.at_actuator(r).participation,
-            output: st.at_sensor(r).participation,
-        })
-        .collect();
-    let flexibility = st
-        .static_flexibility()
-        .ok_or_else(|| anyhow!("--model beam: the beam's stiffness is singular"))?;
-    let kept_flexibility: f64 = modes
-        .iter()
-        .map(|m| m.input * m.output / (m.omega * m.omega))
-        .sum();
-    Ok(ModalPlant {
-        modes,
-        residual_flexibility: flexibility - kept_flexibility,
-    })
-}
-
-/// The bed and its controller, shared by the three tests.
-#[derive(Args, Debug)]
-pub struct BedArgs {
-    /// The plant: Table 1's single mode, or the multi-mode test bed beam.
-    #[arg(long, value_enum, default_value = "single-mode")]
-    pub model: ModelArg,
-    /// Compensator closing the loop.
-    #[arg(long, value_enum, default_value = "nppf")]
-    pub controller: ControllerArg,
-    /// TOML design file (plant, g1) instead of Table 1 (see `nppf tune`).
-    #[arg(long, value_name = "FILE.toml")]
-    pub config: Option<PathBuf>,
-    /// Feedback gain g1 (default: the design's, Table 1: 39000); the tuning is redone.
-    #[arg(long, allow_negative_numbers = true)]
-    pub g1: Option<f64>,
-    /// alpha = R * alpha_opt (eq. 14; Figure 8: 0.01 to 100) [default: 1]; LPPF and
-    /// NPPF only.
-    #[arg(long, value_name = "R", allow_negative_numbers = true)]
-    pub alpha_ratio: Option<f64>,
-    /// kappa = R * kappa_opt (eq. 4, 37; Figure 11: 0.25 to 4) [default: 1]; NPPF only.
-    #[arg(long, value_name = "R", allow_negative_numbers = true)]
-    pub kappa_ratio: Option<f64>,
-    /// Which beta_opt kappa_opt comes from [default: series]; NPPF only.
-    #[arg(long, value_enum)]
-    pub beta_rule: Option<BetaRuleArg>,
-    /// RMS of Gaussian sensor noise (m).
-    #[arg(
-        long,
-        value_name = "M",
-        default_value_t = 0.0,
-        allow_negative_numbers = true
-    )]
-    pub sensor_noise: f64,
-    /// Loop rate (Hz).
-    #[arg(
-        long,
-        value_name = "HZ",
-        default_value_t = 10_000.0,
-        allow_negative_numbers = true
-    )]
-    pub sample_rate: f64,
 }
 
 /// Where the results go.
@@ -177,36 +70,7 @@ pub struct OutputArgs {
 #[derive(Args, Debug)]
 pub struct WhiteNoiseArgs {
     #[command(flatten)]
-    pub bed: BedArgs,
-    /// Length of the record (s).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 200.0,
-        allow_negative_numbers = true
-    )]
-    pub duration: f64,
-    /// RMS of the disturbance (N).
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = 5e-3,
-        allow_negative_numbers = true
-    )]
-    pub force_rms: f64,
-    /// Noise band LO:HI (Hz); peaks are then reported within it (default: noise in
-    /// 2-20 Hz, peaks in 4-15 Hz).
-    #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
-    /// Length of a Welch segment (s); default 20, at most half the duration.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub segment: Option<f64>,
-    /// Seed of the noise.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Keep the cubic branches (spring and NPPF cubic) on.
-    #[arg(long)]
-    pub nonlinear: bool,
+    pub request: WhiteNoiseRequest,
     /// Also write the time signals to this CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub signals: Option<PathBuf>,
@@ -218,37 +82,7 @@ pub struct WhiteNoiseArgs {
 #[derive(Args, Debug)]
 pub struct SweepArgs {
     #[command(flatten)]
-    pub bed: BedArgs,
-    /// Force amplitude F_d (N); Table 1: 0.004 to 0.027.
-    #[arg(long, value_name = "F", allow_negative_numbers = true)]
-    pub force: f64,
-    /// Lower end of the sweep (Hz).
-    #[arg(
-        long,
-        value_name = "HZ",
-        default_value_t = 4.0,
-        allow_negative_numbers = true
-    )]
-    pub from: f64,
-    /// Upper end of the sweep (Hz).
-    #[arg(
-        long,
-        value_name = "HZ",
-        default_value_t = 15.0,
-        allow_negative_numbers = true
-    )]
-    pub to: f64,
-    /// Sweep rate (Hz/s).
-    #[arg(
-        long,
-        value_name = "HZ/S",
-        default_value_t = 0.02,
-        allow_negative_numbers = true
-    )]
-    pub rate: f64,
-    /// Sweep downwards, from --to to --from.
-    #[arg(long)]
-    pub down: bool,
+    pub request: SweepRequest,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -257,122 +91,18 @@ pub struct SweepArgs {
 #[derive(Args, Debug)]
 pub struct SineArgs {
     #[command(flatten)]
-    pub bed: BedArgs,
-    /// Force amplitude F_d (N).
-    #[arg(long, value_name = "F", allow_negative_numbers = true)]
-    pub force: f64,
-    /// Excitation frequency (Hz).
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
-    pub frequency: f64,
-    /// Length of the run (s).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 100.0,
-        allow_negative_numbers = true
-    )]
-    pub duration: f64,
-    /// The first S seconds are left out of the summary (the transient).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 40.0,
-        allow_negative_numbers = true
-    )]
-    pub settle: f64,
+    pub request: SineRequest,
     #[command(flatten)]
     pub output: OutputArgs,
 }
 
 /// Runs `nppf testbed`.
 pub fn run(args: &TestbedArgs) -> Result<()> {
-    run_to(args, None)
-}
-
-/// What `nppf testbed ... --json` prints, with the recorded signals (`time_s`,
-/// `disturbance_n`, `displacement_m`, `control_force_n`, and for white noise the estimate
-/// `frequency_hz`, `magnitude_m_per_n`, `phase_deg`, `coherence`): the Python package's
-/// path.
-pub fn report_of(args: &TestbedArgs) -> Result<Report> {
-    let mut report = Report::default();
-    run_to(args, Some(&mut report))?;
-    Ok(report)
-}
-
-/// `nppf testbed`; with `sink`, the summary and signals go there instead of stdout.
-fn run_to(args: &TestbedArgs, sink: Option<&mut Report>) -> Result<()> {
     match &args.test {
-        Test::WhiteNoise(a) => white_noise(a, sink),
-        Test::Sweep(a) => sweep(a, sink),
-        Test::Sine(a) => sine(a, sink),
+        Test::WhiteNoise(a) => white_noise(a),
+        Test::Sweep(a) => sweep(a),
+        Test::Sine(a) => sine(a),
     }
-}
-
-/// The recorded signals as named series.
-fn signal_series(s: &Signals) -> Vec<(String, Vec<f64>)> {
-    vec![
-        ("time_s".into(), (0..s.len()).map(|n| s.time(n)).collect()),
-        ("disturbance_n".into(), s.disturbance.clone()),
-        ("displacement_m".into(), s.displacement.clone()),
-        ("control_force_n".into(), s.control_force.clone()),
-    ]
-}
-
-/// `value`, if finite and `ok`; else an error naming `flag` and the `requirement`.
-fn check(flag: &str, value: f64, requirement: &str, ok: impl Fn(f64) -> bool) -> Result<f64> {
-    if !value.is_finite() {
-        bail!("{flag}: must be a finite number, got {value}");
-    }
-    if !ok(value) {
-        bail!("{flag}: must be {requirement}, got {}", num(value));
-    }
-    Ok(value)
-}
-
-/// Refuses a force (`--force`, `--force-rms`) outside the bed's meaningful range
-/// ([`TestBed::force_range`]), stating it.
-fn check_force(flag: &str, value: f64, bed: &TestBed) -> Result<f64> {
-    let [lo, hi] = bed.force_range();
-    check(
-        flag,
-        value,
-        &format!(
-            "from {} N (below, the motion is under any sensor and the spectra under double \
-             precision) to {} N (the linear response at the peak receptance reaches the \
-             bed's travel, {} m)",
-            num(lo),
-            num(hi),
-            num(bed.config().max_displacement)
-        ),
-        |v| (lo..=hi).contains(&v),
-    )
-}
-
-/// Refuses a non-finite number about to be written to a CSV or JSON output.
-fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<()> {
-    if values.into_iter().any(|v| !v.is_finite()) {
-        bail!("{what}: the result holds a non-finite number (nothing written)");
-    }
-    Ok(())
-}
-
-fn positive(flag: &str, value: f64) -> Result<f64> {
-    check(flag, value, "positive", |v| v > 0.0)
-}
-
-/// Refuses a run longer than the bed records, naming `flag`.
-fn check_samples(flag: &str, seconds: f64, fs: f64) -> Result<()> {
-    let samples = seconds * fs;
-    if samples > MAX_SAMPLES as f64 {
-        bail!(
-            "{flag}: the run would last {} s ({} samples at {} Hz), more than the bed \
-             records ({MAX_SAMPLES} samples)",
-            num(seconds),
-            num(samples),
-            num(fs)
-        );
-    }
-    Ok(())
 }
 
 impl OutputArgs {
@@ -392,118 +122,6 @@ impl OutputArgs {
         }
         Ok(())
     }
-}
-
-impl BedArgs {
-    /// The bed: Table 1 or the design file, the controller tuned as the flags say. The
-    /// controller flags the chosen controller does not use are refused.
-    fn build(&self) -> Result<TestBed> {
-        let given = |flag: &'static str, set: bool| set.then_some(flag);
-        let unused: Vec<&str> = match self.controller {
-            ControllerArg::Nppf => vec![],
-            ControllerArg::Lppf => [
-                given("--kappa-ratio", self.kappa_ratio.is_some()),
-                given("--beta-rule", self.beta_rule.is_some()),
-            ]
-            .into_iter()
-            .flatten()
-            .collect(),
-            ControllerArg::None => [
-                given("--g1", self.g1.is_some()),
-                given("--alpha-ratio", self.alpha_ratio.is_some()),
-                given("--kappa-ratio", self.kappa_ratio.is_some()),
-                given("--beta-rule", self.beta_rule.is_some()),
-            ]
-            .into_iter()
-            .flatten()
-            .collect(),
-        };
-        let name = match self.controller {
-            ControllerArg::Lppf => "lppf",
-            ControllerArg::Nppf => "nppf",
-            ControllerArg::None => "none",
-        };
-        refuse_ignored(&unused, &format!("with --controller {name}"))?;
-        let g1 = self.g1.map(|g| positive("--g1", g)).transpose()?;
-        let alpha_ratio = positive("--alpha-ratio", self.alpha_ratio.unwrap_or(1.0))?;
-        let kappa_ratio = check(
-            "--kappa-ratio",
-            self.kappa_ratio.unwrap_or(1.0),
-            "non-negative",
-            |v| v >= 0.0,
-        )?;
-        let noise = check("--sensor-noise", self.sensor_noise, "non-negative", |v| {
-            v >= 0.0
-        })?;
-        let fs = check("--sample-rate", self.sample_rate, "at least 100 Hz", |v| {
-            v >= 100.0
-        })?;
-        if self.model == ModelArg::Beam && self.config.is_some() {
-            bail!(
-                "--config: not with --model beam (the beam is fitted to Table 1, whose design \
-                 tunes its controller)"
-            );
-        }
-        let setup = match &self.config {
-            Some(path) => nppf_ppf::config::load(path).map_err(|e| anyhow!("--config: {e}"))?,
-            None => Setup::table1(),
-        };
-        let tuning = Tuning {
-            kind: match self.controller {
-                ControllerArg::Lppf => ControllerKind::Lppf,
-                ControllerArg::Nppf => ControllerKind::Nppf,
-                ControllerArg::None => ControllerKind::None,
-            },
-            g1,
-            alpha_ratio,
-            kappa_ratio,
-            beta: match self.beta_rule.unwrap_or(BetaRuleArg::Series) {
-                BetaRuleArg::Series => BetaRule::Series,
-                BetaRuleArg::Exact => BetaRule::Exact,
-            },
-        };
-        let mut config = BedConfig::from_setup(&setup, &tuning).map_err(|e| {
-            let source = match (g1.is_some(), &self.config) {
-                (true, _) => "--g1",
-                (false, Some(_)) => "--config",
-                (false, None) => "controller tuning",
-            };
-            anyhow!("{source}: {e}")
-        })?;
-        config.sample_rate = fs;
-        config.sensor.noise_rms = noise;
-        if self.model == ModelArg::Beam {
-            config.plant = PlantModel::Modes(beam_plant()?);
-        }
-        TestBed::new(config).context("test bed")
-    }
-}
-
-/// Runs `f` with a progress bar on stderr, cleared whatever the outcome.
-fn with_progress<T, E>(
-    prefix: &'static str,
-    f: impl FnOnce(&mut dyn FnMut(f64)) -> Result<T, E>,
-) -> Result<T, E> {
-    let mut progress = Progress::bar(prefix);
-    let result = f(&mut |x| progress.set_fraction(x));
-    progress.finish();
-    result
-}
-
-/// The controller and loop rate, for the JSON summary ([`TestBed::summary`]).
-fn bed_json(bed: &TestBed) -> Value {
-    // A struct of numbers and a name: its conversion cannot fail.
-    let mut v = serde_json::to_value(bed.summary()).unwrap_or(Value::Null);
-    let (model, hz): (&str, Vec<f64>) = match &bed.config().plant {
-        PlantModel::SingleMode => ("single-mode", vec![bed.config().omega_1()]),
-        PlantModel::Modes(mp) => ("beam", mp.modes.iter().map(|m| m.omega).collect()),
-    };
-    v["model"] = json!(model);
-    v["mode_frequencies_hz"] = json!(hz
-        .iter()
-        .map(|w| w / std::f64::consts::TAU)
-        .collect::<Vec<_>>());
-    v
 }
 
 /// Prints the JSON object, or the text lines.
@@ -530,144 +148,30 @@ fn peaks_text(peaks: &[Peak]) -> String {
     }
 }
 
-/// Writes the recorded signals, every `every`th sample, with `extra` columns per sample.
-fn write_signals(
-    w: &mut dyn Write,
-    s: &Signals,
-    every: usize,
-    extra_header: &str,
-    mut extra: impl FnMut(usize) -> String,
-) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "time_s,{extra_header}disturbance_n,displacement_m,control_force_n"
-    )?;
-    for n in (0..s.len()).step_by(every) {
-        writeln!(
-            w,
-            "{:.5},{}{:.7e},{:.7e},{:.7e}",
-            s.time(n),
-            extra(n),
-            s.disturbance[n],
-            s.displacement[n],
-            s.control_force[n]
-        )?;
-    }
-    Ok(())
-}
-
 /// Runs `nppf testbed white-noise`.
-fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
+fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
         ("--plot", a.output.plot.as_deref()),
         ("--signals", a.signals.as_deref()),
     ])?;
-    let duration = positive("--duration", a.duration)?;
-    let bed = a.bed.build()?;
-    let force_rms = check_force("--force-rms", a.force_rms, &bed)?;
-    let fs = bed.config().sample_rate;
-    check_samples("--duration", duration, fs)?;
-    let defaults = WhiteNoiseOptions::default();
-    let (band_hz, peak_band_hz) = match &a.band {
-        Some(text) => {
-            let [lo, hi] = parse_band(text)?;
-            if lo >= hi || hi >= 0.5 * fs {
-                bail!(
-                    "--band: need LO < HI < half the loop rate ({} Hz), got {text}",
-                    num(0.5 * fs)
-                );
-            }
-            ([lo, hi], [lo, hi])
-        }
-        None => (defaults.band_hz, defaults.peak_band_hz),
-    };
-    if band_hz[1] >= 0.5 * fs {
-        bail!(
-            "--sample-rate: must be above twice the noise band's upper corner ({} Hz)",
-            num(band_hz[1])
-        );
-    }
-    // The Welch resolution 1/segment must be finer than the peaks' separation.
-    let shortest = 1.0 / defaults.peak_separation_hz;
-    let segment = match a.segment {
-        Some(s) => check(
-            "--segment",
-            s,
-            &format!(
-                "from {} s (a resolution 1/segment finer than the {} Hz the reported peaks \
-                 lie apart) to --duration ({} s)",
-                num(shortest),
-                num(defaults.peak_separation_hz),
-                num(duration)
-            ),
-            |v| v >= shortest && v <= duration,
-        )?,
-        None => defaults.segment_duration.min(0.5 * duration),
-    };
-    if segment < shortest {
-        bail!(
-            "--duration: must be at least {} s (two Welch segments of {} s, the shortest \
-             that resolves peaks {} Hz apart), got {}",
-            num(2.0 * shortest),
-            num(shortest),
-            num(defaults.peak_separation_hz),
-            num(duration)
-        );
-    }
-    let options = WhiteNoiseOptions {
-        duration,
-        force_rms,
-        band_hz,
-        seed: a.seed,
-        linear: !a.nonlinear,
-        segment_duration: segment,
-        peak_band_hz,
-        ..defaults
-    };
-    let r = with_progress("white noise", |p| bed.white_noise(&options, p))?;
-    let closed = |f: f64| bed.linear_receptance(f);
-    finite(
-        "white noise",
-        r.frf
-            .h
-            .iter()
-            .flat_map(|h| [h.re, h.im])
-            .chain(r.frf.coherence.iter().copied())
-            .chain(r.signals.displacement.iter().copied())
-            .chain(r.signals.control_force.iter().copied()),
-    )?;
+    let result = nppf_api::testbed::white_noise(&a.request, &Bars::default())?;
+    super::emit(&result.warnings);
+    let (bed, r) = (&result.bed, &result.record);
+    let (band_hz, duration, segment) = (
+        result.options.band_hz,
+        result.options.duration,
+        result.options.segment_duration,
+    );
     if let Some(path) = &a.output.out {
-        write_file(path, |w| {
-            writeln!(
-                w,
-                "frequency_hz,magnitude_m_per_n,phase_deg,coherence,\
-                 closed_form_magnitude_m_per_n,closed_form_phase_deg"
-            )?;
-            for (k, &f) in r.frf.frequencies.iter().enumerate() {
-                let (h, c) = (r.frf.h[k], closed(f));
-                writeln!(
-                    w,
-                    "{f:.6},{:.7e},{:.4},{:.6},{:.7e},{:.4}",
-                    h.norm(),
-                    h.arg().to_degrees(),
-                    r.frf.coherence[k],
-                    c.norm(),
-                    c.arg().to_degrees()
-                )?;
-            }
-            Ok(())
-        })?;
+        write_file(path, |w| result.write_csv(w))?;
     }
     if let Some(path) = &a.signals {
-        write_file(path, |w| {
-            write_signals(w, &r.signals, a.output.every, "", |_| String::new())
-        })?;
+        write_file(path, |w| result.write_signals(w, a.output.every))?;
     }
-    // The closed form's peaks on a fine grid over the same band.
-    let closed_peaks = bed.closed_form_peaks(peak_band_hz, 0.001);
     if let Some(path) = &a.output.plot {
+        let closed = |f: f64| bed.linear_receptance(f);
         let band = |f: &f64| (band_hz[0]..=band_hz[1]).contains(f);
         let (f, h): (Vec<f64>, Vec<f64>) = r
             .frf
@@ -704,35 +208,7 @@ fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
         }
         crate::plots::save(&fig, path)?;
     }
-    let mut summary = serde_json::to_value(&r.summary)?;
-    summary["test"] = json!("white-noise");
-    summary["bed"] = bed_json(&bed);
-    summary["closed_form_peaks"] = serde_json::to_value(&closed_peaks)?;
-    summary["duration"] = json!(duration);
-    summary["force_rms"] = json!(force_rms);
-    summary["band_hz"] = json!(band_hz);
-    summary["segment_duration"] = json!(segment);
-    summary["segments"] = json!(r.frf.segments);
-    summary["resolution_hz"] = json!(1.0 / segment);
-    summary["linear"] = json!(options.linear);
-    if let Some(sink) = sink {
-        sink.series = signal_series(&r.signals);
-        sink.series.extend([
-            ("frequency_hz".into(), r.frf.frequencies.clone()),
-            (
-                "magnitude_m_per_n".into(),
-                r.frf.h.iter().map(|h| h.norm()).collect(),
-            ),
-            (
-                "phase_deg".into(),
-                r.frf.h.iter().map(|h| h.arg().to_degrees()).collect(),
-            ),
-            ("coherence".into(), r.frf.coherence.clone()),
-        ]);
-        sink.json = summary;
-        return Ok(());
-    }
-    report(a.output.json, &summary, || {
+    report(a.output.json, &result.to_json(), || {
         vec![
             format!(
                 "white noise, {} s, {} segments of {} s: H1 estimate of x/F_d",
@@ -741,24 +217,12 @@ fn white_noise(a: &WhiteNoiseArgs, sink: Option<&mut Report>) -> Result<()> {
                 num(segment)
             ),
             format!("peaks:             {}", peaks_text(&r.summary.peaks)),
-            format!("closed-form peaks: {}", peaks_text(&closed_peaks)),
+            format!(
+                "closed-form peaks: {}",
+                peaks_text(&result.closed_form_peaks)
+            ),
         ]
     })
-}
-
-/// `LO:HI` of `--band`: two positive numbers.
-fn parse_band(text: &str) -> Result<[f64; 2]> {
-    let (a, b) = text
-        .split_once(':')
-        .with_context(|| format!("--band: expected LO:HI, got {text:?}"))?;
-    let parse = |s: &str| -> Result<f64> {
-        let v: f64 = s
-            .trim()
-            .parse()
-            .with_context(|| format!("--band: {s:?} is not a number"))?;
-        positive("--band", v)
-    };
-    Ok([parse(a)?, parse(b)?])
 }
 
 pub(crate) use nppf_testbed::{fine_grid, local_maxima};
@@ -793,63 +257,19 @@ pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f6
 }
 
 /// Runs `nppf testbed sweep`.
-fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
+fn sweep(a: &SweepArgs) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
         ("--plot", a.output.plot.as_deref()),
     ])?;
-    let from = positive("--from", a.from)?;
-    let to = check("--to", a.to, &format!("above --from ({from} Hz)"), |v| {
-        v > from
-    })?;
-    let rate = positive("--rate", a.rate)?;
-    let bed = a.bed.build()?;
-    let force = check_force("--force", a.force, &bed)?;
-    let fs = bed.config().sample_rate;
-    if to >= 0.5 * fs {
-        bail!(
-            "--to: must be below half the loop rate ({} Hz), got {}",
-            num(0.5 * fs),
-            num(to)
-        );
-    }
-    check_samples("--rate", (to - from) / rate, fs)?;
-    let (from_hz, to_hz) = if a.down { (to, from) } else { (from, to) };
-    let options = SweepOptions {
-        force,
-        from_hz,
-        to_hz,
-        rate_hz_per_s: rate,
-        ..SweepOptions::default()
-    };
-    let r = with_progress("sweep", |p| bed.sweep(&options, p))?;
+    let result = nppf_api::testbed::sweep(&a.request, &Bars::default())?;
+    super::emit(&result.warnings);
+    let (r, o) = (&result.record, &result.options);
+    let (from_hz, to_hz) = (o.from_hz, o.to_hz);
     let n = r.signals.len();
-    finite(
-        "sweep",
-        r.envelope
-            .iter()
-            .chain(&r.signals.displacement)
-            .chain(&r.signals.control_force)
-            .copied(),
-    )?;
     if let Some(path) = &a.output.out {
-        write_file(path, |w| {
-            write_signals(
-                w,
-                &r.signals,
-                a.output.every,
-                "frequency_hz,normalised_m_per_n,envelope_m_per_n,",
-                |k| {
-                    format!(
-                        "{:.6},{:.7e},{:.7e},",
-                        r.frequency_hz(k),
-                        r.normalised_displacement(k),
-                        r.envelope[k]
-                    )
-                },
-            )
-        })?;
+        write_file(path, |w| result.write_csv(w, a.output.every))?;
     }
     if let Some(path) = &a.output.plot {
         let f: Vec<f64> = (0..n).map(|k| r.frequency_hz(k)).collect();
@@ -859,7 +279,7 @@ fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
         let mut fig = Figure::new()
             .x_label("f (Hz)")
             .y_label("x/F (m/N)")
-            .x_range(from, to);
+            .x_range(from_hz.min(to_hz), from_hz.max(to_hz));
         fig.add(
             Line::new(&fx, &xx)
                 .colour(Rgb::hex(0xA9C8E4))
@@ -875,28 +295,14 @@ fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
         crate::plots::save(&fig, path)?;
     }
     let s = &r.summary;
-    let mut summary = serde_json::to_value(s)?;
-    summary["test"] = json!("sweep");
-    summary["bed"] = bed_json(&bed);
-    summary["force"] = json!(force);
-    summary["from_hz"] = json!(from_hz);
-    summary["to_hz"] = json!(to_hz);
-    summary["rate_hz_per_s"] = json!(rate);
-    summary["duration"] = json!((to - from) / rate);
-    summary["samples"] = json!(n);
-    if let Some(sink) = sink {
-        sink.series = signal_series(&r.signals);
-        sink.json = summary;
-        return Ok(());
-    }
-    report(a.output.json, &summary, || {
+    report(a.output.json, &result.to_json(), || {
         vec![
             format!(
                 "sweep {} -> {} Hz at {} Hz/s, F_d = {} N: envelope max {:.5} m/N at {:.3} Hz",
                 num(from_hz),
                 num(to_hz),
-                num(rate),
-                num(force),
+                num(o.rate_hz_per_s),
+                num(o.force),
                 s.envelope_max,
                 s.envelope_max_frequency_hz
             ),
@@ -916,60 +322,18 @@ fn sweep(a: &SweepArgs, sink: Option<&mut Report>) -> Result<()> {
 }
 
 /// Runs `nppf testbed sine`.
-fn sine(a: &SineArgs, sink: Option<&mut Report>) -> Result<()> {
+fn sine(a: &SineArgs) -> Result<()> {
     a.output.check()?;
     distinct_outputs(&[
         ("--out", a.output.out.as_deref()),
         ("--plot", a.output.plot.as_deref()),
     ])?;
-    let duration = positive("--duration", a.duration)?;
-    let settle = check(
-        "--settle",
-        a.settle,
-        &format!("non-negative and below --duration ({} s)", num(duration)),
-        |v| (0.0..duration).contains(&v),
-    )?;
-    let bed = a.bed.build()?;
-    let force = check_force("--force", a.force, &bed)?;
-    let fs = bed.config().sample_rate;
-    // At least 4 cycles in the analysed record; below half the loop rate (Nyquist).
-    let lowest = 4.0 / (duration - settle);
-    let frequency = check(
-        "--frequency",
-        a.frequency,
-        &format!(
-            "from {} Hz (4 cycles in the {} s analysed after --settle) to below {} Hz \
-             (half --sample-rate)",
-            num(lowest),
-            num(duration - settle),
-            num(0.5 * fs)
-        ),
-        |f| f >= lowest && f < 0.5 * fs,
-    )?;
-    check_samples("--duration", duration, fs)?;
-    let options = SineOptions {
-        force,
-        frequency_hz: frequency,
-        duration,
-        settle,
-        ..SineOptions::default()
-    };
-    let r = with_progress("sine", |p| bed.sine(&options, p))?;
-    finite(
-        "sine",
-        r.signals
-            .displacement
-            .iter()
-            .chain(&r.signals.control_force)
-            .chain(&r.summary.amplitudes)
-            .chain(&r.summary.frequencies_hz)
-            .copied()
-            .chain([r.summary.max_displacement, r.summary.max_normalised]),
-    )?;
+    let result = nppf_api::testbed::sine(&a.request, &Bars::default())?;
+    super::emit(&result.warnings);
+    let (r, o) = (&result.record, &result.options);
+    let (force, frequency, duration, settle) = (o.force, o.frequency_hz, o.duration, o.settle);
     if let Some(path) = &a.output.out {
-        write_file(path, |w| {
-            write_signals(w, &r.signals, a.output.every, "", |_| String::new())
-        })?;
+        write_file(path, |w| result.write_csv(w, a.output.every))?;
     }
     if let Some(path) = &a.output.plot {
         let n = r.signals.len();
@@ -1000,19 +364,7 @@ fn sine(a: &SineArgs, sink: Option<&mut Report>) -> Result<()> {
         crate::plots::save(&fig, path)?;
     }
     let s = &r.summary;
-    let mut summary = serde_json::to_value(s)?;
-    summary["test"] = json!("sine");
-    summary["bed"] = bed_json(&bed);
-    summary["force"] = json!(force);
-    summary["frequency_hz"] = json!(frequency);
-    summary["duration"] = json!(duration);
-    summary["settle"] = json!(settle);
-    if let Some(sink) = sink {
-        sink.series = signal_series(&r.signals);
-        sink.json = summary;
-        return Ok(());
-    }
-    report(a.output.json, &summary, || {
+    report(a.output.json, &result.to_json(), || {
         let lines: Vec<String> = s
             .frequencies_hz
             .iter()

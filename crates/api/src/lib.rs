@@ -11,6 +11,9 @@
 //! | [`params`] | the PPF system's parameters (eq. 4-6, 11, 14, 36-37) or a system file |
 //! | [`system_file`] | the system file format (TOML, Matrix Market matrices) |
 //! | [`json`], [`table`], [`text`] | finite-only JSON, checked CSV tables, numbers in messages |
+//! | [`simulate`] | `nppf simulate`: time integration, steady states and sweeps |
+//! | [`testbed`] | `nppf testbed`: the virtual test bed of section 3 |
+//! | [`loci`] | `nppf loci`: the isola's and folds' loci in (Ω, δ / β / g / scale) |
 //!
 //! With the `clap` feature the request structs also derive `clap::Args` (their doc
 //! comments are the flags' help), so that the CLI's flags, the Python keyword arguments and
@@ -19,10 +22,13 @@
 pub mod check;
 pub mod error;
 pub mod json;
+pub mod loci;
 pub mod params;
 pub mod progress;
+pub mod simulate;
 pub mod system_file;
 pub mod table;
+pub mod testbed;
 pub mod text;
 pub mod warnings;
 
