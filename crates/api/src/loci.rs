@@ -28,7 +28,7 @@ use crate::text::num;
 /// [`SECONDS_PER_GRID_POINT`] (measured: 40 values in 5.9 s, 10 in 1.9 s).
 pub const MAX_GRID_POINTS: usize = 400;
 /// Seconds a grid value costs (measured on the 2-core reference machine).
-const SECONDS_PER_GRID_POINT: f64 = 0.15;
+pub const SECONDS_PER_GRID_POINT: f64 = 0.15;
 /// The largest `scale` end: a nonlinear force 1000 times the file's.
 pub const MAX_SCALE: f64 = 1000.0;
 
