@@ -209,8 +209,10 @@ fn steady_work(system: &MechanicalSystem, omega: f64, o: &SteadyStateOptions) ->
     )
 }
 
-/// Runs `simulate` on the PPF system of the request's flags, or on its `system` file
-/// ([`SystemChoice::from_args`]).
+/// Runs `simulate`: DOP853 from rest on the PPF system of eq. (5)-(6) (tuned by eq. 11,
+/// 14, 37 unless the flags say otherwise) or on the request's `system` file
+/// ([`SystemChoice::from_args`]): a steady state classified by its Poincaré section, a
+/// stepped sweep of steady states, or a continuous linear sweep with its envelope.
 pub fn simulate(
     request: &SimulateRequest,
     progress: &dyn Progress,
