@@ -55,7 +55,8 @@ pub const DEFAULT_ZETA: f64 = 0.01;
 
 /// The PPF system's parameters, shared by `nppf frf` and `nppf simulate`. Every flag is
 /// optional so that one given with `--system`, or one that the chosen controller does not
-/// use (β for `lppf`; g, μ, α and β for `none`), is refused.
+/// use (β for `lppf`; g, μ, α and β for `none`), is refused. A request flattens it
+/// (`#[serde(flatten)]`: its fields are the request's keys).
 #[derive(Debug, Clone, Default, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 #[serde(default)]
