@@ -5,138 +5,48 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
-use clap::{Args, ValueEnum};
-use nppf_engine::hb::max_abs;
+use anyhow::Result;
+use clap::Args;
+use nppf_api::design::{design, frf_table, named, y1, DesignRequest, FRF_HEADER};
 use nppf_plot::{Figure, Line, CYCLE};
-use nppf_ppf::config;
-use nppf_ppf::model::Setup;
-use nppf_ppf::performance::{
-    predict, BetaRule, Performance, Prediction, PredictionOptions, ResponseSummary, Summary,
-};
+use nppf_ppf::performance::{BetaRule, Performance, ResponseSummary, Summary};
 
 use crate::commands::num;
-use crate::figures::Cell;
-use crate::output::{out, outln, warnln};
-use crate::progress::Progress;
+use crate::output::{out, outln};
 
 /// Arguments of `nppf design`.
 #[derive(Args, Debug)]
 pub struct DesignArgs {
-    /// Design input (plant, actuator gain g1, excitation levels); default: Table 1.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub request: DesignRequest,
     /// Output folder for the plots, CSV and summary.json.
     #[arg(long, value_name = "DIR", default_value = "design")]
     pub out: PathBuf,
-    /// Normalised frequency range MIN:MAX of the predicted responses.
-    #[arg(
-        long,
-        value_name = "MIN:MAX",
-        default_value = "0.5:2.5",
-        allow_hyphen_values = true
-    )]
-    pub omega: String,
-    /// The NPPF's beta: eq. (37), the root of eq. (36), the worst-case optimum at each
-    /// level (a level-dependent controller) or one beta best over all levels.
-    #[arg(long, value_enum, default_value_t = Beta::Series)]
-    pub beta: Beta,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// A structure file (beam or matrices with an actuator; `nppf modes`), or
-    /// builtin:testbed-beam: tune on one of its modes and check on the whole structure.
-    #[arg(long, value_name = "FILE", conflicts_with = "config")]
-    pub structure: Option<PathBuf>,
-    /// With --structure: the targeted mode, from 1, or several (`1,2`: one filter per
-    /// mode, tuned in turn with the ones before in place, each checked with all).
-    #[arg(long, value_name = "R[,R...]", requires = "structure")]
-    pub mode: Option<String>,
-}
-
-/// `--beta`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Beta {
-    Series,
-    Exact,
-    Optimal,
-    Robust,
-}
-
-impl From<Beta> for BetaRule {
-    fn from(b: Beta) -> Self {
-        match b {
-            Beta::Series => BetaRule::Series,
-            Beta::Exact => BetaRule::Exact,
-            Beta::Optimal => BetaRule::Optimal,
-            Beta::Robust => BetaRule::Robust,
-        }
-    }
 }
 
 /// Runs `nppf design`.
 pub fn run(args: &DesignArgs) -> Result<()> {
-    if let Some(path) = &args.structure {
-        return run_structure(args, path);
+    let result = design(&args.request, &crate::progress::Bars::default())?;
+    super::emit(&result.warnings);
+    if let Some(path) = &args.request.structure {
+        return run_structure(args, path, &result);
     }
-    let performance = performance(args)?;
-    finish(args, performance)
-}
-
-/// The prediction `nppf design` reports ([`predict`], with a progress bar): the setup of
-/// `--config` or Table 1, checked, at the `--omega` range and `--beta` rule. The CLI and
-/// the Python package call it.
-pub fn performance(args: &DesignArgs) -> Result<Performance> {
-    let setup = match &args.config {
-        Some(path) => config::load(path)?,
-        None => Setup::table1(),
+    let (Some(performance), Some(summary)) = (result.performance(), result.summary()) else {
+        anyhow::bail!("design: no single-mode result");
     };
-    if setup.plant.zeta <= 0.0 {
-        // The uncontrolled reference is then unbounded at resonance (no reduction to
-        // compute), and its harmonic balance singular wherever k Omega = 1, k <= H.
-        bail!(
-            "{}plant.zeta: design needs a damped primary (zeta > 0; Table 1 has 0.01): \
-             undamped, the uncontrolled response is unbounded at its resonance and singular \
-             at Omega = 1/k for each harmonic k, so no reduction can be computed; got {}",
-            args.config
-                .as_ref()
-                .map_or(String::new(), |p| format!("{}: ", p.display())),
-            num(setup.plant.zeta)
-        );
-    }
-    let options = PredictionOptions {
-        omega: super::system_args::parse_range("--omega", &args.omega)?,
-        beta: args.beta.into(),
-        ..Default::default()
-    };
-    let mut progress = Progress::bar("design");
-    let performance = predict(&setup, &options, |f| progress.set_fraction(f))?;
-    progress.finish();
-    Ok(performance)
-}
-
-/// The summary's warning, the files and the printed output of `nppf design`.
-fn finish(args: &DesignArgs, performance: Performance) -> Result<()> {
-    let summary = performance.summary();
-    if no_resonance(&summary) {
-        warnln!(
-            "warning: the analysed range holds no resonance (--omega {}: every response is \
-             largest at an end of the range, so the reductions compare no peaks); the \
-             resonance is near Omega = 1: widen --omega (the default is 0.5:2.5)",
-            args.omega
-        );
-    }
-    let json = super::finite::json_text(&summary)?;
-
+    let json = result.json_text();
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    plot(&performance, &args.out)?;
-    write_csv(&performance, &args.out.join("frf.csv"))?;
+    plot(performance, &args.out)?;
+    write_csv(performance, &args.out.join("frf.csv"))?;
     super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     if args.json {
         outln!("{json}").map_err(super::finite::stdout_error)?;
     } else {
-        out!("{}", table(&summary)).map_err(super::finite::stdout_error)?;
+        out!("{}", table(summary)).map_err(super::finite::stdout_error)?;
         outln!(
             "plots, frf.csv and summary.json written to {}",
             args.out.display()
@@ -144,14 +54,6 @@ fn finish(args: &DesignArgs, performance: Performance) -> Result<()> {
         .map_err(super::finite::stdout_error)?;
     }
     Ok(())
-}
-
-/// Every level's responses, controlled or not, largest at an end of the range: the range
-/// holds no resonance.
-fn no_resonance(s: &Summary) -> bool {
-    s.levels
-        .iter()
-        .all(|l| l.none.at_range_end && l.lppf.at_range_end && l.nppf.at_range_end)
 }
 
 /// A reduction in dB to one decimal ("0.0", never "-0.0"), or "-" when the controlled
@@ -168,16 +70,6 @@ fn db(v: Option<f64>, compared: bool) -> String {
         }
         _ => "-".into(),
     }
-}
-
-/// The three predictions of a level with their names.
-fn named(l: &nppf_ppf::performance::LevelPrediction) -> [(&'static str, &Prediction); 3] {
-    [("none", &l.none), ("lppf", &l.lppf), ("nppf", &l.nppf)]
-}
-
-/// `max |y1|` of a coefficient vector of the PPF system.
-fn y1(x: &[f64], harmonics: usize) -> f64 {
-    max_abs(x, x.len() / (2 * harmonics + 1), harmonics, 0)
 }
 
 /// `frf_none`, `frf_lppf`, `frf_nppf` (SVG and PNG): every level's main branch, and its
@@ -233,64 +125,11 @@ fn plot(perf: &Performance, out: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
-/// `frf.csv`: one row per point of every branch,
-/// `controller,force_n,branch,frequency_hz,receptance_m_per_n,stable`, by the `csv` crate
-/// (the controller's name quoted); a non-finite number is refused before it is written.
-/// One point of `frf.csv`: controller, force (N), branch (0 the main one), frequency (Hz),
-/// receptance (m/N), stable.
-pub type FrfRow = (&'static str, f64, usize, f64, f64, bool);
-
-/// The rows of `frf.csv`: every level's responses, controlled or not, branch by branch.
-pub fn frf_rows(perf: &Performance) -> Vec<FrfRow> {
-    let (m_per_n, hz) = perf.scales();
-    let h = perf.options.harmonics;
-    let mut rows = Vec::new();
-    for level in &perf.levels {
-        for (name, p) in named(level) {
-            let branches = std::iter::once(&p.main).chain(p.detached.iter().map(|d| &d.response));
-            for (b, r) in branches.enumerate() {
-                for (j, q) in r.points().iter().enumerate() {
-                    rows.push((
-                        name,
-                        level.force,
-                        b,
-                        q.omega * hz,
-                        y1(&q.x, h) * m_per_n,
-                        r.stable(j).unwrap_or(true),
-                    ));
-                }
-            }
-        }
-    }
-    rows
-}
-
+/// `frf.csv`: one row per point of every branch ([`nppf_api::design::frf_rows`]), by
+/// the `csv` crate (the controller's name quoted); a non-finite number is refused before
+/// it is written.
 fn write_csv(perf: &Performance, path: &std::path::Path) -> Result<()> {
-    let rows: Vec<Vec<Cell>> = frf_rows(perf)
-        .into_iter()
-        .map(|(name, force, b, f, x, stable)| {
-            vec![
-                Cell::Label(name.into()),
-                Cell::Number(force),
-                Cell::Number(b as f64),
-                Cell::Number(f),
-                Cell::Number(x),
-                Cell::Flag(stable),
-            ]
-        })
-        .collect();
-    super::finite::write_csv(
-        Some(path),
-        &[
-            "controller",
-            "force_n",
-            "branch",
-            "frequency_hz",
-            "receptance_m_per_n",
-            "stable",
-        ],
-        &rows,
-    )
+    super::finite::write_csv(Some(path), &FRF_HEADER, &frf_table(perf))
 }
 
 /// The human-readable summary.
@@ -414,11 +253,15 @@ fn table(s: &Summary) -> String {
 /// `nppf design --structure FILE --mode R`: the design on mode R and its check on the
 /// whole structure (`nppf_structure::design`); the same plots, CSV and summary keys as
 /// the single-mode design, the single-mode design's plots in `single_mode/`.
-fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
-    let designs = structure_designs(args, path)?;
+fn run_structure(
+    args: &DesignArgs,
+    path: &std::path::Path,
+    result: &nppf_api::design::DesignResult,
+) -> Result<()> {
+    let designs = result.structure_designs();
     let several = designs.len() > 1;
     let mut text = String::new();
-    for d in &designs {
+    for d in designs {
         let dir = if several {
             args.out.join(format!("mode_{}", d.summary.mode))
         } else {
@@ -427,7 +270,7 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
         write_structure(d, &dir)?;
         text.push_str(&structure_table(d, path));
     }
-    let json = structure_json(&designs)?;
+    let json = result.json_text();
     if several {
         super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     }
@@ -443,56 +286,6 @@ fn run_structure(args: &DesignArgs, path: &std::path::Path) -> Result<()> {
     )
     .map_err(super::finite::stdout_error)?;
     Ok(())
-}
-
-/// The designs of `nppf design --structure FILE --mode R[,S]`, one per mode of `--mode`
-/// (default 1), at the `--omega` range and `--beta` rule. The CLI and the Python package
-/// call it.
-pub fn structure_designs(
-    args: &DesignArgs,
-    path: &std::path::Path,
-) -> Result<Vec<nppf_structure::design::StructureDesign>> {
-    use nppf_structure::design::{design_structure_modes, StructureOptions};
-    let modes: Vec<usize> = match &args.mode {
-        None => vec![1],
-        Some(text) => text
-            .split(',')
-            .map(|m| {
-                m.trim().parse::<usize>().map_err(|_| {
-                    anyhow::anyhow!(
-                        "--mode: expected mode numbers from 1, e.g. 1 or 1,2; got `{text}`"
-                    )
-                })
-            })
-            .collect::<Result<_>>()?,
-    };
-    let structure = super::modes::load_structure(path)?;
-    let options = StructureOptions {
-        prediction: PredictionOptions {
-            omega: super::system_args::parse_range("--omega", &args.omega)?,
-            beta: args.beta.into(),
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let mut progress = Progress::bar("design");
-    let designs =
-        design_structure_modes(&structure, &modes, &options, |f| progress.set_fraction(f))
-            .map_err(super::modes::structure_error)?;
-    progress.finish();
-    Ok(designs)
-}
-
-/// What `nppf design --structure ... --json` prints: one design's summary, or
-/// `{"modes": [...]}` for several.
-pub fn structure_json(designs: &[nppf_structure::design::StructureDesign]) -> Result<String> {
-    match designs {
-        [one] => super::finite::json_text(&one.summary),
-        _ => {
-            let summaries: Vec<_> = designs.iter().map(|d| &d.summary).collect();
-            super::finite::json_text(&serde_json::json!({ "modes": summaries }))
-        }
-    }
 }
 
 /// One structure design's plots, CSV and summary in `dir` (the single-mode design's in

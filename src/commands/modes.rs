@@ -6,17 +6,16 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use nppf_api::modes::{modes, ModesRequest};
 
 use crate::commands::num;
-use crate::figures::Cell;
 use crate::output::outln;
 
 /// Arguments of `nppf modes`.
 #[derive(Args, Debug)]
 pub struct ModesArgs {
-    /// Structure file (a beam or matrices, with the actuator), or builtin:testbed-beam.
-    #[arg(long, value_name = "FILE")]
-    pub structure: PathBuf,
+    #[command(flatten)]
+    pub request: ModesRequest,
     /// Print the summary as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -28,45 +27,19 @@ pub struct ModesArgs {
 /// Modes shown in the table (all of them in the JSON).
 const TABLE_MODES: usize = 10;
 
-/// Loads a structure file, the engine's failures kept as such for the exit code.
-pub fn load_structure(path: &std::path::Path) -> Result<nppf_structure::structure::Structure> {
-    nppf_structure::file::load(path).map_err(structure_error)
-}
-
-/// A structure-crate error as an `anyhow` error whose chain holds the engine's or the
-/// PPF crate's error (so the exit code tells a failure from a refused input).
-pub fn structure_error(e: nppf_structure::StructureError) -> anyhow::Error {
-    use nppf_structure::StructureError as E;
-    match e {
-        E::Engine(e) => anyhow::Error::new(e),
-        E::Ppf(e) => anyhow::Error::new(e),
-        E::InvalidInput(m) => anyhow::anyhow!(m),
-    }
-}
-
-/// What `nppf modes --json` prints for `s` (its [`modes_summary`], numbers checked
-/// finite). The CLI and the Python package call it.
-///
-/// [`modes_summary`]: nppf_structure::structure::Structure::modes_summary
-pub fn summary_json(s: &nppf_structure::structure::Structure) -> Result<String> {
-    super::finite::json_text(&s.modes_summary())
-}
-
 /// Runs `nppf modes`.
 pub fn run(args: &ModesArgs) -> Result<()> {
-    let s = load_structure(&args.structure)?;
-    let summary = s.modes_summary();
-    let json = summary_json(&s)?;
+    let result = modes(&args.request, &crate::progress::Bars::default())?;
+    super::emit(&result.warnings);
+    let summary = &result.summary;
+    // The summary in its fields' order (`to_json`'s object, whose keys a `Value` sorts).
+    let json = super::finite::json_text(summary)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
         super::write_file(&dir.join("modes.json"), |w| writeln!(w, "{json}"))?;
-        let (header, rows) = s.shapes_table();
+        let (header, rows) = result.shapes_rows();
         let header: Vec<&str> = header.iter().map(String::as_str).collect();
-        let rows: Vec<Vec<Cell>> = rows
-            .into_iter()
-            .map(|r| r.into_iter().map(Cell::Number).collect())
-            .collect();
         super::finite::write_csv(Some(&dir.join("shapes.csv")), &header, &rows)?;
     }
     if args.json {

@@ -6,34 +6,21 @@
 //! always present: `dimensional` and `excitation_levels` are `null` with `--g` (there is no
 //! plant), `table1_printed` is `null` unless the input is the built-in test bed.
 
-use std::path::PathBuf;
-
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
-use nppf_ppf::config;
-use nppf_ppf::model::{Setup, TABLE1_PRINTED};
+use nppf_api::tune::{tune, TuneRequest};
+use nppf_ppf::model::TABLE1_PRINTED;
 use nppf_ppf::tuning::design::Design;
-use serde_json::{json, Value};
 
 use super::num;
 use crate::output::{out, outln};
-
-/// The smallest `--g`: the design is accurate down to it (the minimax peak within 1e-5 of
-/// sqrt(2/g) at g = 1e-20), but below, sqrt(2/g) of eq. (15) overflows towards infinity.
-pub const TUNE_MIN_GAIN: f64 = 1e-300;
 
 /// The H-infinity design of the LPPF and NPPF: for the test bed of Table 1, a design file
 /// (`--config`) or a normalised gain (`--g`).
 #[derive(Args)]
 pub struct TuneArgs {
-    /// TOML design input (plant, controller gain g1, excitation levels); default: Table 1.
-    #[arg(long, value_name = "FILE", conflicts_with = "g")]
-    config: Option<PathBuf>,
-    /// A normalised gain g in [1e-300, 1) instead of a plant (no dimensional values); below
-    /// 1e-300 the peak bound sqrt(2/g) of eq. (15) leaves floating point (infinite at
-    /// g = 1e-308).
-    #[arg(long, value_name = "G", allow_negative_numbers = true)]
-    g: Option<f64>,
+    #[command(flatten)]
+    pub request: TuneRequest,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
@@ -41,51 +28,15 @@ pub struct TuneArgs {
 
 /// Runs `nppf tune`.
 pub fn run(args: &TuneArgs) -> Result<()> {
-    let (design, test_bed) = design(args)?;
+    let result = tune(&args.request, &crate::progress::Bars::default())?;
+    super::emit(&result.warnings);
     if args.json {
-        outln!("{}", super::finite::json_text(&json(&design, test_bed)?)?)
+        outln!("{}", super::finite::json_text(&result.to_json())?)
             .map_err(super::finite::stdout_error)?;
     } else {
-        // The same check as the JSON's: no non-finite number in the table either.
-        super::finite::json_text(&design)?;
-        out!("{}", table(&design, test_bed)).map_err(super::finite::stdout_error)?;
+        out!("{}", table(&result.design, result.test_bed)).map_err(super::finite::stdout_error)?;
     }
     Ok(())
-}
-
-/// The design of `--g`, `--config` or Table 1 (then `true`: the built-in test bed).
-pub fn design(args: &TuneArgs) -> Result<(Design, bool)> {
-    Ok(match (&args.config, args.g) {
-        (_, Some(g)) => {
-            if !(TUNE_MIN_GAIN..1.0).contains(&g) {
-                bail!(
-                    "--g: must be in [{}, 1) (below, the peak bound sqrt(2/g) of eq. 15 \
-                     overflows), got {}",
-                    num(TUNE_MIN_GAIN),
-                    if g.is_finite() { num(g) } else { g.to_string() }
-                );
-            }
-            (Design::from_gain(g)?, false)
-        }
-        (Some(path), None) => (Design::from_setup(&config::load(path)?)?, false),
-        (None, None) => (Design::from_setup(&Setup::table1())?, true),
-    })
-}
-
-/// The object `nppf tune --json` prints: the design with `table1_printed` (Table 1's
-/// printed values for the built-in test bed, else null). A non-finite number is refused.
-pub fn json(design: &Design, test_bed: bool) -> Result<Value> {
-    // Checked before it becomes a `Value` (where NaN would turn into null).
-    super::finite::json_text(design)?;
-    let mut out = serde_json::to_value(design)?;
-    out["table1_printed"] = if test_bed {
-        let t = TABLE1_PRINTED;
-        json!({ "g": t.g, "alpha_opt": t.alpha_opt, "kappa_opt": t.kappa_opt,
-                "beta_opt": t.beta_opt, "deltas": t.deltas })
-    } else {
-        Value::Null
-    };
-    Ok(out)
 }
 
 /// One line of the report: quantity, computed value, Table 1's printed value, equation.

@@ -10,6 +10,10 @@
 //! | [`progress`] | [`Progress`]: the caller's progress callback and interrupt token |
 //! | [`params`] | the PPF system's parameters (eq. 4-6, 11, 14, 36-37) or a system file |
 //! | [`system_file`] | the system file format (TOML, Matrix Market matrices) |
+//! | [`tune`] | `tune`: the H-infinity design of the LPPF and NPPF (eq. 7-37) |
+//! | [`design`] | `design`: the tuned controllers' predicted responses at every level, on one mode or a structure |
+//! | [`modes`] | `modes`: a structure's modes referred to the actuator point |
+//! | [`optimize`] | `optimize`: the NPPF's β minimising the largest response (beyond the paper) |
 //! | [`json`], [`table`], [`text`] | finite-only JSON, checked CSV tables, numbers in messages |
 //!
 //! With the `clap` feature the request structs also derive `clap::Args` (their doc
@@ -17,13 +21,17 @@
 //! the request fields are one definition.
 
 pub mod check;
+pub mod design;
 pub mod error;
 pub mod json;
+pub mod modes;
+pub mod optimize;
 pub mod params;
 pub mod progress;
 pub mod system_file;
 pub mod table;
 pub mod text;
+pub mod tune;
 pub mod warnings;
 
 pub use error::{Error, Result};

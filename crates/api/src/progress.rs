@@ -36,7 +36,7 @@ pub struct Silent;
 impl Progress for Silent {}
 
 /// One stage of a computation as the library's code reports it.
-pub(crate) struct Stage<'a> {
+pub struct Stage<'a> {
     sink: &'a dyn Progress,
     open: bool,
 }
