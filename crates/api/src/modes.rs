@@ -172,9 +172,11 @@ mod tests {
             Cli::try_parse_from(["nppf"]).is_err(),
             "--structure is required"
         );
-        let parsed = Cli::try_parse_from(["nppf", "--structure", ""])
+        let mut parsed = Cli::try_parse_from(["nppf", "--structure", "beam.toml"])
             .unwrap()
             .request;
+        assert_eq!(parsed.structure, PathBuf::from("beam.toml"));
+        parsed.structure = PathBuf::new();
         assert_eq!(
             format!("{parsed:?}"),
             format!("{:?}", ModesRequest::default())

@@ -56,7 +56,7 @@ mod tests {
 
     #[test]
     fn warnings_belong_to_the_call_that_gave_them() {
-        let ((inner, ()), outer) = collect(|| {
+        let (((), inner), outer) = collect(|| {
             warn("warning: outer".into());
             let inner = collect(|| warn("inner".into()));
             warn("outer".into());
