@@ -19,7 +19,7 @@ pub fn refuse_ignored(flags: &[&str], why: &str) -> Result<()> {
 const PROBE_SPACING: f64 = 0.05;
 
 /// Warns (in the call's result) when `probes` frequencies over `omega` are too sparse to resolve an
-/// isola as narrow as the paper's (spacing above [`PROBE_SPACING`]).
+/// isola as narrow as the paper's (spacing above `PROBE_SPACING`).
 pub fn warn_isola_resolution(omega: [f64; 2], probes: usize) {
     let spacing = (omega[1] - omega[0]).abs() / (probes + 1) as f64;
     if spacing > PROBE_SPACING {

@@ -1,5 +1,5 @@
 //! Warnings of a library call, collected for its result instead of printed: the library's
-//! code calls [`warn`] (or the [`crate::warn!`] macro) and [`crate::progress::run`]
+//! code calls [`warn`] (or the [`crate::warn!`] macro) and `crate::progress::run`
 //! returns what the call collected.
 
 use std::cell::RefCell;

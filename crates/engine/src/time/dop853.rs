@@ -437,7 +437,7 @@ impl Dop853 {
     }
 
     /// Integrates from `(t0, y)` to `t_end ≥ t0`, leaving `y(t_end)` in `y`.
-    /// Every [`INTERRUPT_STRIDE`] steps it checks [`crate::interrupt`].
+    /// Every `INTERRUPT_STRIDE` steps it checks [`crate::interrupt`].
     pub fn integrate<S: OdeSystem>(
         &mut self,
         system: &mut S,
