@@ -1,30 +1,38 @@
 //! `nppf-api`: the typed library under every front end of nppf (the CLI, the Python
 //! package, the design page). Each command is one function taking a request struct (its
-//! `Default` is the CLI's default) and a [`Progress`], returning a result struct
-//! (`Serialize`: the CLI's `--json` is that result serialised) with its `warnings`, or an
-//! [`Error`] that names the refused key.
+//! `Default` is the CLI's default; `Deserialize` from the Python keyword arguments) and a
+//! [`Progress`], returning a result struct with its `warnings` and a `to_json()` that is
+//! the object the CLI's `--json` prints, or an [`Error`] that names the refused key.
 //!
 //! | module | what |
 //! |---|---|
 //! | [`error`] | [`Error`]: refused input (key, message), failed computation, I/O, interrupt |
 //! | [`progress`] | [`Progress`]: the caller's progress callback and interrupt token |
-//! | [`frf`] | frequency responses by harmonic balance and continuation (section 2.4) |
+//! | [`frf`] | `frf`: frequency responses by harmonic balance and continuation (section 2.4) |
 //! | [`params`] | the PPF system's parameters (eq. 4-6, 11, 14, 36-37) or a system file |
 //! | [`system_file`] | the system file format (TOML, Matrix Market matrices) |
+//! | [`tune`] | `tune`: the H-infinity design of the LPPF and NPPF (eq. 7-37) |
+//! | [`design`] | `design`: the tuned controllers' predicted responses at every level, on one mode or a structure |
+//! | [`modes`] | `modes`: a structure's modes referred to the actuator point |
+//! | [`optimize`] | `optimize`: the NPPF's β minimising the largest response (beyond the paper) |
+//! | [`simulate`] | `simulate`: time integration, steady states and sweeps |
+//! | [`testbed`] | `testbed`: the virtual test bed of section 3 |
+//! | [`loci`] | `loci`: the isola's and folds' loci in (Ω, δ / β / g / scale) |
+//! | [`check`], [`warnings`] | refusals of ignored parameters, the warnings of a call |
 //! | [`json`], [`table`], [`text`] | finite-only JSON, checked CSV tables, numbers in messages |
-//! | [`simulate`] | `nppf simulate`: time integration, steady states and sweeps |
-//! | [`testbed`] | `nppf testbed`: the virtual test bed of section 3 |
-//! | [`loci`] | `nppf loci`: the isola's and folds' loci in (Ω, δ / β / g / scale) |
 //!
 //! With the `clap` feature the request structs also derive `clap::Args` (their doc
 //! comments are the flags' help), so that the CLI's flags, the Python keyword arguments and
 //! the request fields are one definition.
 
 pub mod check;
+pub mod design;
 pub mod error;
 pub mod frf;
 pub mod json;
 pub mod loci;
+pub mod modes;
+pub mod optimize;
 pub mod params;
 pub mod progress;
 pub mod simulate;
@@ -32,6 +40,7 @@ pub mod system_file;
 pub mod table;
 pub mod testbed;
 pub mod text;
+pub mod tune;
 pub mod warnings;
 
 pub use error::{Error, Result};
