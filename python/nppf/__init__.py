@@ -2,24 +2,24 @@
 Duffing oscillators, from Python.
 
 The functions are the CLI's commands with keyword arguments named like its flags
-(`nppf frf --g 0.05 --omega 0.6:1.5` is `nppf.frf(g=0.05, omega=(0.6, 1.5))`); they run
-the same library code, with the GIL released, and return the numbers of the CLI's
-`--json` (`result.to_dict()`) with numpy arrays beside them. Bad input raises ValueError
-with the CLI's message. Parameter studies over many inputs: `nppf.study`.
+(`nppf frf --g 0.05 --omega 0.6:1.5` is `nppf.frf(g=0.05, omega=(0.6, 1.5))`): each
+fills the command's typed request of the library `nppf_api`, runs it on a worker thread
+with the GIL released (Ctrl-C stops it), and returns the numbers of the CLI's `--json`
+(`result.to_dict()`) with numpy arrays beside them. Bad input raises `nppf.InputError`
+(a ValueError; `.key` names the argument) with the CLI's message, a failed computation
+`nppf.ComputationError` (a RuntimeError); the result's warnings are issued as
+`nppf.NppfWarning`. Parameter studies over many inputs: `nppf.study`.
 """
 
 from __future__ import annotations
 
-import json as _json
 import os
 import warnings as _warnings
-import tempfile
 from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _native
-from ._flags import argv as _argv
 from ._results import (
     Design,
     FrequencyResponse,
@@ -99,22 +99,19 @@ def _system(system: Any) -> Any:
     raise ValueError(f"system: expected an nppf.System or a file path, got {type(system).__name__}")
 
 
-def _system_arg(system: Any) -> Tuple[Optional[str], Optional[str]]:
-    """(a system file path for --system, a System's file text)."""
-    if system is None:
-        return None, None
-    if isinstance(system, System):
-        return None, system.to_toml()
-    if isinstance(system, (str, os.PathLike)):
-        return os.fspath(system), None
-    raise ValueError(f"system: expected an nppf.System or a file path, got {type(system).__name__}")
+def _path(path: Any) -> Optional[str]:
+    """A path keyword (`str` or `os.PathLike`) as text."""
+    return None if path is None else os.fspath(path)
 
 
 def tune(*, g: Optional[float] = None, config: Optional[PathLike] = None) -> Dict[str, Any]:
-    """`nppf tune --json`: the H-infinity design of the LPPF and NPPF (eq. 11-15, 36-37)
-    for Table 1's test bed, a design file `config`, or a normalised gain `g`. Returns the
-    same dict (`normalised`, `dimensional`, `excitation_levels`, `table1_printed`)."""
-    return _json.loads(_native.tune(_argv(g=g, config=config)))
+    """`nppf tune --json` (`nppf_api::tune::tune`): the H-infinity design of the LPPF and
+    NPPF (eq. 11-15, 36-37) for Table 1's test bed, a design file `config`, or a
+    normalised gain `g`. Returns the same dict (`normalised`, `dimensional`,
+    `excitation_levels`, `table1_printed`)."""
+    data, warnings = _native.tune(g=g, config=_path(config))
+    _warn(warnings)
+    return data
 
 
 def frf(
@@ -205,9 +202,9 @@ def simulate(
 ) -> Simulation:
     """`nppf simulate --json`: time integration (DOP853) from rest: a steady state at
     `omega=W`, a stepped sweep (`sweep="up"|"down"`, `omega=(lo, hi)`, `step`) or a
-    continuous linear sweep (`rate=dΩ/dt`, `omega=(from, to)`)."""
-    path, text = _system_arg(system)
-    flags = _argv(
+    continuous linear sweep (`rate=dΩ/dt`, `omega=(from, to)`) (`nppf_api::simulate`)."""
+    data, series, warnings = _native.simulate(
+        _system(system),
         controller=controller,
         g=g,
         delta=delta,
@@ -224,10 +221,9 @@ def simulate(
         periods=periods,
         max_transient=max_transient,
         output_dof=output_dof,
-        system=path,
     )
-    data, series = _native.simulate(flags, text)
-    return Simulation(_json.loads(data), series)
+    _warn(warnings)
+    return Simulation(data, series)
 
 
 def design(
@@ -245,7 +241,9 @@ def design(
     With `structure` (a structure file's path or `"builtin:testbed-beam"`, as for `modes`)
     and `mode` (from 1, or several: `[1, 2]`, one filter per mode tuned in turn): the
     filters designed on the modal model of that mode and checked on the whole structure
-    (`nppf design --structure FILE --mode R`), a `StructureDesign`."""
+    (`nppf design --structure FILE --mode R`), a `StructureDesign` (`nppf_api::design`).
+    A range `omega` that holds no resonance gives an `NppfWarning`; Ctrl-C stops the
+    call (also `beta="optimal"`) within a second."""
     if mode is not None and structure is None:
         raise ValueError("mode: needs structure (the modes of a structure file)")
     if structure is not None:
@@ -262,32 +260,42 @@ def design(
                 raise ValueError(
                     f"mode: expected a mode number from 1 or a list of them, got {mode!r}"
                 ) from None
-        flags = _argv(structure=structure, mode=mode_text, omega=omega, beta=beta)
-        data, per_mode = _native.design_structure(flags)
-        return StructureDesign(_json.loads(data), per_mode)
-    out = _native.design(_argv(config=config, omega=omega, beta=beta))
-    return Design(_json.loads(out[0]), out[1:])
+        data, per_mode, warnings = _native.design(
+            structure=_path(structure), mode=mode_text, omega=omega, beta=beta
+        )
+        _warn(warnings)
+        return StructureDesign(data, per_mode)
+    data, columns, warnings = _native.design(config=_path(config), omega=omega, beta=beta)
+    _warn(warnings)
+    return Design(data, columns)
 
 
 def modes(*, structure: PathLike) -> Modes:
     """`nppf modes --structure FILE --json`: the natural frequencies of a structure (a
     beam or matrices with an actuator, or `"builtin:testbed-beam"`) and each mode's modal
     mass and stiffness referred to the actuator point, with the mass-normalised shapes."""
-    data, shapes, header, table = _native.modes(_argv(structure=structure))
-    return Modes(_json.loads(data), shapes, header, table)
+    data, shapes, header, table, warnings = _native.modes(structure=_path(structure))
+    _warn(warnings)
+    return Modes(data, shapes, header, table)
 
 
 def optimize(**flags: Any) -> Optimum:
-    """`nppf optimize --json`: the NPPF's β minimising the largest response (flags `g`,
-    `delta`, `zeta`, `harmonics`, `omega=(lo, hi)`, `objective="worst"|"from-rest"`,
-    `delta_range=(a, b)`, `deltas`, `controller`)."""
+    """`nppf optimize --json` (`nppf_api::optimize`): the NPPF's β minimising the largest
+    response (keywords `g`, `delta`, `zeta`, `harmonics`, `omega=(lo, hi)`,
+    `objective="worst"|"from-rest"`, `delta_range=(a, b)`, `deltas`, `controller`)."""
     _refuse_files(flags)
-    return Optimum(_json.loads(_native.optimize(_argv(**flags))))
+    data, warnings = _native.optimize(**flags)
+    _warn(warnings)
+    return Optimum(data)
 
 
 def loci(**flags: Any) -> Loci:
-    """`nppf loci --json`: fold and Neimark-Sacker loci (flags as the CLI's: `controller`,
-    `parameter`, `g`, `delta`, `beta`, `zeta`, `grid=(lo, hi)`, `grid_points`, `omega`,
-    `harmonics`, `system` (a file path), `scale=(lo, hi)`, ...)."""
+    """`nppf loci --json` (`nppf_api::loci`): fold and Neimark-Sacker loci (keywords as the
+    CLI's flags: `controller`, `parameter`, `g`, `delta`, `beta`, `zeta`, `grid=(lo, hi)`,
+    `grid_points`, `omega`, `harmonics`, `system` (a file path), `scale=(lo, hi)`, ...)."""
     _refuse_files(flags)
-    return Loci(_json.loads(_native.loci(_argv(**flags))))
+    if "system" in flags:
+        flags["system"] = _path(flags["system"])
+    data, warnings = _native.loci(**flags)
+    _warn(warnings)
+    return Loci(data)

@@ -11,11 +11,10 @@ sine). Returns a `TestbedRun` with the summary of `--json` and the recorded sign
 
 from __future__ import annotations
 
-import json as _json
+import os
 from typing import Any
 
 from . import _native
-from ._flags import argv as _argv
 from ._results import TestbedRun
 
 __all__ = ["white_noise", "sweep", "sine"]
@@ -28,8 +27,15 @@ def _run(test: str, flags: Any) -> TestbedRun:
                 f"--{key}: not available from Python: the run returns its signals "
                 "(result.time_s, ...) and result.plot()"
             )
-    data, series = _native.testbed(_argv([test], **flags))
-    return TestbedRun(_json.loads(data), series)
+    if "from_" in flags:
+        flags["from"] = flags.pop("from_")
+    if flags.get("config") is not None:
+        flags["config"] = os.fspath(flags["config"])
+    data, series, warnings = _native.testbed(test=test, **flags)
+    from . import _warn
+
+    _warn(warnings)
+    return TestbedRun(data, series)
 
 
 def white_noise(**flags: Any) -> TestbedRun:

@@ -58,9 +58,12 @@ pub fn input_error(py: Python<'_>, key: &str, message: String) -> PyErr {
 
 /// The request `T` from keyword arguments (`None` values left out: the default). An
 /// unknown or mistyped argument is an `InputError` naming it.
-pub fn request<T: DeserializeOwned>(py: Python<'_>, kwargs: &Bound<'_, PyDict>) -> PyResult<T> {
+pub fn request<T: DeserializeOwned>(
+    py: Python<'_>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<T> {
     let given = PyDict::new(py);
-    for (k, v) in kwargs.iter() {
+    for (k, v) in kwargs.iter().flat_map(|d| d.iter()) {
         if !v.is_none() {
             given.set_item(k, v)?;
         }
@@ -176,6 +179,9 @@ pub fn system_source(system: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Syste
     })?;
     Ok(Some(SystemSource::File(path)))
 }
+
+/// Named numpy series (time histories, signals).
+pub type Series<'py> = Vec<(String, Bound<'py, numpy::PyArray1<f64>>)>;
 
 /// A JSON value as the Python object `json.loads` would give.
 pub fn to_python<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {

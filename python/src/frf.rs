@@ -18,10 +18,7 @@ pub fn frf<'py>(
     system: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyList>, Vec<String>)> {
-    let mut req: FrfRequest = match kwargs {
-        Some(k) => request(py, k)?,
-        None => FrfRequest::default(),
-    };
+    let mut req: FrfRequest = request(py, kwargs)?;
     req.system = system_source(system)?;
     let result = call(py, |progress| run(&req, progress))?;
     let (per_branch, slots, dofs) = result.coefficients();

@@ -1,12 +1,11 @@
-//! `nppf._native`: the thin binding between Python and the `nppf` library. Every function
-//! takes the command's flags as an argument list (`["--g", "0.05", ...]`, built by the
-//! Python package from keyword arguments), parses them with the CLI's own parser, runs the
-//! same library function as the CLI with the GIL released, and returns the object that
-//! `--json` prints (as JSON text) with the bulk data (harmonic coefficients, time series)
-//! as numpy arrays. Errors are `ValueError`s holding the CLI's message.
+//! `nppf._native`: the thin binding between Python and the typed library `nppf_api`. Each
+//! function takes the request's fields as keyword arguments (deserialised into the
+//! command's request struct: an unknown or mistyped one is an `InputError` naming it), runs
+//! the library function on a worker thread with the GIL released (Ctrl-C requests its
+//! interrupt token), and returns the result's `--json` object as Python dicts and lists,
+//! the bulk data (harmonic coefficients, time series) as numpy arrays, and the warnings.
 
 mod common;
-mod legacy;
 mod design;
 mod frf;
 mod loci;
@@ -27,7 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frf::frf, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(design::design, m)?)?;
-    m.add_function(wrap_pyfunction!(design::design_structure, m)?)?;
     m.add_function(wrap_pyfunction!(modes::modes, m)?)?;
     m.add_function(wrap_pyfunction!(optimize::optimize, m)?)?;
     m.add_function(wrap_pyfunction!(loci::loci, m)?)?;

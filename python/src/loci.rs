@@ -1,26 +1,22 @@
-//! `nppf.loci`.
+//! `nppf.loci`: [`nppf_api::loci::loci`].
 
-#![allow(unused_imports)]
-use crate::legacy::*;
-use anyhow::Result;
-use clap::{Args, Parser};
-use nppf::commands::design::DesignArgs;
-use nppf::commands::loci::LociArgs;
-use nppf::commands::modes::ModesArgs;
-use nppf::commands::optimize::OptimizeArgs;
-use nppf::commands::simulate::SimulateArgs;
-use nppf::commands::system_args::{parse_range, SystemChoice};
-use nppf::commands::testbed::TestbedArgs;
-use nppf::commands::tune::TuneArgs;
-use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use nppf_api::loci::{loci as run, LociRequest};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::PyDict;
 
-/// `nppf loci --json`: the JSON text.
+use crate::common::{call, request, to_python};
+
+/// The fold and Neimark-Sacker loci of the request: the `--json` object and the warnings
+/// (the grid's notes among them).
 #[pyfunction]
-pub fn loci(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
-    let args: LociArgs = parse(argv)?;
-    detached(py, || Ok(cli::loci::json(&args)?.to_string()))
+#[pyo3(signature = (**kwargs))]
+pub fn loci<'py>(
+    py: Python<'py>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
+    let req: LociRequest = request(py, kwargs)?;
+    let result = call(py, |progress| run(&req, progress))?;
+    let mut warnings = result.warnings.clone();
+    warnings.extend(result.notes.iter().cloned());
+    Ok((to_python(py, &result.to_json())?, warnings))
 }

@@ -1,26 +1,19 @@
-//! `nppf.optimize`.
+//! `nppf.optimize`: [`nppf_api::optimize::optimize`].
 
-#![allow(unused_imports)]
-use crate::legacy::*;
-use anyhow::Result;
-use clap::{Args, Parser};
-use nppf::commands::design::DesignArgs;
-use nppf::commands::loci::LociArgs;
-use nppf::commands::modes::ModesArgs;
-use nppf::commands::optimize::OptimizeArgs;
-use nppf::commands::simulate::SimulateArgs;
-use nppf::commands::system_args::{parse_range, SystemChoice};
-use nppf::commands::testbed::TestbedArgs;
-use nppf::commands::tune::TuneArgs;
-use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use nppf_api::optimize::{optimize as run, OptimizeRequest};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::PyDict;
 
-/// `nppf optimize --json`: the JSON text.
+use crate::common::{call, request, to_python};
+
+/// The NPPF's optimal β for the request: the `--json` object and the warnings.
 #[pyfunction]
-pub fn optimize(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
-    let args: OptimizeArgs = parse(argv)?;
-    detached(py, || Ok(cli::optimize::json(&args)?.to_string()))
+#[pyo3(signature = (**kwargs))]
+pub fn optimize<'py>(
+    py: Python<'py>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
+    let req: OptimizeRequest = request(py, kwargs)?;
+    let result = call(py, |progress| run(&req, progress))?;
+    Ok((to_python(py, &result.to_json())?, result.warnings))
 }

@@ -1,39 +1,31 @@
-//! `nppf.simulate`.
+//! `nppf.simulate`: [`nppf_api::simulate::simulate_on`].
 
-#![allow(unused_imports)]
-use crate::legacy::*;
-use anyhow::Result;
-use clap::{Args, Parser};
-use nppf::commands::design::DesignArgs;
-use nppf::commands::loci::LociArgs;
-use nppf::commands::modes::ModesArgs;
-use nppf::commands::optimize::OptimizeArgs;
-use nppf::commands::simulate::SimulateArgs;
-use nppf::commands::system_args::{parse_range, SystemChoice};
-use nppf::commands::testbed::TestbedArgs;
-use nppf::commands::tune::TuneArgs;
-use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use nppf_api::params::SystemChoice;
+use nppf_api::simulate::{simulate_on, SimulateRequest};
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::PyDict;
 
-/// `nppf simulate --json` for the flags or a system file's text: the JSON text and the
-/// time series (a steady state's `time` and displacements, a continuous sweep's `time`,
-/// `omega`, displacements and envelopes; none for a stepped sweep).
+use crate::common::{call, request, system_source, to_python, Series};
+
+/// Time integration of the request on the PPF system or `system`: the `--json` object,
+/// the named time series and the warnings.
 #[pyfunction]
-#[pyo3(signature = (argv, system=None))]
+#[pyo3(signature = (system=None, **kwargs))]
 pub fn simulate<'py>(
     py: Python<'py>,
-    argv: Vec<String>,
-    system: Option<String>,
-) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
-    let args: SimulateArgs = parse(argv)?;
-    let r = detached(py, || {
-        let chosen = choice(&args.ppf, args.system.as_ref(), system.as_deref())?;
-        let mut r = Report::default();
-        cli::simulate::run_on(&args, &chosen, Some(&mut r))?;
-        Ok(r)
+    system: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Series<'py>, Vec<String>)> {
+    let req: SimulateRequest = request(py, kwargs)?;
+    let source = system_source(system)?;
+    let result = call(py, |progress| {
+        let choice = SystemChoice::from_source(&req.ppf, source.as_ref())
+            .map_err(nppf_api::Error::from)?;
+        simulate_on(&req, &choice, progress)
     })?;
-    report_out(py, r)
+    let series = (result.series().into_iter())
+        .map(|(name, v)| (name, PyArray1::from_vec(py, v)))
+        .collect();
+    Ok((to_python(py, &result.to_json())?, series, result.warnings))
 }

@@ -1,31 +1,28 @@
-//! `nppf.testbed`.
+//! `nppf.testbed.*`: [`nppf_api::testbed::testbed`].
 
-#![allow(unused_imports)]
-use crate::legacy::*;
-use anyhow::Result;
-use clap::{Args, Parser};
-use nppf::commands::design::DesignArgs;
-use nppf::commands::loci::LociArgs;
-use nppf::commands::modes::ModesArgs;
-use nppf::commands::optimize::OptimizeArgs;
-use nppf::commands::simulate::SimulateArgs;
-use nppf::commands::system_args::{parse_range, SystemChoice};
-use nppf::commands::testbed::TestbedArgs;
-use nppf::commands::tune::TuneArgs;
-use nppf::commands::{self as cli, Report};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use nppf_api::testbed::{testbed as run, TestbedRequest};
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::PyDict;
 
-/// `nppf testbed TEST --json` (argv starts with the test: `white-noise`, `sweep`,
-/// `sine`): the JSON text and the recorded signals.
+use crate::common::{call, request, to_python, Series};
+
+/// One test on the virtual test bed (`test="white-noise" | "sweep" | "sine"` beside the
+/// test's keys): the `--json` object, the recorded signals and the warnings.
 #[pyfunction]
+#[pyo3(signature = (**kwargs))]
 pub fn testbed<'py>(
     py: Python<'py>,
-    argv: Vec<String>,
-) -> PyResult<(String, Vec<(String, Bound<'py, PyArray1<f64>>)>)> {
-    let args: TestbedArgs = parse(argv)?;
-    let r = detached(py, || cli::testbed::report_of(&args))?;
-    report_out(py, r)
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Series<'py>, Vec<String>)> {
+    let req: TestbedRequest = request(py, kwargs)?;
+    let result = call(py, |progress| run(&req, progress))?;
+    let series = (result.series().into_iter())
+        .map(|(name, v)| (name, PyArray1::from_vec(py, v)))
+        .collect();
+    Ok((
+        to_python(py, &result.to_json())?,
+        series,
+        result.warnings().to_vec(),
+    ))
 }
