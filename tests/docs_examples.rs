@@ -116,6 +116,8 @@ const SETUP_COMMANDS: &[&str] = &[
     "pip install",
     "python -c",
     "sh python/test.sh",
+    // The Python examples: run by python/tests/test_examples.py (they need the package).
+    "python examples/python/",
     "sh docs/regenerate.sh",
     "sh fuzz/run.sh",
     "git clone",
