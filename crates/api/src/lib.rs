@@ -30,3 +30,11 @@ pub mod warnings;
 
 pub use error::{Error, Result};
 pub use progress::{Interrupt, Progress, Silent, Update};
+
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/rust.md")]
+pub struct RustGuideDoctests;
+
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
