@@ -33,7 +33,12 @@ impl Block {
     }
 
     fn is(&self, lang: &str, tags: &[&str]) -> bool {
-        self.lang == lang && self.tags.iter().map(String::as_str).eq(tags.iter().copied())
+        self.lang == lang
+            && self
+                .tags
+                .iter()
+                .map(String::as_str)
+                .eq(tags.iter().copied())
     }
 }
 
@@ -93,7 +98,11 @@ fn blocks_of(file: &Path) -> Vec<Block> {
             }
         }
     }
-    assert!(open.is_none(), "{}: a fence is never closed", file.display());
+    assert!(
+        open.is_none(),
+        "{}: a fence is never closed",
+        file.display()
+    );
     out
 }
 
@@ -131,7 +140,9 @@ fn every_block_is_labelled_and_no_run_only_sets_up() {
     let mut wrong = Vec::new();
     for b in &blocks {
         let known = match b.lang.as_str() {
-            "sh" | "python" => b.tags.is_empty() || b.is(&b.lang, &["slow"]) || b.is(&b.lang, &["no-run"]),
+            "sh" | "python" => {
+                b.tags.is_empty() || b.is(&b.lang, &["slow"]) || b.is(&b.lang, &["no-run"])
+            }
             "toml" => ["system", "design", "structure", "fragment"]
                 .iter()
                 .any(|t| b.is("toml", &[t])),
@@ -205,10 +216,9 @@ fn run_script(script: &str, extra: Option<(&str, &str)>) -> Result<f64, String> 
     }
     std::fs::write(dir.join("block.sh"), script).unwrap();
     let bin = PathBuf::from(env!("CARGO_BIN_EXE_nppf"));
-    let path = std::env::join_paths(
-        std::iter::once(bin.parent().unwrap().to_path_buf())
-            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
-    )
+    let path = std::env::join_paths(std::iter::once(bin.parent().unwrap().to_path_buf()).chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
     .unwrap();
     let start = Instant::now();
     let out = Command::new("sh")
@@ -250,7 +260,10 @@ fn script_of(b: &Block) -> Option<(String, Option<(&'static str, String)>)> {
             "system.toml",
             "nppf frf --system system.toml --harmonics 1 > /dev/null\n",
         ),
-        ("toml", Some("design")) => check("design.toml", "nppf tune --config design.toml > /dev/null\n"),
+        ("toml", Some("design")) => check(
+            "design.toml",
+            "nppf tune --config design.toml > /dev/null\n",
+        ),
         ("toml", Some("structure")) => check(
             "structure.toml",
             "nppf modes --structure structure.toml > /dev/null\n",
@@ -273,7 +286,12 @@ fn run_blocks(slow: bool) {
         ran += 1;
         match run_script(&script, extra.as_ref().map(|(n, c)| (*n, c.as_str()))) {
             Ok(s) => eprintln!("{:6.1} s  {}", s, b.place()),
-            Err(e) => failed.push(format!("{} `{} {}`: {e}", b.place(), b.lang, b.tags.join(" "))),
+            Err(e) => failed.push(format!(
+                "{} `{} {}`: {e}",
+                b.place(),
+                b.lang,
+                b.tags.join(" ")
+            )),
         }
     }
     assert!(ran > 0, "no block ran");
