@@ -156,9 +156,7 @@ pub fn system_source(system: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Syste
                     .collect();
                 nppf_engine::sparse::SparseMatrix::from_triplets(n, &entries)
                     .map(|m| (name.clone(), m))
-                    .map_err(|e| {
-                        input_error(system.py(), &name, format!("{name}: {e}"))
-                    })
+                    .map_err(|e| input_error(system.py(), &name, format!("{name}: {e}")))
             })
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(Some(SystemSource::Memory {
@@ -173,7 +171,10 @@ pub fn system_source(system: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Syste
             "system",
             format!(
                 "system: expected an nppf.System or a file path, got {}",
-                system.get_type().name().map_or("?".into(), |n| n.to_string())
+                system
+                    .get_type()
+                    .name()
+                    .map_or("?".into(), |n| n.to_string())
             ),
         )
     })?;

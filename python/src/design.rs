@@ -43,9 +43,9 @@ pub fn design<'py>(
     let req: DesignRequest = request(py, kwargs)?;
     let result = call(py, |progress| run(&req, progress))?;
     let data: Bound<'py, PyAny> = match &result.designed {
-        Designed::Mode { performance, .. } => {
-            columns(py, &frf_rows(performance)).into_pyobject(py)?.into_any()
-        }
+        Designed::Mode { performance, .. } => columns(py, &frf_rows(performance))
+            .into_pyobject(py)?
+            .into_any(),
         Designed::Structure(designs) => {
             let list = PyList::empty(py);
             for d in designs {

@@ -21,7 +21,10 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("InputError", m.py().get_type::<common::InputError>())?;
-    m.add("ComputationError", m.py().get_type::<common::ComputationError>())?;
+    m.add(
+        "ComputationError",
+        m.py().get_type::<common::ComputationError>(),
+    )?;
     m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     m.add_function(wrap_pyfunction!(frf::frf, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;

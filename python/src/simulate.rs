@@ -20,8 +20,8 @@ pub fn simulate<'py>(
     let req: SimulateRequest = request(py, kwargs)?;
     let source = system_source(system)?;
     let result = call(py, |progress| {
-        let choice = SystemChoice::from_source(&req.ppf, source.as_ref())
-            .map_err(nppf_api::Error::from)?;
+        let choice =
+            SystemChoice::from_source(&req.ppf, source.as_ref()).map_err(nppf_api::Error::from)?;
         simulate_on(&req, &choice, progress)
     })?;
     let series = (result.series().into_iter())

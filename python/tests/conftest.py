@@ -52,3 +52,28 @@ def cli_error(cli):
         return line[len("error: "):] if line.startswith("error: ") else line
 
     return run
+
+
+@pytest.fixture(scope="session")
+def assert_close():
+    """`assert_close(got, expected)`: `close`."""
+    return close
+
+
+def close(got, expected, rel=1e-12, path="result"):
+    """`got == expected` with floats equal to `rel` relative: the extension and the CLI are
+    separate builds whose dependencies unify their features differently (numpy's ndarray
+    turns on matrixmultiply's complex kernels), so a design's complex arithmetic may round
+    differently in the last digit. Keys, lengths, strings and flags must match exactly."""
+    if isinstance(expected, dict):
+        assert isinstance(got, dict) and set(got) == set(expected), f"{path}: keys differ"
+        for k in expected:
+            close(got[k], expected[k], rel, f"{path}.{k}")
+    elif isinstance(expected, list):
+        assert isinstance(got, list) and len(got) == len(expected), f"{path}: lengths differ"
+        for i, (a, b) in enumerate(zip(got, expected)):
+            close(a, b, rel, f"{path}[{i}]")
+    elif isinstance(expected, float) and not isinstance(expected, bool):
+        assert abs(got - expected) <= rel * max(abs(expected), 1e-300), f"{path}: {got!r} != {expected!r}"
+    else:
+        assert got == expected, f"{path}: {got!r} != {expected!r}"

@@ -72,9 +72,9 @@ def test_simulate_equals_cli(cli_json):
     assert np.array_equal(stepped.max_amplitude, [s["max_amplitude"] for s in expected])
 
 
-def test_design_equals_cli(cli_json, tmp_path):
+def test_design_equals_cli(cli_json, tmp_path, assert_close):
     d = nppf.design()
-    assert d.to_dict() == cli_json("design", "--out", tmp_path)
+    assert_close(d.to_dict(), cli_json("design", "--out", tmp_path))
     import pickle
 
     back = pickle.loads(pickle.dumps(d))
@@ -86,7 +86,7 @@ def test_design_equals_cli(cli_json, tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == d.frequency_hz.size
     assert [r["controller"] for r in rows] == list(d.controller)
-    assert np.array_equal([float(r["receptance_m_per_n"]) for r in rows], d.receptance_m_per_n)
+    assert np.allclose([float(r["receptance_m_per_n"]) for r in rows], d.receptance_m_per_n, rtol=1e-12, atol=0)
     assert np.array_equal([int(r["branch"]) for r in rows], d.branch)
 
 

@@ -68,10 +68,10 @@ def read_frf_csv(path):
     return rows
 
 
-def test_structure_design_equals_cli(cli_json, tmp_path):
+def test_structure_design_equals_cli(cli_json, tmp_path, assert_close):
     d = nppf.design(structure=CHAIN, mode=1)
     assert isinstance(d, nppf.StructureDesign)
-    assert d.to_dict() == cli_json("design", "--structure", CHAIN, "--mode", "1", "--out", tmp_path)
+    assert_close(d.to_dict(), cli_json("design", "--structure", CHAIN, "--mode", "1", "--out", tmp_path))
     assert d.mode == 1 and d.designs == []
     # The arrays are frf.csv (whole structure) and single_mode/frf.csv (the CLI's files).
     for design, csv_path in ((d, tmp_path / "frf.csv"), (d.sdof, tmp_path / "single_mode" / "frf.csv")):
@@ -170,13 +170,13 @@ def test_condensed_frf_equals_full_and_the_cli(cli_json, tmp_path):
         nppf.frf(sparse, solver="fast")
 
 
-def test_structure_design_of_two_modes_equals_cli(cli_json, tmp_path):
+def test_structure_design_of_two_modes_equals_cli(cli_json, tmp_path, assert_close):
     d = nppf.design(structure=CHAIN, mode=[1, 2])
     expected = cli_json("design", "--structure", CHAIN, "--mode", "1,2", "--out", tmp_path)
-    assert d.to_dict() == expected
+    assert_close(d.to_dict(), expected)
     assert [x.mode for x in d.designs] == [1, 2]
     for x, summary in zip(d.designs, expected["modes"]):
-        assert x.to_dict() == summary
+        assert_close(x.to_dict(), summary)
         rows = read_frf_csv(tmp_path / f"mode_{x.mode}" / "frf.csv")
         assert np.allclose(x.receptance_m_per_n, [float(r["receptance_m_per_n"]) for r in rows], rtol=1e-12)
     with pytest.raises(ValueError, match="several"):

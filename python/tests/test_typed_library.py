@@ -86,3 +86,23 @@ def test_ctrl_c_stops_a_long_frf_within_a_second():
     stopped = time.monotonic()
     assert sent, f"the call ended after {stopped - start:.2f} s, before the interrupt"
     assert stopped - sent[0] < 1.0
+
+
+def test_ctrl_c_stops_an_optimal_design_within_a_second():
+    # Uninterrupted, beta="optimal" takes over 20 s on the reference machine.
+    sent = interrupt_after(0.5)
+    with pytest.raises(KeyboardInterrupt):
+        nppf.design(beta="optimal")
+    stopped = time.monotonic()
+    assert sent, "the design ended before the interrupt"
+    assert stopped - sent[0] < 1.0
+
+
+def test_a_design_whose_range_holds_no_resonance_warns():
+    # Normalised Ω from 3 to 4: every response is largest at the lower end, still rising.
+    with pytest.warns(nppf.NppfWarning, match="lower end of the range"):
+        d = nppf.design(omega=(3.0, 4.0))
+    assert d.to_dict()["levels"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        nppf.design()
