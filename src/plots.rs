@@ -8,6 +8,7 @@ use anyhow::{bail, Context, Result};
 use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::frf::FrequencyResponse;
 use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
+use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci};
 
 /// A frequency-response figure being assembled: curves first, bifurcation markers (one
 /// legend entry per kind, whatever the number of curves) added by [`FrfPlot::finish`].
@@ -185,4 +186,93 @@ pub fn pretty(name: &str) -> String {
     name.chars()
         .map(|c| c.to_digit(10).map_or(c, |d| SUB[d as usize]))
         .collect()
+}
+
+/// Reduces a long record to at most `2 * buckets` points that keep its extremes: the
+/// smallest and largest value of each bucket of samples, in their order. A dense
+/// oscillation then draws as the band it fills.
+pub fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = x.len().min(y.len());
+    let size = n.div_ceil(buckets.max(1)).max(1);
+    if size <= 2 {
+        return (x[..n].to_vec(), y[..n].to_vec());
+    }
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for start in (0..n).step_by(size) {
+        let end = (start + size).min(n);
+        let (mut lo, mut hi) = (start, start);
+        for i in start..end {
+            if y[i] < y[lo] {
+                lo = i;
+            }
+            if y[i] > y[hi] {
+                hi = i;
+            }
+        }
+        for i in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            xs.push(x[i]);
+            ys.push(y[i]);
+        }
+    }
+    (xs, ys)
+}
+
+/// One line per curve of `points`, the first labelled `label`.
+pub fn add_curves(fig: &mut Figure, points: &[FoldPoint], colour: Rgb, dash: Dash, label: String) {
+    let mut curves: Vec<usize> = points.iter().map(|f| f.curve).collect();
+    curves.dedup();
+    for (i, curve) in curves.into_iter().enumerate() {
+        let (w, d): (Vec<f64>, Vec<f64>) = points
+            .iter()
+            .filter(|f| f.curve == curve)
+            .map(|f| (f.omega, f.parameter))
+            .unzip();
+        let mut line = Line::new(&w, &d).colour(colour).dash(dash);
+        if i == 0 {
+            line = line.label(label.clone());
+        }
+        fig.add(line);
+    }
+}
+
+/// The fold loci of `l` (solid) and its Neimark-Sacker loci (dashed), one line per
+/// curve, with the isola's births, merges and the cusps as markers, labelled with
+/// `suffix`.
+pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
+    add_curves(
+        fig,
+        &l.fold_locus,
+        colour,
+        Dash::Solid,
+        format!("fold loci{suffix}"),
+    );
+    add_curves(
+        fig,
+        &l.neimark_sacker_locus,
+        colour,
+        Dash::Dashed,
+        format!("Neimark-Sacker loci{suffix}"),
+    );
+    for (kind, marker, name) in [
+        (CriticalKind::IsolaBirth, Marker::Circle, "isola born"),
+        (CriticalKind::Split, Marker::TriangleUp, "isola splits off"),
+        (CriticalKind::Merge, Marker::Square, "isola merges"),
+        (CriticalKind::IsolaDeath, Marker::TriangleDown, "isola dies"),
+        (CriticalKind::Cusp, Marker::Cross, "cusp"),
+    ] {
+        let (w, d): (Vec<f64>, Vec<f64>) = l
+            .critical
+            .iter()
+            .filter(|c| c.kind == kind)
+            .map(|c| (c.point.omega, c.point.parameter))
+            .unzip();
+        if !w.is_empty() {
+            fig.add(
+                Markers::new(&w, &d, marker)
+                    .colour(colour)
+                    .size(6.0)
+                    .label(format!("{name}{suffix}")),
+            );
+        }
+    }
 }

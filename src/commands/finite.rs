@@ -7,7 +7,7 @@ use anyhow::Result;
 use nppf_api::json::refused;
 pub use nppf_api::json::{ensure_finite, json_text};
 
-use crate::figures::{check_table, write_table, Cell};
+use nppf_api::table::{check_table, write_table, Cell};
 
 /// A failed write to stdout, with the context that says so (a closed pipe stays a
 /// `BrokenPipe` in the chain, which `main` ends quietly).

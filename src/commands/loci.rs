@@ -6,8 +6,10 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use nppf_api::loci::{curves, Found, LociRequest, LociResult};
-use nppf_plot::{Dash, Figure, Line, Marker, Markers, Rgb, CYCLE};
-use nppf_ppf::loci::{CriticalKind, FoldPoint, Loci, Parameter};
+use nppf_plot::{Dash, Figure, CYCLE};
+
+use crate::plots::{add_curves, add_loci};
+use nppf_ppf::loci::Parameter;
 
 use super::finite::stdout_error;
 use super::num;
@@ -174,64 +176,4 @@ fn plot(result: &LociResult, path: &std::path::Path) -> Result<()> {
         }
     };
     crate::plots::save(&fig, path)
-}
-
-/// One line per curve of `points`, the first labelled `label`.
-fn add_curves(fig: &mut Figure, points: &[FoldPoint], colour: Rgb, dash: Dash, label: String) {
-    let mut curves: Vec<usize> = points.iter().map(|f| f.curve).collect();
-    curves.dedup();
-    for (i, curve) in curves.into_iter().enumerate() {
-        let (w, d): (Vec<f64>, Vec<f64>) = points
-            .iter()
-            .filter(|f| f.curve == curve)
-            .map(|f| (f.omega, f.parameter))
-            .unzip();
-        let mut line = Line::new(&w, &d).colour(colour).dash(dash);
-        if i == 0 {
-            line = line.label(label.clone());
-        }
-        fig.add(line);
-    }
-}
-
-/// The fold loci of `l` (solid) and its Neimark-Sacker loci (dashed), one line per
-/// curve, with the isola's births, merges and the cusps as markers, labelled with
-/// `suffix`.
-pub fn add_loci(fig: &mut Figure, l: &Loci, colour: Rgb, suffix: &str) {
-    add_curves(
-        fig,
-        &l.fold_locus,
-        colour,
-        Dash::Solid,
-        format!("fold loci{suffix}"),
-    );
-    add_curves(
-        fig,
-        &l.neimark_sacker_locus,
-        colour,
-        Dash::Dashed,
-        format!("Neimark-Sacker loci{suffix}"),
-    );
-    for (kind, marker, name) in [
-        (CriticalKind::IsolaBirth, Marker::Circle, "isola born"),
-        (CriticalKind::Split, Marker::TriangleUp, "isola splits off"),
-        (CriticalKind::Merge, Marker::Square, "isola merges"),
-        (CriticalKind::IsolaDeath, Marker::TriangleDown, "isola dies"),
-        (CriticalKind::Cusp, Marker::Cross, "cusp"),
-    ] {
-        let (w, d): (Vec<f64>, Vec<f64>) = l
-            .critical
-            .iter()
-            .filter(|c| c.kind == kind)
-            .map(|c| (c.point.omega, c.point.parameter))
-            .unzip();
-        if !w.is_empty() {
-            fig.add(
-                Markers::new(&w, &d, marker)
-                    .colour(colour)
-                    .size(6.0)
-                    .label(format!("{name}{suffix}")),
-            );
-        }
-    }
 }

@@ -225,36 +225,8 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
     })
 }
 
-pub(crate) use nppf_testbed::{fine_grid, local_maxima};
-
-/// Reduces a long record to at most `2 * buckets` points that keep its extremes: the
-/// smallest and largest value of each bucket of samples, in their order. A dense
-/// oscillation then draws as the band it fills.
-pub(crate) fn min_max(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = x.len().min(y.len());
-    let size = n.div_ceil(buckets.max(1)).max(1);
-    if size <= 2 {
-        return (x[..n].to_vec(), y[..n].to_vec());
-    }
-    let (mut xs, mut ys) = (Vec::new(), Vec::new());
-    for start in (0..n).step_by(size) {
-        let end = (start + size).min(n);
-        let (mut lo, mut hi) = (start, start);
-        for i in start..end {
-            if y[i] < y[lo] {
-                lo = i;
-            }
-            if y[i] > y[hi] {
-                hi = i;
-            }
-        }
-        for i in if lo <= hi { [lo, hi] } else { [hi, lo] } {
-            xs.push(x[i]);
-            ys.push(y[i]);
-        }
-    }
-    (xs, ys)
-}
+use crate::plots::min_max;
+use nppf_testbed::fine_grid;
 
 /// Runs `nppf testbed sweep`.
 fn sweep(a: &SweepArgs) -> Result<()> {

@@ -7,15 +7,15 @@ use anyhow::Result;
 use nppf_engine::frf::FrfOptions;
 use nppf_plot::{Dash, Figure, Line, Marker, Markers, Scale, CYCLE};
 
-use crate::commands::loci::add_loci;
+use crate::plots::add_loci;
 use nppf_ppf::loci::{equal_peak_bandwidth, loci, CriticalKind, Parameter};
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::forcing::{optimal_beta_search, worst_response, Objective};
 use nppf_ppf::tuning::nppf::{beta_opt_exact, beta_opt_series};
 
 use super::{options, paper_params, Output, Section};
-use crate::commands::num;
 use nppf_api::row;
+use nppf_api::text::num;
 
 const RANGE: [f64; 2] = [0.6, 2.4];
 

@@ -11,8 +11,8 @@ use nppf_testbed::{BedConfig, ControllerKind, Peak, TestBed, Tuning};
 use rayon::prelude::*;
 
 use super::{Output, Section};
-use crate::commands::testbed::{fine_grid, local_maxima};
 use nppf_api::row;
+use nppf_testbed::{fine_grid, local_maxima};
 
 /// RMS of the sensor noise of every test-bed figure (m). Ideal sensor readings leave the
 /// 27 mN sweep of Figure 13 on the unstable periodic branch well past the Neimark-Sacker

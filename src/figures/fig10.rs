@@ -13,7 +13,7 @@ use nppf_testbed::{ControllerKind, Tuning};
 
 use super::fig08::{bed, in_parallel, legend_entry, peaks_text, ratio_text, SENSOR_NOISE};
 use super::{paper_params, solve, Cell, Output, Section};
-use crate::commands::testbed::min_max;
+use crate::plots::min_max;
 use nppf_api::row;
 
 /// Points per plotted sweep: the smallest and largest sample of each of this many buckets

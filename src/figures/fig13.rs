@@ -13,7 +13,7 @@ use super::fig10::{
     by_level, envelope_panel, equal_peaks, history_panel, level_label, settings, sweeps,
 };
 use super::{Output, Section};
-use crate::commands::testbed::min_max;
+use crate::plots::min_max;
 use nppf_api::row;
 
 /// The sweep levels of panels (a) and (b) (N).

@@ -35,7 +35,7 @@ use nppf_ppf::model::Normalised;
 use nppf_ppf::system::{normalised_system, Control};
 use nppf_ppf::tuning::{lppf, nppf};
 
-use crate::commands::write_file;
+use crate::output::atomic_write as write_file;
 
 /// One section of `report.md`.
 pub struct Section {
