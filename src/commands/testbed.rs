@@ -25,7 +25,9 @@ use serde_json::Value;
 
 use super::{distinct_outputs, num, write_file};
 use crate::output::outln;
+use crate::plots::min_max;
 use crate::progress::Bars;
+use nppf_testbed::fine_grid;
 
 pub use nppf_api::testbed::{beam_plant, BEAM_MODES};
 
@@ -224,9 +226,6 @@ fn white_noise(a: &WhiteNoiseArgs) -> Result<()> {
         ]
     })
 }
-
-use crate::plots::min_max;
-use nppf_testbed::fine_grid;
 
 /// Runs `nppf testbed sweep`.
 fn sweep(a: &SweepArgs) -> Result<()> {
