@@ -24,6 +24,10 @@ from ._results import Optimum as Optimum
 from ._results import Simulation as Simulation
 from ._results import TestbedRun as TestbedRun
 from ._system import System as System
+from ._native import InputError as InputError
+from ._native import ComputationError as ComputationError
+
+class NppfWarning(UserWarning): ...
 
 __version__: str
 

@@ -1,30 +1,22 @@
-"""The compiled binding (pyo3): each function takes a command's flags as a list of
-strings, parses them with the CLI's parser, runs the library with the GIL released and
-returns the `--json` object as text with numpy arrays beside it."""
+"""The compiled binding (pyo3) over the typed library `nppf_api`: each function takes the
+command's request fields as keyword arguments, runs the library on a worker thread with
+the GIL released (Ctrl-C stops it), and returns the `--json` object as Python objects,
+numpy arrays beside it, and the call's warnings."""
 
-from typing import List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
-Series = List[Tuple[str, npt.NDArray[np.float64]]]
+class InputError(ValueError):
+    key: str
 
-def tune(argv: List[str]) -> str: ...
-def frf(argv: List[str], system: Optional[str] = None) -> Tuple[str, List[npt.NDArray[np.float64]]]: ...
-def simulate(argv: List[str], system: Optional[str] = None) -> Tuple[str, Series]: ...
-def design(
-    argv: List[str],
-) -> Tuple[
-    str,
-    List[str],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.uint64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.bool_],
-]: ...
+class ComputationError(RuntimeError): ...
+
+Series = List[Tuple[str, npt.NDArray[np.float64]]]
+Warnings = List[str]
 Columns = Tuple[
     List[str],
     npt.NDArray[np.float64],
@@ -34,10 +26,19 @@ Columns = Tuple[
     npt.NDArray[np.bool_],
 ]
 
-def design_structure(argv: List[str]) -> Tuple[str, List[Tuple[Columns, Columns]]]: ...
+def tune(**kwargs: Any) -> Tuple[Dict[str, Any], Warnings]: ...
+def frf(
+    system: Any = None, **kwargs: Any
+) -> Tuple[Dict[str, Any], List[npt.NDArray[np.float64]], Warnings]: ...
+def simulate(system: Any = None, **kwargs: Any) -> Tuple[Any, Series, Warnings]: ...
+def design(
+    **kwargs: Any,
+) -> Tuple[Dict[str, Any], Union[Columns, List[Tuple[Columns, Columns]]], Warnings]: ...
 def modes(
-    argv: List[str],
-) -> Tuple[str, npt.NDArray[np.float64], List[str], npt.NDArray[np.float64]]: ...
-def optimize(argv: List[str]) -> str: ...
-def loci(argv: List[str]) -> str: ...
-def testbed(argv: List[str]) -> Tuple[str, Series]: ...
+    **kwargs: Any,
+) -> Tuple[
+    Dict[str, Any], npt.NDArray[np.float64], List[str], npt.NDArray[np.float64], Warnings
+]: ...
+def optimize(**kwargs: Any) -> Tuple[Dict[str, Any], Warnings]: ...
+def loci(**kwargs: Any) -> Tuple[Dict[str, Any], Warnings]: ...
+def testbed(**kwargs: Any) -> Tuple[Dict[str, Any], Series, Warnings]: ...

@@ -113,7 +113,7 @@ pub enum IsolaSearch {
 }
 
 /// Probe frequencies of the isola searches.
-const ISOLA_PROBES: usize = 60;
+pub const ISOLA_PROBES: usize = 60;
 
 /// The main branch from the start of the range (with a spinner on stderr), then, with
 /// `isolas`, the detached branches (isolas and branches leaving the range) found by that
