@@ -68,17 +68,9 @@ impl LociController {
     }
 }
 
-/// How the NPPF's β is chosen (`loci` always uses μ = 1 and α_opt of eq. 11 and 14).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum LociBetaRule {
-    /// Eq. (37) as printed: β = 2g − 9/16 g².
-    Series,
-    /// The root of the equal-peak condition (36) at first order in δ, for μ = 1, α_opt
-    /// and an undamped primary (whatever --zeta is; 2g for g < 1e-5).
-    Exact,
-}
+/// How the NPPF's β is chosen (`loci` always uses μ = 1 and α_opt of eq. 11 and 14): the
+/// PPF parameters' rule (one definition for every command).
+pub use crate::params::BetaRule as LociBetaRule;
 
 /// The parameter continued with Ω.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]

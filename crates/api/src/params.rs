@@ -42,8 +42,8 @@ pub enum BetaRule {
     /// Eq. (37) as printed: β = 2g − 9/16 g².
     Series,
     /// The root of the equal-peak condition (36) at first order in δ, always solved for
-    /// μ = 1, α = α_opt (eq. 11, 14) and an undamped primary, whatever --mu, --alpha and
-    /// --zeta are (2g for g < 1e-5).
+    /// μ = 1, α = α_opt (eq. 11, 14) and an undamped primary, whatever the system's own μ,
+    /// α and damping are (2g for g < 1e-5).
     Exact,
 }
 

@@ -31,26 +31,9 @@ use crate::check::refuse_ignored;
 use crate::progress::{Progress, Stage};
 use crate::text::num;
 
-/// The compensator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum Controller {
-    Lppf,
-    Nppf,
-    None,
-}
-
-/// Which beta_opt the NPPF's kappa comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum BetaRule {
-    /// Eq. (37) as printed (Table 1).
-    Series,
-    /// The root of eq. (36).
-    Exact,
-}
+/// The compensator and which β_opt the NPPF's κ comes from: the PPF parameters' enums
+/// (one definition for every command).
+pub use crate::params::{BetaRule, ControllerArg as Controller};
 
 /// The structure under the actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
