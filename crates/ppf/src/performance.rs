@@ -122,9 +122,11 @@ impl Extremum {
     }
 }
 
-/// A detached branch: an isola, or a branch that leaves the range at its ends.
+/// A detached branch of a prediction: an isola, or a branch that leaves the range at its
+/// ends, with its extent and largest stable response (the engine's raw branch is
+/// `nppf_engine::isola::Detached`).
 #[derive(Debug, Clone)]
-pub struct Detached {
+pub struct DetachedBranch {
     pub response: FrequencyResponse,
     /// Its extent in Ω.
     pub omega_range: [f64; 2],
@@ -150,7 +152,7 @@ pub struct Prediction {
     /// `from_rest` is at an end of the range: the resonance lies beyond it.
     pub at_range_end: bool,
     /// Every detached branch found.
-    pub detached: Vec<Detached>,
+    pub detached: Vec<DetachedBranch>,
     /// The largest response over the main branch and the stable parts of `detached`.
     pub worst: Extremum,
 }
@@ -286,7 +288,7 @@ pub fn predict_one(
             omegas.clone().fold(f64::INFINITY, f64::min),
             omegas.fold(f64::NEG_INFINITY, f64::max),
         ];
-        found.push(Detached {
+        found.push(DetachedBranch {
             response,
             omega_range,
             max_stable,

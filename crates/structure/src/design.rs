@@ -35,9 +35,9 @@ use nppf_engine::system::MechanicalSystem;
 use nppf_ppf::model::{ControllerGain, Excitation, Normalised, Plant, Setup};
 use nppf_ppf::one_term::{all_solutions, to_coefficients};
 use nppf_ppf::performance::{
-    equal_peaks, predict, reduction_db, BetaRule, Detached, Extremum, LevelSummary, LppfSummary,
-    MinimaxSummary, NppfSummary, Performance, PointSummary, Prediction, PredictionOptions,
-    ResponseSummary, Summary,
+    equal_peaks, predict, reduction_db, BetaRule, DetachedBranch, Extremum, LevelSummary,
+    LppfSummary, MinimaxSummary, NppfSummary, Performance, PointSummary, Prediction,
+    PredictionOptions, ResponseSummary, Summary,
 };
 use nppf_ppf::system::Control;
 use nppf_ppf::tuning::design::Design;
@@ -340,7 +340,7 @@ fn predict_on_structure(
             omegas.iter().copied().fold(f64::INFINITY, f64::min),
             omegas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         ];
-        found.push(Detached {
+        found.push(DetachedBranch {
             response,
             omega_range,
             max_stable,
