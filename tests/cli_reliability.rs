@@ -85,6 +85,9 @@ fn a_closed_stdout_ends_the_run_quietly() {
         &["tune"],
         &["--help"],
         &["simulate", "--omega", "1.0"],
+        // A CSV far larger than the pipe's buffer, so that the write itself fails: the
+        // csv writer's error keeps its BrokenPipe kind.
+        &["frf", "--omega", "0.6:2.4", "--max-step", "0.005"],
     ] {
         let (code, err) = closed_after(args, 10);
         assert_eq!(code, Some(0), "{args:?}: {err}");

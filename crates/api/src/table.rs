@@ -104,6 +104,14 @@ pub fn write_table(
     header: &[&str],
     rows: &[Vec<Cell>],
 ) -> std::io::Result<()> {
+    write_records(w, header, rows).map_err(io_error)
+}
+
+fn write_records(
+    w: &mut dyn std::io::Write,
+    header: &[&str],
+    rows: &[Vec<Cell>],
+) -> csv::Result<()> {
     // Non-numeric fields quoted: every label (and an empty field, read as missing).
     let mut out = csv::WriterBuilder::new()
         .quote_style(csv::QuoteStyle::NonNumeric)
@@ -120,7 +128,18 @@ pub fn write_table(
         }
         out.write_record(None::<&[u8]>)?;
     }
-    out.flush()
+    out.flush()?;
+    Ok(())
+}
+
+/// A `csv` error as an I/O error of the kind it holds (so that a closed pipe stays a
+/// `BrokenPipe`, which the CLI ends quietly), else of kind `Other`.
+fn io_error(e: csv::Error) -> std::io::Error {
+    let kind = match e.kind() {
+        csv::ErrorKind::Io(io) => io.kind(),
+        _ => std::io::ErrorKind::Other,
+    };
+    std::io::Error::new(kind, e)
 }
 
 /// A finite number in the shortest form that reads back exactly: plain between 1e-4 and
