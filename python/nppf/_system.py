@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 import os
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
 
@@ -59,7 +60,16 @@ def _spring(kind: str, i: int, s: Mapping[str, Any], keys: Iterable[str]) -> Dic
     unknown = set(s) - set(keys)
     if unknown:
         raise ValueError(f"{kind}[{i}]: unknown key(s) {', '.join(sorted(unknown))}")
-    return dict(s)
+    out = dict(s)
+    for key in ("dof", "to", "exponent"):
+        v = out.get(key)
+        if v is None:
+            continue
+        # A whole number only: 0.7 is not DOF 0, 2.5 not exponent 2, True not 1.
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Integral, numbers.Real)) or v != int(v):
+            raise ValueError(f"{kind}[{i}].{key}: expected a whole number, got {v!r}")
+        out[key] = int(v)
+    return out
 
 
 class System:
@@ -95,6 +105,10 @@ class System:
             _spring("polynomial", i, s, ("dof", "to", "k", "exponent"))
             for i, s in enumerate(polynomial)
         ]
+        if not isinstance(allow_non_symmetric, (bool, np.bool_)):
+            raise ValueError(
+                f"allow_non_symmetric: expected True or False, got {allow_non_symmetric!r}"
+            )
         self.allow_non_symmetric = bool(allow_non_symmetric)
 
     @property

@@ -2,6 +2,7 @@
 errors that name the key, warnings through `warnings`, and Ctrl-C stopping a call."""
 
 import _thread
+import re
 import threading
 import time
 import warnings
@@ -106,3 +107,20 @@ def test_a_design_whose_range_holds_no_resonance_warns():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         nppf.design()
+
+
+def test_a_system_refuses_what_it_would_silently_round():
+    m = [[1.0, 0.0], [0.0, 1.0]]
+    for spring, key in (
+        ({"dof": 0.7, "k": 0.5}, "cubic[0].dof"),
+        ({"dof": 0, "to": True, "k": 0.5}, "cubic[0].to"),
+        ({"dof": 0, "k": 0.5, "exponent": 2.5}, "polynomial[0].exponent"),
+    ):
+        kind = "polynomial" if "exponent" in spring else "cubic"
+        with pytest.raises(ValueError, match="^" + re.escape(key) + ": expected a whole number"):
+            nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], **{kind: [spring]})
+    with pytest.raises(ValueError, match="^allow_non_symmetric: expected True or False"):
+        nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], allow_non_symmetric="no")
+    # Whole floats are whole numbers.
+    s = nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], cubic=[{"dof": 1.0, "k": 0.5}])
+    assert s.cubic[0]["dof"] == 1
