@@ -188,3 +188,37 @@ fn bad_config_files_are_one_line_errors() {
     }
     fails_with(&["tune", "--config", "/nonexistent/nppf.toml"], "nppf.toml");
 }
+
+/// A negative count is refused as a value of its flag (it used to read as an unknown
+/// argument `-1`), exit 2 (issue 22).
+#[test]
+fn a_negative_count_is_refused_naming_its_flag() {
+    for (args, flag) in [
+        (&["frf", "--harmonics", "-1"][..], "--harmonics"),
+        (&["frf", "--output-dof", "-1"], "--output-dof"),
+        (
+            &["simulate", "--omega", "1", "--periods", "-3"],
+            "--periods",
+        ),
+        (&["optimize", "--deltas", "-2"], "--deltas"),
+        (&["loci", "--grid-points", "-1"], "--grid-points"),
+        (
+            &[
+                "design",
+                "--structure",
+                "builtin:testbed-beam",
+                "--mode",
+                "-1",
+            ],
+            "--mode",
+        ),
+    ] {
+        let out = nppf(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(flag) && !err.contains("unexpected argument"),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -80,7 +80,12 @@ pub struct DesignRequest {
     /// mode, tuned in turn with the ones before in place, each checked with all).
     #[cfg_attr(
         feature = "clap",
-        arg(long, value_name = "R[,R...]", requires = "structure")
+        arg(
+            long,
+            value_name = "R[,R...]",
+            requires = "structure",
+            allow_hyphen_values = true
+        )
     )]
     pub mode: Option<String>,
 }

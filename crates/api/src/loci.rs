@@ -128,7 +128,7 @@ pub struct LociRequest {
     pub grid: Option<String>,
     /// Number of evenly spaced grid values, 2 to 400 (each costs about 0.15 s; over the
     /// default range before it is widened) [default: 20].
-    #[cfg_attr(feature = "clap", arg(long))]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub grid_points: Option<usize>,
     /// Rule for the NPPF's β: eq. (37) or the root of eq. (36) [default: series]; refused
     /// with the LPPF and with `--parameter beta`.

@@ -70,13 +70,19 @@ pub struct SimulateRequest {
     #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub rate: Option<f64>,
     /// Forcing periods recorded at each steady state.
-    #[cfg_attr(feature = "clap", arg(long, default_value_t = 64))]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, allow_negative_numbers = true, default_value_t = 64)
+    )]
     pub periods: usize,
     /// Largest number of transient periods before recording.
-    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1000))]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, allow_negative_numbers = true, default_value_t = 1000)
+    )]
     pub max_transient: usize,
     /// DOF whose response is reported (default 0: y1).
-    #[cfg_attr(feature = "clap", arg(long))]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub output_dof: Option<usize>,
 }
 

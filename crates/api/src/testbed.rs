@@ -195,7 +195,10 @@ pub struct WhiteNoiseRequest {
     )]
     pub segment: Option<f64>,
     /// Seed of the noise.
-    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1))]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, allow_negative_numbers = true, default_value_t = 1)
+    )]
     pub seed: u64,
     /// Keep the cubic branches (spring and NPPF cubic) on.
     #[cfg_attr(feature = "clap", arg(long))]

@@ -42,7 +42,7 @@ pub struct FrfRequest {
     #[serde(skip)]
     pub system: Option<SystemSource>,
     /// Number of harmonics H, 1 to 64 (default 5, or the file's analysis.harmonics).
-    #[cfg_attr(feature = "clap", arg(long))]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub harmonics: Option<usize>,
     /// Frequency range MIN:MAX (default 0.6:1.5, or the file's analysis.omega).
     #[cfg_attr(
@@ -52,7 +52,7 @@ pub struct FrfRequest {
     #[serde(deserialize_with = "crate::params::range_text")]
     pub omega: Option<String>,
     /// DOF whose amplitude is the response (default 0: y1).
-    #[cfg_attr(feature = "clap", arg(long))]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub output_dof: Option<usize>,
     /// Largest continuation step (scaled arclength), from 1e-7 (the smallest step) to 1.
     #[cfg_attr(feature = "clap", arg(long, default_value_t = 0.1))]

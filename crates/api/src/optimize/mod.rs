@@ -70,7 +70,10 @@ pub struct OptimizeRequest {
     #[serde(deserialize_with = "omega_text")]
     pub omega: String,
     /// Harmonics of the balance, 1 to 16.
-    #[cfg_attr(feature = "clap", arg(long, default_value_t = 5))]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, allow_negative_numbers = true, default_value_t = 5)
+    )]
     pub harmonics: usize,
     /// Also the one β best over δ in A:B, 0 <= A < B <= 1 (`--deltas` values).
     #[cfg_attr(feature = "clap", arg(long, value_name = "A:B"))]
@@ -78,7 +81,7 @@ pub struct OptimizeRequest {
     pub delta_range: Option<String>,
     /// Number of δ values in `--delta-range`, 2 to 100 (default 5; each costs about 5 s);
     /// only with `--delta-range`.
-    #[cfg_attr(feature = "clap", arg(long))]
+    #[cfg_attr(feature = "clap", arg(long, allow_negative_numbers = true))]
     pub deltas: Option<usize>,
 }
 
