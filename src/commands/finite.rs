@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use anyhow::Result;
+pub use nppf_api::json::json_text;
 use nppf_api::json::refused;
-pub use nppf_api::json::{ensure_finite, json_text};
 
 use nppf_api::table::{check_table, write_table, Cell};
 

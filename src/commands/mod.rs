@@ -8,10 +8,6 @@ pub mod modes;
 pub mod optimize;
 pub mod reproduce;
 pub mod simulate;
-pub mod system_args {
-    //! The PPF system's flags and system files: [`nppf_api::params`].
-    pub use nppf_api::params::*;
-}
 pub mod testbed;
 pub mod tune;
 
@@ -20,15 +16,6 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Result;
-
-/// What a command hands a library caller (the Python package) instead of printing: the
-/// object its `--json` prints, and named series (time histories, signals) that the JSON
-/// leaves out.
-#[derive(Debug, Default, Clone)]
-pub struct Report {
-    pub json: serde_json::Value,
-    pub series: Vec<(String, Vec<f64>)>,
-}
 
 #[cfg(test)]
 mod tests {
@@ -64,8 +51,6 @@ pub fn distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
     }
     Ok(())
 }
-
-pub use nppf_api::check::{refuse_ignored, warn_isola_resolution};
 
 /// Passes a library result's warnings on to the CLI's collector (`main` prints each on
 /// stderr as `warning: ...`).
