@@ -526,13 +526,7 @@ mod tests {
     #[cfg(feature = "clap")]
     #[test]
     fn the_default_is_what_clap_parses_from_no_flags() {
-        use clap::Parser;
-        #[derive(clap::Parser)]
-        struct Cli {
-            #[command(flatten)]
-            request: DesignRequest,
-        }
-        let parsed = Cli::try_parse_from(["nppf"]).unwrap().request;
+        let parsed: DesignRequest = crate::clap_parse::request(&[]).unwrap();
         assert_eq!(
             format!("{parsed:?}"),
             format!("{:?}", DesignRequest::default())

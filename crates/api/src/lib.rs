@@ -44,6 +44,23 @@ pub mod tune;
 pub mod warnings;
 
 pub use error::{Error, Result};
+
+/// The tests' way to parse a request as the CLI does.
+#[cfg(all(test, feature = "clap"))]
+pub(crate) mod clap_parse {
+    #[derive(clap::Parser)]
+    struct Cli<T: clap::Args> {
+        #[command(flatten)]
+        request: T,
+    }
+
+    /// The request clap parses from `flags` (after the program's name).
+    pub fn request<T: clap::Args>(flags: &[&str]) -> Result<T, clap::Error> {
+        use clap::Parser;
+        Cli::<T>::try_parse_from(std::iter::once("nppf").chain(flags.iter().copied()))
+            .map(|c| c.request)
+    }
+}
 pub use progress::{Interrupt, Progress, Silent, Update};
 
 #[cfg(doctest)]

@@ -665,17 +665,10 @@ impl SystemLoci {
 #[cfg(all(test, feature = "clap"))]
 mod clap_tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        request: LociRequest,
-    }
 
     #[test]
     fn the_default_is_what_the_cli_parses_without_flags() {
-        let parsed = Cli::try_parse_from(["nppf"]).unwrap().request;
+        let parsed: LociRequest = crate::clap_parse::request(&[]).unwrap();
         assert_eq!(
             format!("{parsed:?}"),
             format!("{:?}", LociRequest::default())

@@ -162,19 +162,12 @@ mod tests {
     #[cfg(feature = "clap")]
     #[test]
     fn the_default_is_what_clap_parses_but_the_required_file() {
-        use clap::Parser;
-        #[derive(clap::Parser)]
-        struct Cli {
-            #[command(flatten)]
-            request: ModesRequest,
-        }
+        use crate::clap_parse::request;
         assert!(
-            Cli::try_parse_from(["nppf"]).is_err(),
+            request::<ModesRequest>(&[]).is_err(),
             "--structure is required"
         );
-        let mut parsed = Cli::try_parse_from(["nppf", "--structure", "beam.toml"])
-            .unwrap()
-            .request;
+        let mut parsed: ModesRequest = request(&["--structure", "beam.toml"]).unwrap();
         assert_eq!(parsed.structure, PathBuf::from("beam.toml"));
         parsed.structure = PathBuf::new();
         assert_eq!(

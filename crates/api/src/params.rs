@@ -505,18 +505,9 @@ impl SystemChoice {
 #[cfg(all(test, feature = "clap"))]
 mod tests {
     use super::*;
-    use clap::Parser;
-
-    #[cfg_attr(feature = "clap", derive(clap::Parser))]
-    struct Cli {
-        #[cfg_attr(feature = "clap", command(flatten))]
-        ppf: PpfArgs,
-    }
 
     fn args(flags: &[&str]) -> PpfArgs {
-        Cli::try_parse_from(std::iter::once("nppf").chain(flags.iter().copied()))
-            .unwrap_or_else(|e| panic!("{flags:?}: {e}"))
-            .ppf
+        crate::clap_parse::request(flags).unwrap_or_else(|e| panic!("{flags:?}: {e}"))
     }
 
     fn error(flags: &[&str]) -> String {
@@ -559,8 +550,11 @@ mod tests {
         }
         // --beta fixes beta: a ratio or a rule beside it is a usage error.
         for other in [["--beta-ratio", "2"], ["--beta-rule", "exact"]] {
-            let flags = ["nppf", "--beta", "0.3", other[0], other[1]];
-            assert!(Cli::try_parse_from(flags).is_err(), "{flags:?}");
+            let flags = ["--beta", "0.3", other[0], other[1]];
+            assert!(
+                crate::clap_parse::request::<PpfArgs>(&flags).is_err(),
+                "{flags:?}"
+            );
         }
     }
 

@@ -625,26 +625,18 @@ impl SimulateResult {
 #[cfg(all(test, feature = "clap"))]
 mod clap_tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        request: SimulateRequest,
-    }
+    use crate::clap_parse::request;
 
     #[test]
     fn the_default_is_what_the_cli_parses_without_flags() {
         // --omega is required on the command line; the default has none.
-        let parsed = Cli::try_parse_from(["nppf", "--omega", "1.2"])
-            .unwrap()
-            .request;
+        let parsed: SimulateRequest = request(&["--omega", "1.2"]).unwrap();
         let default = SimulateRequest {
             omega: Some("1.2".into()),
             ..SimulateRequest::default()
         };
         assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
-        assert!(Cli::try_parse_from(["nppf"]).is_err());
+        assert!(request::<SimulateRequest>(&[]).is_err());
     }
 }
 

@@ -1012,46 +1012,30 @@ impl TestbedResult {
 #[cfg(all(test, feature = "clap"))]
 mod clap_tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(clap::Parser)]
-    enum Cli {
-        WhiteNoise(WhiteNoiseRequest),
-        Sweep(SweepRequest),
-        Sine(SineRequest),
-    }
+    use crate::clap_parse::request;
 
     #[test]
     fn the_defaults_are_what_the_cli_parses_without_flags() {
-        let parse = |args: &[&str]| {
-            Cli::try_parse_from(std::iter::once("nppf").chain(args.iter().copied())).unwrap()
-        };
-        let Cli::WhiteNoise(w) = parse(&["white-noise"]) else {
-            panic!()
-        };
+        let w: WhiteNoiseRequest = request(&[]).unwrap();
         assert_eq!(
             format!("{w:?}"),
             format!("{:?}", WhiteNoiseRequest::default())
         );
         // --force (and the sine's --frequency) are required on the command line.
-        let Cli::Sweep(s) = parse(&["sweep", "--force", "0.01"]) else {
-            panic!()
-        };
+        let s: SweepRequest = request(&["--force", "0.01"]).unwrap();
         let want = SweepRequest {
             force: Some(0.01),
             ..SweepRequest::default()
         };
         assert_eq!(format!("{s:?}"), format!("{want:?}"));
-        let Cli::Sine(s) = parse(&["sine", "--force", "0.01", "--frequency", "8"]) else {
-            panic!()
-        };
+        let s: SineRequest = request(&["--force", "0.01", "--frequency", "8"]).unwrap();
         let want = SineRequest {
             force: Some(0.01),
             frequency: Some(8.0),
             ..SineRequest::default()
         };
         assert_eq!(format!("{s:?}"), format!("{want:?}"));
-        assert!(Cli::try_parse_from(["nppf", "sweep"]).is_err());
+        assert!(request::<SweepRequest>(&[]).is_err());
     }
 }
 

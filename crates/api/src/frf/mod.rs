@@ -288,13 +288,7 @@ mod tests {
     #[cfg(feature = "clap")]
     #[test]
     fn the_default_request_is_the_clis() {
-        use clap::Parser;
-        #[derive(clap::Parser)]
-        struct Cli {
-            #[command(flatten)]
-            request: FrfRequest,
-        }
-        let parsed = Cli::parse_from(["nppf"]).request;
+        let parsed: FrfRequest = crate::clap_parse::request(&[]).unwrap();
         assert_eq!(
             format!("{parsed:?}"),
             format!("{:?}", FrfRequest::default())

@@ -83,13 +83,7 @@ fn refusals_name_the_flag() {
 #[cfg(feature = "clap")]
 #[test]
 fn the_default_is_what_clap_parses_from_no_flags() {
-    use clap::Parser;
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        request: OptimizeRequest,
-    }
-    let parsed = Cli::try_parse_from(["nppf"]).unwrap().request;
+    let parsed: OptimizeRequest = crate::clap_parse::request(&[]).unwrap();
     assert_eq!(
         format!("{parsed:?}"),
         format!("{:?}", OptimizeRequest::default())
