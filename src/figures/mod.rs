@@ -27,7 +27,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions, Peak};
 use nppf_engine::hb::{max_abs, HbOptions};
 use nppf_plot::Figure;
@@ -203,16 +202,7 @@ pub fn branch_rows(
 
 /// Harmonic balance as the paper: 5 harmonics, continuation over `omega`, stability.
 pub fn options(omega: [f64; 2]) -> FrfOptions {
-    FrfOptions {
-        hb: HbOptions::default(),
-        continuation: ContinuationOptions {
-            omega_start: omega[0],
-            omega_end: omega[1],
-            ..Default::default()
-        },
-        skip_stability: false,
-        ..Default::default()
-    }
+    FrfOptions::over(HbOptions::default().harmonics, omega)
 }
 
 pub fn solve(p: &Normalised, control: Control, omega: [f64; 2]) -> Result<Response> {

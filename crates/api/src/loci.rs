@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
 use nppf_engine::bifurcation::BifurcationKind;
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
 use nppf_engine::hb::max_abs;
 use nppf_engine::hb::HbOptions;
@@ -339,16 +338,7 @@ fn ppf_loci(
         alpha: lppf::alpha_opt(g),
         zeta,
     };
-    let options = FrfOptions {
-        hb: HbOptions::default(),
-        continuation: ContinuationOptions {
-            omega_start: omega[0],
-            omega_end: omega[1],
-            ..Default::default()
-        },
-        skip_stability: false,
-        ..Default::default()
-    };
+    let options = FrfOptions::over(HbOptions::default().harmonics, omega);
     let name = parameter.name();
     let mut stage = Stage::spinner(progress, "loci");
     let l = nppf_ppf::loci::loci_until_gone(
@@ -481,19 +471,7 @@ fn system_loci(request: &LociRequest, path: &Path) -> Result<SystemLoci> {
     let (w0, w1) = (omega[0].min(omega[1]), omega[0].max(omega[1]));
     let h = loaded.analysis.harmonics.unwrap_or(5);
     let dof = loaded.analysis.output_dof.unwrap_or(0);
-    let options = FrfOptions {
-        hb: HbOptions {
-            harmonics: h,
-            time_samples: None,
-        },
-        continuation: ContinuationOptions {
-            omega_start: omega[0],
-            omega_end: omega[1],
-            ..Default::default()
-        },
-        skip_stability: false,
-        ..Default::default()
-    };
+    let options = FrfOptions::over(h, omega);
     let response = nppf_engine::frf::frequency_response(sys, &options, |_| {})?;
     let seeds: Vec<Seed> = response
         .bifurcations

@@ -21,6 +21,26 @@ pub struct FrfOptions {
     pub stability: StabilityMethod,
 }
 
+impl FrfOptions {
+    /// `harmonics` harmonics (the default time sampling), continued from `omega[0]` to
+    /// `omega[1]` with the default steps, with the stability of every point by the default
+    /// method.
+    pub fn over(harmonics: usize, omega: [f64; 2]) -> Self {
+        Self {
+            hb: HbOptions {
+                harmonics,
+                time_samples: None,
+            },
+            continuation: ContinuationOptions {
+                omega_start: omega[0],
+                omega_end: omega[1],
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+}
+
 /// A continued branch with its stability and bifurcations.
 #[derive(Debug, Clone)]
 pub struct FrequencyResponse {

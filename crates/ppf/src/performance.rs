@@ -16,9 +16,8 @@
 //! eq. (37), the root of eq. (36), the worst-case optimum at each level
 //! ([`optimal_beta_search`]) or one β best over all levels ([`robust_beta_search`]).
 
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions, Peak};
-use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
+use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::isola::DetachedKind;
 use std::sync::Mutex;
 
@@ -89,19 +88,7 @@ impl Default for PredictionOptions {
 
 impl PredictionOptions {
     fn frf(&self) -> FrfOptions {
-        FrfOptions {
-            hb: HbOptions {
-                harmonics: self.harmonics,
-                time_samples: None,
-            },
-            continuation: ContinuationOptions {
-                omega_start: self.omega[0],
-                omega_end: self.omega[1],
-                ..Default::default()
-            },
-            skip_stability: false,
-            ..Default::default()
-        }
+        FrfOptions::over(self.harmonics, self.omega)
     }
 }
 

@@ -26,9 +26,8 @@
 //!    `ω_f² / (bᵀ K⁻¹ b)`, below eq. (20)'s single-mode `ω_f² k_R`: the other modes'
 //!    static flexibility takes part of the margin).
 
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrfOptions};
-use nppf_engine::hb::{max_abs, HarmonicBalance, HbOptions};
+use nppf_engine::hb::{max_abs, HarmonicBalance};
 use nppf_engine::interrupt;
 use nppf_engine::isola::{detached_from, DetachedKind};
 use nppf_engine::system::MechanicalSystem;
@@ -200,17 +199,8 @@ fn y1(x: &[f64], harmonics: usize) -> f64 {
 
 fn frf_options(options: &PredictionOptions, omega: [f64; 2], skip_stability: bool) -> FrfOptions {
     FrfOptions {
-        hb: HbOptions {
-            harmonics: options.harmonics,
-            time_samples: None,
-        },
-        continuation: ContinuationOptions {
-            omega_start: omega[0],
-            omega_end: omega[1],
-            ..Default::default()
-        },
         skip_stability,
-        ..Default::default()
+        ..FrfOptions::over(options.harmonics, omega)
     }
 }
 

@@ -5,7 +5,6 @@
 use anyhow::{bail, Result};
 use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
-use nppf_engine::hb::HbOptions;
 use nppf_engine::stability::StabilityMethod;
 use nppf_engine::system::MechanicalSystem;
 use serde_json::{json, Value};
@@ -101,21 +100,10 @@ impl Problem {
                 num(max_step)
             );
         }
-        Ok(FrfOptions {
-            hb: HbOptions {
-                harmonics,
-                time_samples: None,
-            },
-            continuation: ContinuationOptions {
-                omega_start: omega[0],
-                omega_end: omega[1],
-                max_step,
-                initial_step: defaults.initial_step.min(max_step),
-                ..defaults
-            },
-            skip_stability: false,
-            ..Default::default()
-        })
+        let mut options = FrfOptions::over(harmonics, omega);
+        options.continuation.max_step = max_step;
+        options.continuation.initial_step = defaults.initial_step.min(max_step);
+        Ok(options)
     }
 }
 

@@ -3,9 +3,7 @@
 //! and (36); with `delta_range`, the one β best over a range of δ (beyond the paper).
 
 use anyhow::bail;
-use nppf_engine::continuation::ContinuationOptions;
 use nppf_engine::frf::FrfOptions;
-use nppf_engine::hb::HbOptions;
 use nppf_ppf::model::Normalised;
 use nppf_ppf::tuning::forcing::{
     optimal_beta_search, robust_beta_search, BetaOptimum, Largest, Objective,
@@ -242,17 +240,8 @@ fn compute(args: &OptimizeRequest, progress: &dyn Progress) -> anyhow::Result<Op
         }
     };
     let options = FrfOptions {
-        hb: HbOptions {
-            harmonics: args.harmonics,
-            time_samples: None,
-        },
-        continuation: ContinuationOptions {
-            omega_start: omega[0],
-            omega_end: omega[1],
-            ..Default::default()
-        },
         skip_stability: true,
-        ..Default::default()
+        ..FrfOptions::over(args.harmonics, omega)
     };
     let g = args.g;
     let p = Normalised {
