@@ -54,6 +54,11 @@ pub fn structure_error(e: nppf_structure::StructureError) -> anyhow::Error {
 /// the static flexibility `cᵀ K⁻¹ b`. Every number is checked finite.
 pub fn modes(request: &ModesRequest, progress: &dyn Progress) -> crate::Result<ModesResult> {
     let ((structure, summary), warnings) = crate::progress::run(progress, || {
+        let mut stage = crate::progress::Stage::spinner(progress, "modes");
+        stage.set_message(format!(
+            "{}: every mode, dense",
+            request.structure.display()
+        ));
         let structure = load_structure(&request.structure)?;
         let summary = structure.modes_summary();
         crate::json::json_text(&summary)?;

@@ -575,7 +575,7 @@ fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseM
             .with_context(|| format!("{name}: no in-memory matrix {file:?} was given")),
         toml::Value::String(file) => {
             let path = base.folder.join(file);
-            let text = std::fs::read_to_string(&path)
+            let text = nppf_engine::matrix_market::read_text(&path)
                 .with_context(|| format!("{name}: cannot read the Matrix Market file {file}"))?;
             let m = nppf_engine::matrix_market::parse(&text)
                 .and_then(|c| c.to_matrix())

@@ -1,22 +1,7 @@
 //! Numbers in messages and tables: about six significant digits ([`num`]), and long
 //! numbers in an engine's message shortened ([`short_numbers`]).
 
-/// A number with about six significant digits, in scientific notation when very large
-/// or small.
-pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-3..1e5).contains(&a) {
-        let digits = (5 - a.log10().floor().max(-3.0) as i32).max(0) as usize;
-        let s = format!("{x:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.5e}")
-    }
-}
+pub use nppf_engine::text::num;
 
 /// `text` with every number written out in more than 16 characters (`{}` of an `f64`
 /// prints 1e300 as 301 digits) replaced by [`num`]'s short form.
@@ -45,11 +30,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn six_significant_digits_and_short_messages() {
-        assert_eq!(num(1.0), "1");
-        assert_eq!(num(0.0123456789), "0.0123457");
-        assert_eq!(num(123456.7), "1.23457e5");
-        assert_eq!(num(-2.5e-7), "-2.50000e-7");
+    fn long_numbers_are_shortened() {
         let long = format!("got {} here", 1e300);
         assert_eq!(short_numbers(&long), "got 1.00000e300 here");
         assert_eq!(short_numbers("row 12 of 3.25"), "row 12 of 3.25");

@@ -23,6 +23,7 @@
 //! | [`deflation`] | every solution at one frequency by deflated Newton; isolas of general systems |
 //! | [`poly`] | real roots of real polynomials |
 //! | [`linalg`] | small dense helpers for allocation-free hot loops |
+//! | [`text`] | numbers in messages, to six significant digits |
 //! | [`interrupt`] | stopping a long computation from outside (a token polled by every loop) |
 
 pub mod bifurcation;
@@ -44,6 +45,7 @@ pub mod signal;
 pub mod sparse;
 pub mod stability;
 pub mod system;
+pub mod text;
 pub mod time;
 
 pub use error::EngineError;

@@ -12,6 +12,59 @@ use num_complex::Complex;
 
 use crate::EngineError;
 
+/// The generalised symmetric-definite eigenproblem `K φ = λ M φ` (`M` symmetric positive
+/// definite, `K` symmetric; their lower triangles read): the eigenvalues ascending and
+/// the eigenvectors as the columns of `Φ` in the same order, `Φᵀ M Φ = I`.
+///
+/// `M = L Lᵀ` (Cholesky), the standard problem `L⁻¹ K L⁻ᵀ v = λ v` (scaled to a unit
+/// largest entry) by faer's blocked tridiagonal reduction and divide and conquer, then
+/// `Φ = L⁻ᵀ V`; `O(N³)`, about ten times faster than `nalgebra`'s unblocked routines at
+/// `N = 2000`. Each eigenvalue is accurate to about `ε max|λ|` in absolute terms: the
+/// largest are the accurate ones (solve `M φ = μ K φ` for accurate lowest modes).
+/// Errors: [`EngineError::InvalidInput`] when `M`'s Cholesky factor fails (not positive
+/// definite), [`EngineError::Diverged`] when the eigen-iteration does not converge.
+pub fn symmetric_definite_eigen(
+    stiffness: &DMatrix<f64>,
+    mass: &DMatrix<f64>,
+) -> Result<(Vec<f64>, DMatrix<f64>), EngineError> {
+    use faer::linalg::triangular_solve::{
+        solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+    };
+    use faer::{Mat, Par, Side};
+    let n = mass.nrows();
+    assert!(
+        mass.is_square() && stiffness.shape() == (n, n),
+        "symmetric_definite_eigen: the matrices must be square and of one size"
+    );
+    let llt = Mat::from_fn(n, n, |i, j| mass[(i, j)])
+        .llt(Side::Lower)
+        .map_err(|_| {
+            EngineError::InvalidInput("not positive definite (its Cholesky factor failed)".into())
+        })?;
+    let l = llt.L();
+    // X = L⁻¹ K, then (L⁻¹ Xᵀ) = L⁻¹ K L⁻ᵀ.
+    let mut x = Mat::from_fn(n, n, |i, j| stiffness[(i, j)]);
+    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
+    let mut a = x.transpose().to_owned();
+    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq);
+    let mut scale = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            scale = scale.max(a[(i, j)].abs());
+        }
+    }
+    let scale = if scale > 0.0 { scale } else { 1.0 };
+    let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) / scale);
+    let eig = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| EngineError::Diverged(format!("symmetric eigenproblem: {e:?}")))?;
+    let s = eig.S().column_vector();
+    let mut phi = eig.U().to_owned();
+    solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
+    let values = (0..n).map(|i| s[i] * scale).collect();
+    Ok((values, DMatrix::from_fn(n, n, |i, j| phi[(i, j)])))
+}
+
 /// Francis QR iterations allowed per eigenvalue (or pair) before [`eigenvalues`] gives up;
 /// LAPACK's `dhseqr` allows 30, with exceptional shifts every 10.
 pub const QR_ITERATIONS_PER_EIGENVALUE: usize = 60;
@@ -460,6 +513,38 @@ impl LuWorkspace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fixed_free_chain_by_its_closed_form() {
+        // Masses m, springs k, fixed at one end: K = k tridiag(-1, 2, -1) with K[n-1][n-1] = k,
+        // λ_r = (4 k / m) sin²((2r - 1) π / (2 (2n + 1))), r = 1..n.
+        let (n, m, k) = (40, 2.0, 3.0);
+        let stiffness = DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 if i == n - 1 => k,
+            0 => 2.0 * k,
+            1 => -k,
+            _ => 0.0,
+        });
+        let mass = DMatrix::identity(n, n) * m;
+        let (values, phi) = symmetric_definite_eigen(&stiffness, &mass).unwrap();
+        for (r, l) in values.iter().enumerate() {
+            let angle = (2 * r + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64);
+            let exact = 4.0 * k / m * angle.sin().powi(2);
+            assert!(
+                (l - exact).abs() < 1e-13 * exact.max(1.0),
+                "{r}: {l} vs {exact}"
+            );
+        }
+        let residual = &stiffness * &phi - &mass * &phi * DMatrix::from_diagonal(&values.into());
+        assert!(residual.amax() < 1e-12);
+        let orthonormal = phi.transpose() * &mass * &phi - DMatrix::identity(n, n);
+        assert!(orthonormal.amax() < 1e-13);
+        let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(matches!(
+            symmetric_definite_eigen(&stiffness.view((0, 0), (2, 2)).into_owned(), &indefinite),
+            Err(EngineError::InvalidInput(m)) if m.starts_with("not positive definite")
+        ));
+    }
 
     #[test]
     fn solves_a_pivoting_system_to_residual_precision() {

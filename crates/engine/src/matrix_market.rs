@@ -27,6 +27,24 @@ pub struct Coordinate {
     pub entries: Vec<(usize, usize, f64)>,
 }
 
+/// Largest dimension a file may declare (`10^7`): the sparse matrix's column pointers
+/// alone take 8 bytes per row, so a size line must not make the reader allocate
+/// gigabytes for a file of one line.
+pub const MAX_DIM: usize = 10_000_000;
+
+/// Reads the text of a matrix file, which must be a regular file: a FIFO would block
+/// until some process writes to it, and a device (`/dev/zero`) would never end.
+pub fn read_text(path: &std::path::Path) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a folder, a FIFO or a device); a matrix is read from a file",
+        ));
+    }
+    std::fs::read_to_string(path)
+}
+
 fn err(line: usize, message: impl std::fmt::Display) -> EngineError {
     EngineError::InvalidInput(format!("line {line}: {message}"))
 }
@@ -115,7 +133,20 @@ pub fn parse(text: &str) -> Result<Coordinate, EngineError> {
             format!("a symmetric matrix must be square, got {rows} x {cols}"),
         ));
     }
-    let mut entries = Vec::with_capacity(count.min(1 << 24) * 2);
+    if rows.max(cols) > MAX_DIM {
+        return Err(err(
+            size_line,
+            format!("{rows} x {cols} is larger than the {MAX_DIM} rows a matrix file may have"),
+        ));
+    }
+    // Each entry takes a line of at least 6 bytes (`1 1 1\n`): no more room is reserved
+    // than the text can fill, whatever the size line declares.
+    let room = count.min(text.len() / 6 + 1);
+    let mut entries = Vec::with_capacity(if symmetry == Symmetry::Symmetric {
+        2 * room
+    } else {
+        room
+    });
     let (mut lower, mut upper) = (None, None);
     let mut read = 0usize;
     for (line, text) in data {
@@ -234,6 +265,21 @@ mod tests {
     }
 
     #[test]
+    fn a_declared_count_reserves_no_more_than_the_text_holds() {
+        let c = parse("%%MatrixMarket matrix coordinate real general\n3 3 4000000000\n1 1 1\n");
+        assert!(
+            matches!(c, Err(EngineError::InvalidInput(m)) if m.contains("declares 4000000000"))
+        );
+    }
+
+    #[test]
+    fn only_regular_files_are_read() {
+        let e = read_text(std::path::Path::new("/dev/null")).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput);
+        assert!(read_text(std::path::Path::new(".")).is_err());
+    }
+
+    #[test]
     fn round_trip_is_exact() {
         let m =
             SparseMatrix::from_triplets(3, &[(0, 0, 1.0 / 3.0), (2, 1, -7.25e-13), (1, 2, 1e300)])
@@ -265,6 +311,8 @@ mod tests {
         assert!(e(&format!("{h}2 2 1\n1 1\n")).contains("row column value"));
         let both = "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n2 1 1\n1 2 1\n";
         assert!(e(both).contains("below (line 3) and above (line 4)"));
+        assert!(e(&format!("{h}1000000000 1000000000 1\n1 1 1\n"))
+            .starts_with("line 2: 1000000000 x 1000000000 is larger than the 10000000 rows"));
         let rect = "%%MatrixMarket matrix coordinate real general\n2 3 0\n";
         assert!(parse(rect).unwrap().to_matrix().is_err());
     }

@@ -7,10 +7,10 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum PpfError {
     /// A parameter that is NaN or infinite.
-    #[error("{field}: must be a finite number, got {value}")]
+    #[error("{field}: must be a finite number, got {}", nppf_engine::text::num(*value))]
     NotFinite { field: String, value: f64 },
     /// A parameter outside its admissible range, e.g. a non-positive mass.
-    #[error("{field}: must be {requirement}, got {value}")]
+    #[error("{field}: must be {requirement}, got {}", nppf_engine::text::num(*value))]
     OutOfRange {
         field: String,
         requirement: String,

@@ -11,7 +11,7 @@
 
 use nppf_engine::nalgebra::DMatrix;
 
-use crate::error::{non_negative, positive, StructureError};
+use crate::error::{non_negative, within, StructureError};
 
 /// Largest number of elements accepted (the eigenproblems are dense).
 pub const MAX_ELEMENTS: usize = 1000;
@@ -36,8 +36,10 @@ pub struct Beam {
 }
 
 impl Beam {
-    /// A checked beam: every dimension and property finite and positive, `tip_mass >= 0`,
-    /// `1 <= elements <= MAX_ELEMENTS`. Errors name the key (`beam.length`, ...).
+    /// A checked beam: every dimension and property within a physical range (length
+    /// 1 µm to 10 km, width and thickness 1 nm to 100 m, Young's modulus 1 kPa to
+    /// 10 TPa, density 0.01 to 10^5 kg/m³), `0 <= tip_mass <= 10^6` times the beam's
+    /// mass, `1 <= elements <= MAX_ELEMENTS`. Errors name the key (`beam.length`, ...).
     pub fn new(
         length: f64,
         width: f64,
@@ -52,15 +54,19 @@ impl Beam {
                 "beam.elements: must be from 1 to {MAX_ELEMENTS}, got {elements}"
             )));
         }
-        Ok(Self {
-            length: positive("beam.length", length)?,
-            width: positive("beam.width", width)?,
-            thickness: positive("beam.thickness", thickness)?,
-            youngs_modulus: positive("beam.youngs_modulus", youngs_modulus)?,
-            density: positive("beam.density", density)?,
+        let beam = Self {
+            length: within("beam.length", length, 1e-6, 1e4, "m")?,
+            width: within("beam.width", width, 1e-9, 1e2, "m")?,
+            thickness: within("beam.thickness", thickness, 1e-9, 1e2, "m")?,
+            youngs_modulus: within("beam.youngs_modulus", youngs_modulus, 1e3, 1e13, "Pa")?,
+            density: within("beam.density", density, 1e-2, 1e5, "kg/m^3")?,
             elements,
             tip_mass: non_negative("beam.tip_mass", tip_mass)?,
-        })
+        };
+        // A heavier end mass leaves the beam's own modes below the rounding of its matrix.
+        let beam_mass = beam.rho_a() * beam.length;
+        within("beam.tip_mass", tip_mass, 0.0, 1e6 * beam_mass, "kg")?;
+        Ok(beam)
     }
 
     /// Bending stiffness `EI = E b h³ / 12` (N m²).

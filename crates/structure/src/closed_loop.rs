@@ -382,7 +382,18 @@ mod tests {
         let c = k.clone() * 0.01;
         let mut b = vec![0.0; 2];
         b[dof] = 1.0;
-        Structure::new(m, c, k, b.clone(), b, 10.0, Gain::G1(0.05), vec![0.1], None).unwrap()
+        Structure::new(
+            m,
+            c,
+            k,
+            b.clone(),
+            b,
+            10.0,
+            Some(Gain::G1(0.05)),
+            vec![0.1],
+            None,
+        )
+        .unwrap()
     }
 
     #[test]

@@ -398,7 +398,7 @@ pub fn design_structure_with(
         )));
     }
     let r = options.mode - 1;
-    if !(structure.modes.omega[0] > 1e-8 * structure.modes.omega[nm - 1]) {
+    if structure.modes.has_rigid_body_mode() {
         return Err(StructureError::invalid(
             "stiffness: the structure has a rigid-body mode (a singular stiffness): the design needs a supported structure",
         ));
@@ -477,8 +477,13 @@ pub fn design_structure_with(
     let m_r = k_r / (omega_tune * omega_tune);
     // The loop gain on mode R is g1 × ratio; that is what eq. (4) normalises.
     let (g1, g1_tuned) = match structure.gain {
-        Gain::G1(g1) => (g1, g1 * ratio),
-        Gain::G(g) => {
+        None => {
+            return Err(StructureError::invalid(
+                "controller: missing; a design needs [controller] with g1 or g",
+            ))
+        }
+        Some(Gain::G1(g1)) => (g1, g1 * ratio),
+        Some(Gain::G(g)) => {
             let t = g * k_r * omega_tune * omega_tune;
             (t / ratio, t)
         }
@@ -716,9 +721,7 @@ pub fn design_structure_with(
             modal_stiffness: (0..nm)
                 .map(|j| structure.at_actuator(j).modal_stiffness)
                 .collect(),
-            damping_ratios: (0..nm)
-                .map(|j| structure.modes.damping_ratio(j, &structure.damping))
-                .collect(),
+            damping_ratios: structure.modes.damping_ratios(&structure.damping),
             static_flexibility_m_per_n: structure.static_flexibility(),
             modes_in_model: model.kept.iter().map(|j| j + 1).collect(),
             static_correction_hz: model.correction_omega.map(|w| w / std::f64::consts::TAU),

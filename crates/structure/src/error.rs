@@ -29,7 +29,8 @@ pub(crate) fn positive(key: &str, value: f64) -> Result<f64, StructureError> {
         Ok(value)
     } else {
         Err(StructureError::invalid(format!(
-            "{key}: must be a finite positive number, got {value}"
+            "{key}: must be a finite positive number, got {}",
+            nppf_engine::text::num(value)
         )))
     }
 }
@@ -40,7 +41,31 @@ pub(crate) fn non_negative(key: &str, value: f64) -> Result<f64, StructureError>
         Ok(value)
     } else {
         Err(StructureError::invalid(format!(
-            "{key}: must be a finite non-negative number, got {value}"
+            "{key}: must be a finite non-negative number, got {}",
+            nppf_engine::text::num(value)
+        )))
+    }
+}
+
+/// `value` in `[lo, hi]` (a physical range of the quantity, whose ends keep the matrices
+/// it enters away from overflow and underflow), else an error naming `key`.
+pub(crate) fn within(
+    key: &str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<f64, StructureError> {
+    use nppf_engine::text::num;
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(StructureError::invalid(format!(
+            "{key}: must be from {} to {} {unit} (a physical beam; beyond, its matrices \
+             lose their digits), got {}",
+            num(lo),
+            num(hi),
+            num(value)
         )))
     }
 }

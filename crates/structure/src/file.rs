@@ -21,7 +21,8 @@
 //! [sensor]              # optional: default collocated with the actuator
 //! position = 0.45
 //!
-//! [controller]          # g1 (eq. 2) or a target g on the targeted mode (eq. 4)
+//! [controller]          # g1 (eq. 2) or a target g on the targeted mode (eq. 4);
+//!                       # not needed by `nppf modes`
 //! g1 = 39000
 //!
 //! [excitation]          # disturbance force amplitudes at the actuator (N)
@@ -38,10 +39,14 @@ use std::path::Path;
 use nppf_engine::nalgebra::DMatrix;
 use serde::Deserialize;
 
-use crate::beam::Beam;
+use crate::beam::{Beam, MAX_ELEMENTS};
 use crate::error::StructureError;
 use crate::modes::modes;
 use crate::structure::{Gain, Structure};
+
+/// Largest structure given by matrices: as many DOFs as the finest beam
+/// ([`MAX_ELEMENTS`] elements), whose modes take about 4 s.
+pub const MAX_DOFS: usize = 2 * MAX_ELEMENTS;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -53,7 +58,8 @@ struct File {
     damping_ratio: Option<f64>,
     actuator: PointTable,
     sensor: Option<SensorTable>,
-    controller: ControllerTable,
+    #[serde(default)]
+    controller: Option<ControllerTable>,
     #[serde(default)]
     excitation: ExcitationTable,
 }
@@ -110,7 +116,7 @@ fn bad<T>(m: impl Into<String>) -> Result<T, StructureError> {
 fn matrix(name: &str, value: &toml::Value, base: &Path) -> Result<DMatrix<f64>, StructureError> {
     match value {
         toml::Value::String(file) => {
-            let text = std::fs::read_to_string(base.join(file)).map_err(|e| {
+            let text = nppf_engine::matrix_market::read_text(&base.join(file)).map_err(|e| {
                 StructureError::invalid(format!(
                     "{name}: cannot read the Matrix Market file {file}: {e}"
                 ))
@@ -118,10 +124,12 @@ fn matrix(name: &str, value: &toml::Value, base: &Path) -> Result<DMatrix<f64>, 
             let m = nppf_engine::matrix_market::parse(&text)
                 .and_then(|c| c.to_matrix())
                 .map_err(|e| StructureError::invalid(format!("{name}: {file}: {e}")))?;
+            within_budget(name, m.dim())?;
             Ok(m.to_dense())
         }
         toml::Value::Array(rows) => {
             let n = rows.len();
+            within_budget(name, n)?;
             if n == 0 {
                 return bad(format!("{name}: expected at least one row"));
             }
@@ -152,6 +160,18 @@ fn matrix(name: &str, value: &toml::Value, base: &Path) -> Result<DMatrix<f64>, 
     }
 }
 
+/// A structure is solved dense (every mode, `O(N³)`): at most [`MAX_DOFS`] DOFs.
+fn within_budget(name: &str, n: usize) -> Result<(), StructureError> {
+    if n > MAX_DOFS {
+        return bad(format!(
+            "{name}: {n} DOFs is more than the {MAX_DOFS} of a structure file (its modes are \
+             computed dense, O(N³) time and 8 N² bytes per matrix); a larger model goes in a \
+             system file, solved sparse (nppf frf --system)"
+        ));
+    }
+    Ok(())
+}
+
 /// The unit vector of DOF `dof` among `n`, naming `key` when out of range.
 fn unit(key: &str, dof: usize, n: usize) -> Result<Vec<f64>, StructureError> {
     if dof >= n {
@@ -168,9 +188,10 @@ fn unit(key: &str, dof: usize, n: usize) -> Result<Vec<f64>, StructureError> {
 pub fn parse(text: &str, base: &Path) -> Result<Structure, StructureError> {
     let f: File = toml::from_str(text)
         .map_err(|e| StructureError::invalid(nppf_ppf::config::toml_error_message(text, &e)))?;
-    let gain = match (f.controller.g1, f.controller.g) {
-        (Some(g1), None) => Gain::G1(g1),
-        (None, Some(g)) => Gain::G(g),
+    let gain = match f.controller.map(|c| (c.g1, c.g)) {
+        None => None,
+        Some((Some(g1), None)) => Some(Gain::G1(g1)),
+        Some((None, Some(g))) => Some(Gain::G(g)),
         _ => return bad("controller: give either g1 or g (a target normalised gain), one of them"),
     };
     let levels = f.excitation.levels;
@@ -253,7 +274,10 @@ pub fn parse(text: &str, base: &Path) -> Result<Structure, StructureError> {
                     (Some(d), None) => matrix("damping", d, base)?,
                     (None, Some(z)) => {
                         if !(z.is_finite() && (0.0..1.0).contains(&z)) {
-                            return bad(format!("damping_ratio: must be in [0, 1), got {z}"));
+                            return bad(format!(
+                                "damping_ratio: must be in [0, 1), got {}",
+                                nppf_engine::text::num(z)
+                            ));
                         }
                         modes(&m, &k)?.modal_damping(&m, z)
                     }
@@ -328,7 +352,7 @@ levels = [0.004, 0.0165, 0.027]
         assert_eq!(s.dofs(), 20);
         assert!(s.collocated());
         assert_eq!(s.levels.len(), 3);
-        assert_eq!(s.gain, Gain::G1(39000.0));
+        assert_eq!(s.gain, Some(Gain::G1(39000.0)));
         // Modal damping: 1 % in mode 1.
         assert!((s.modes.damping_ratio(0, &s.damping) - 0.01).abs() < 1e-12);
     }
@@ -343,7 +367,7 @@ levels = [0.004, 0.0165, 0.027]
             (s.actuator.clone(), s.sensor.clone()),
             (vec![0.0, 1.0], vec![1.0, 0.0])
         );
-        assert_eq!(s.gain, Gain::G(0.05));
+        assert_eq!(s.gain, Some(Gain::G(0.05)));
         let e = error(&text.replace("dof = 1", "dof = 2"));
         assert!(e.starts_with("actuator.dof: DOF 2 is out of range"), "{e}");
         let e = error(&text.replace("[[2, -1], [-1, 1]]", "[[2, -1], [-1]]"));
@@ -381,6 +405,51 @@ levels = [0.004, 0.0165, 0.027]
         assert!(e.starts_with("actuator.dof: not used with [beam]"), "{e}");
         let e = error(&BEAM.replace("density = 2700", ""));
         assert!(e.contains("density"), "{e}");
+        // Numbers whose matrices over- or underflow are blamed on the key written, with
+        // the value in six digits (they were `mass: every entry must be finite`,
+        // `damping: ...` and a rigid-body mode).
+        let e = error(&BEAM.replace("length = 0.45", "length = 1e300"));
+        assert!(
+            e.starts_with("beam.length: must be from") && e.ends_with("got 1.00000e300"),
+            "{e}"
+        );
+        let e = error(&BEAM.replace("density = 2700", "density = 1e-300"));
+        assert!(e.starts_with("beam.density: must be from"), "{e}");
+        let e = error(&BEAM.replace("tip_mass = 0.0274", "tip_mass = 1e30"));
+        assert!(e.starts_with("beam.tip_mass: must be from 0 to"), "{e}");
+        // A target g must be in the design's range (g = 1 used to fail as a singular matrix).
+        for g in ["1", "2", "0"] {
+            let e = error(&BEAM.replace("g1 = 39000", &format!("g = {g}")));
+            assert!(e.starts_with("controller.g: must be in (0, 1)"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_structure_without_a_controller_has_its_modes() {
+        let text = BEAM.replace("[controller]\ng1 = 39000\n", "");
+        let s = parse(&text, Path::new(".")).unwrap();
+        assert_eq!(s.gain, None);
+        assert!((s.modes.damping_ratios(&s.damping)[0] - 0.01).abs() < 1e-12);
+    }
+
+    #[test]
+    fn matrices_above_the_dense_budget_are_refused_before_they_are_built() {
+        let dir = std::env::temp_dir().join(format!("nppf-structure-big-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // 20 000 diagonal entries: densified, 3.2 GB per matrix.
+        let mut big =
+            String::from("%%MatrixMarket matrix coordinate real general\n20000 20000 20000\n");
+        for i in 1..=20000 {
+            big.push_str(&format!("{i} {i} 1\n"));
+        }
+        std::fs::write(dir.join("m.mtx"), big).unwrap();
+        let text = "mass = \"m.mtx\"\nstiffness = \"m.mtx\"\n[actuator]\ndof = 1\nk3 = 5\n";
+        let e = parse(text, &dir).unwrap_err().to_string();
+        assert!(
+            e.starts_with("mass: 20000 DOFs is more than the 2000 of a structure file"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -10,7 +10,7 @@
 //! `k_r = ω_r² m_r`: the single-DOF oscillator that a measurement at that point
 //! identifies for mode r (section 3 of the paper).
 
-use nppf_engine::nalgebra::{DMatrix, DVector};
+use nppf_engine::nalgebra::DMatrix;
 
 use crate::error::StructureError;
 
@@ -81,49 +81,49 @@ pub fn modes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Result<Modes, Str
     }
     check_symmetric("mass", mass, n)?;
     check_symmetric("stiffness", stiffness, n)?;
-    let chol = mass.clone().cholesky().ok_or_else(|| {
-        StructureError::invalid("mass: must be positive definite (its Cholesky factor failed)")
-    })?;
-    let l = chol.l();
-    // A = L⁻¹ K L⁻ᵀ: solve L X = K, then L Aᵀ = Xᵀ.
-    let x = l
-        .solve_lower_triangular(stiffness)
-        .ok_or_else(|| StructureError::invalid("mass: singular Cholesky factor"))?;
-    let a = l
-        .solve_lower_triangular(&x.transpose())
-        .ok_or_else(|| StructureError::invalid("mass: singular Cholesky factor"))?;
-    let a = (&a + a.transpose()) * 0.5;
-    let scale = a.amax();
-    if scale == 0.0 {
+    if stiffness.amax() == 0.0 {
         return Err(StructureError::invalid(
             "stiffness: is zero (no elastic mode)",
         ));
     }
-    let eig = nppf_engine::nalgebra::SymmetricEigen::try_new(a / scale, f64::EPSILON, 10_000)
-        .ok_or_else(|| StructureError::invalid("modes: the eigenvalues did not converge"))?;
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let lowest = eig.eigenvalues[order[0]];
-    if lowest < -1e-10 {
+    use nppf_engine::linalg::symmetric_definite_eigen;
+    // The eigenvalues come out accurate to ε max|λ|: a fine mesh's highest λ is 10¹⁵ times
+    // its lowest, whose digits would be lost. A supported structure's (K positive
+    // definite) are therefore found as the largest μ = 1/λ of M φ = μ K φ, each then
+    // normalised to Φᵀ M Φ = I; only with a rigid-body mode is K φ = λ M φ solved as is.
+    let (values, mut shapes) = match symmetric_definite_eigen(mass, stiffness) {
+        Ok((mu, phi)) if mu.first().is_some_and(|m| *m > 0.0) => {
+            let order: Vec<usize> = (0..n).rev().collect();
+            let mut shapes = phi.select_columns(&order);
+            let values = order.iter().map(|&i| 1.0 / mu[i]).collect::<Vec<f64>>();
+            let m_phi = mass * &shapes;
+            for (mut column, m_column) in shapes.column_iter_mut().zip(m_phi.column_iter()) {
+                let norm = column.dot(&m_column).sqrt();
+                column /= norm;
+            }
+            (values, shapes)
+        }
+        _ => symmetric_definite_eigen(stiffness, mass).map_err(|e| match e {
+            nppf_engine::EngineError::InvalidInput(_) => StructureError::invalid(
+                "mass: must be positive definite (its Cholesky factor failed)",
+            ),
+            _ => StructureError::invalid("modes: the eigenvalues did not converge"),
+        })?,
+    };
+    let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let lowest = values[0];
+    if lowest < -1e-10 * scale {
         return Err(StructureError::invalid(format!(
-            "stiffness: must be positive semi-definite, but has the eigenvalue {:.6e} (a negative spring)",
-            lowest * scale
+            "stiffness: must be positive semi-definite, but has the eigenvalue {lowest:.6e} (a negative spring)"
         )));
     }
-    let lt = l.transpose();
-    let mut shapes = DMatrix::zeros(n, n);
-    let mut omega = Vec::with_capacity(n);
-    for (c, &i) in order.iter().enumerate() {
-        omega.push((eig.eigenvalues[i].max(0.0) * scale).sqrt());
-        let v = eig.eigenvectors.column(i).into_owned();
-        let phi = lt
-            .solve_upper_triangular(&v)
-            .ok_or_else(|| StructureError::invalid("mass: singular Cholesky factor"))?;
+    let omega = values.iter().map(|l| l.max(0.0).sqrt()).collect();
+    for mut phi in shapes.column_iter_mut() {
         // A sign convention: the largest entry positive.
         let big = phi
             .iter()
             .fold(0.0f64, |m, v| if v.abs() > m.abs() { *v } else { m });
-        shapes.set_column(c, &(phi * big.signum()));
+        phi *= big.signum();
     }
     Ok(Modes { omega, shapes })
 }
@@ -152,25 +152,48 @@ impl Modes {
         }
     }
 
+    /// Whether the lowest frequency is zero to the eigen-solve's precision (below 10⁻⁸
+    /// times the highest: `ω²` at the rounding of the largest eigenvalue).
+    pub fn has_rigid_body_mode(&self) -> bool {
+        let top = self.omega.last().copied().unwrap_or(0.0);
+        !(self.omega.first().copied().unwrap_or(0.0) > 1e-8 * top)
+    }
+
     /// The modal damping ratio `φ_rᵀ C φ_r / (2 ω_r)` of mode `r` (exact for a modally
     /// damped structure; the diagonal part otherwise).
     pub fn damping_ratio(&self, r: usize, damping: &DMatrix<f64>) -> f64 {
         let phi = self.shapes.column(r);
-        let c = (phi.transpose() * damping * phi)[(0, 0)];
-        if self.omega[r] > 0.0 {
-            c / (2.0 * self.omega[r])
-        } else {
-            0.0
-        }
+        ratio(phi.dot(&(damping * phi)), self.omega[r])
+    }
+
+    /// [`Modes::damping_ratio`] of every mode (exact for a modally
+    /// damped structure; the diagonal part otherwise); one product `C Φ` for them all.
+    pub fn damping_ratios(&self, damping: &DMatrix<f64>) -> Vec<f64> {
+        let c_phi = damping * &self.shapes;
+        (0..self.len())
+            .map(|r| ratio(self.shapes.column(r).dot(&c_phi.column(r)), self.omega[r]))
+            .collect()
     }
 
     /// The damping matrix with the ratio `zeta` in every mode:
     /// `C = M Φ diag(2 ζ ω_r) Φᵀ M`.
     pub fn modal_damping(&self, mass: &DMatrix<f64>, zeta: f64) -> DMatrix<f64> {
         let mp = mass * &self.shapes;
-        let d = DVector::from_iterator(self.len(), self.omega.iter().map(|w| 2.0 * zeta * w));
-        let c = &mp * DMatrix::from_diagonal(&d) * mp.transpose();
+        let mut scaled = mp.clone();
+        for (mut column, w) in scaled.column_iter_mut().zip(&self.omega) {
+            column *= 2.0 * zeta * w;
+        }
+        let c = scaled * mp.transpose();
         (&c + c.transpose()) * 0.5
+    }
+}
+
+/// `φᵀ C φ / (2 ω)`, zero for a rigid-body mode.
+fn ratio(modal_damping: f64, omega: f64) -> f64 {
+    if omega > 0.0 {
+        modal_damping / (2.0 * omega)
+    } else {
+        0.0
     }
 }
 

@@ -40,7 +40,9 @@ pub struct Structure {
     pub sensor: Vec<f64>,
     /// Cubic stiffness `k3` (N/m³) acting at the actuator point.
     pub k3: f64,
-    pub gain: Gain,
+    /// `None` when the file has no `[controller]` (enough for `nppf modes`; a design
+    /// refuses it).
+    pub gain: Option<Gain>,
     /// Force amplitudes F_d (N) of the disturbance at the actuator.
     pub levels: Vec<f64>,
     /// The beam it was built from, if any.
@@ -61,15 +63,16 @@ impl Structure {
         actuator: Vec<f64>,
         sensor: Vec<f64>,
         k3: f64,
-        gain: Gain,
+        gain: Option<Gain>,
         levels: Vec<f64>,
         layout: Option<BeamLayout>,
     ) -> Result<Self, StructureError> {
         let n = mass.nrows();
         let modes = modes(&mass, &stiffness)?;
         check_symmetric("damping", &damping, n)?;
-        let lowest = nppf_engine::nalgebra::SymmetricEigen::new(damping.clone())
-            .eigenvalues
+        let lowest = damping
+            .clone()
+            .symmetric_eigenvalues()
             .iter()
             .fold(f64::INFINITY, |m, v| m.min(*v));
         if lowest < -1e-10 * damping.amax() {
@@ -77,6 +80,26 @@ impl Structure {
                 "damping: must be positive semi-definite, but has the eigenvalue {lowest:.6e} (an energy source)"
             )));
         }
+        Self::checked(
+            mass, damping, stiffness, actuator, sensor, k3, gain, levels, layout, modes,
+        )
+    }
+
+    /// [`Structure::new`] once `M`, `K` (their `modes`) and `C` are checked.
+    #[allow(clippy::too_many_arguments)]
+    fn checked(
+        mass: DMatrix<f64>,
+        damping: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        actuator: Vec<f64>,
+        sensor: Vec<f64>,
+        k3: f64,
+        gain: Option<Gain>,
+        levels: Vec<f64>,
+        layout: Option<BeamLayout>,
+        modes: Modes,
+    ) -> Result<Self, StructureError> {
+        let n = mass.nrows();
         for (key, v) in [("actuator", &actuator), ("sensor", &sensor)] {
             if v.len() != n || v.iter().any(|x| !x.is_finite()) || v.iter().all(|x| *x == 0.0) {
                 return Err(StructureError::invalid(format!(
@@ -86,8 +109,15 @@ impl Structure {
         }
         positive("actuator.k3", k3)?;
         match gain {
-            Gain::G1(g1) => positive("controller.g1", g1).map(|_| ())?,
-            Gain::G(g) => positive("controller.g", g).map(|_| ())?,
+            Some(Gain::G1(g1)) => positive("controller.g1", g1).map(|_| ())?,
+            // The design's own range (eq. 20 with mu = 1, as for `nppf design`).
+            Some(Gain::G(g)) if !(g > 0.0 && g < 1.0) => {
+                return Err(StructureError::invalid(format!(
+                    "controller.g: must be in (0, 1), the stable range of eq. (20) with mu = 1, got {}",
+                    nppf_engine::text::num(g)
+                )))
+            }
+            _ => {}
         }
         for (i, f) in levels.iter().enumerate() {
             positive(&format!("excitation.levels[{i}]"), *f)?;
@@ -126,13 +156,19 @@ impl Structure {
         self.modes.at_point(r, &self.sensor)
     }
 
-    /// The static flexibility `bᵀ K⁻¹ b` (m/N) at the actuator point, `None` for a
-    /// singular stiffness.
+    /// The static flexibility `cᵀ K⁻¹ b` (m/N) from the actuator to the sensor, `None`
+    /// for a singular stiffness (a rigid-body mode): with the M-orthonormal modes,
+    /// `K⁻¹ = Φ Ω⁻² Φᵀ`, so it is `Σ_r (cᵀ φ_r)(φ_rᵀ b) / ω_r²`.
     pub fn static_flexibility(&self) -> Option<f64> {
-        let b = nppf_engine::nalgebra::DVector::from_column_slice(&self.actuator);
-        let c = nppf_engine::nalgebra::DVector::from_column_slice(&self.sensor);
-        let x = self.stiffness.clone().lu().solve(&b)?;
-        let f = c.dot(&x);
+        if self.modes.has_rigid_body_mode() {
+            return None;
+        }
+        let mut f = 0.0;
+        for (r, w) in self.modes.omega.iter().enumerate() {
+            let phi = self.modes.shapes.column(r);
+            let at = |v: &[f64]| phi.iter().zip(v).map(|(p, x)| p * x).sum::<f64>();
+            f += at(&self.sensor) * at(&self.actuator) / (w * w);
+        }
         f.is_finite().then_some(f)
     }
 
@@ -154,19 +190,23 @@ impl Structure {
         actuator_position: f64,
         sensor_position: f64,
         k3: f64,
-        gain: Gain,
+        gain: Option<Gain>,
         levels: Vec<f64>,
     ) -> Result<Self, StructureError> {
         if !(damping_ratio.is_finite() && (0.0..1.0).contains(&damping_ratio)) {
             return Err(StructureError::invalid(format!(
-                "beam.damping_ratio: must be in [0, 1), got {damping_ratio}"
+                "beam.damping_ratio: must be in [0, 1), got {}",
+                nppf_engine::text::num(damping_ratio)
             )));
         }
         let (m, k) = beam.mass_stiffness();
         let b = beam.point("actuator.position", actuator_position)?;
         let c = beam.point("sensor.position", sensor_position)?;
-        let c_mat = modes(&m, &k)?.modal_damping(&m, damping_ratio);
-        Self::new(
+        // The beam's matrices are symmetric and definite by construction (a clamp, positive
+        // properties), its modal damping semi-definite: one eigenproblem serves all.
+        let modes = modes(&m, &k)?;
+        let c_mat = modes.modal_damping(&m, damping_ratio);
+        Self::checked(
             m,
             c_mat,
             k,
@@ -181,6 +221,7 @@ impl Structure {
                 sensor_position,
                 damping_ratio,
             }),
+            modes,
         )
     }
 }
@@ -216,9 +257,7 @@ impl Structure {
             modal_stiffness: (0..n)
                 .map(|r| self.at_actuator(r).modal_stiffness)
                 .collect(),
-            damping_ratios: (0..n)
-                .map(|r| self.modes.damping_ratio(r, &self.damping))
-                .collect(),
+            damping_ratios: self.modes.damping_ratios(&self.damping),
             static_flexibility_m_per_n: self.static_flexibility(),
             beam: self.layout.clone(),
         }

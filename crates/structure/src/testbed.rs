@@ -87,7 +87,7 @@ pub fn testbed_beam() -> Result<Structure, StructureError> {
         xa,
         xa,
         2e8,
-        Gain::G1(39000.0),
+        Some(Gain::G1(39000.0)),
         vec![4e-3, 8e-3, 12e-3, 16.5e-3, 20e-3, 23e-3, 27e-3],
     )
 }

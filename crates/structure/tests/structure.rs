@@ -60,7 +60,7 @@ fn structure(b: Beam, position: f64) -> Structure {
         position,
         position,
         2e8,
-        Gain::G1(39000.0),
+        Some(Gain::G1(39000.0)),
         vec![0.0165],
     )
     .unwrap()
@@ -85,6 +85,29 @@ fn beam_frequencies_match_the_frequency_equation_with_a_tip_mass() {
     // Without tip mass the first root is the textbook βL = 1.8751.
     let r = roots(0.45, 0.0, 1)[0] * 0.45;
     assert!((r - 1.875_104).abs() < 1e-5, "{r}");
+}
+
+#[test]
+fn a_fine_mesh_keeps_the_lowest_modes_and_the_static_flexibility() {
+    // 1000 elements: the highest frequency is 2 × 10⁷ times the lowest, whose digits an
+    // eigen-solve accurate to ε max λ would lose (it gave f1 0.1 % high).
+    let b = beam(0.0, 1000);
+    let s = structure(b.clone(), 0.45);
+    let exact = roots(b.length, 0.0, 2);
+    for (r, beta) in exact.iter().enumerate() {
+        let w = beta * beta * (b.ei() / b.rho_a()).sqrt();
+        let fe = s.modes.omega[r];
+        assert!(
+            (fe / w - 1.0).abs() < 2e-6,
+            "mode {}: FE {fe} vs exact {w}",
+            r + 1
+        );
+    }
+    // A tip load on a cantilever: L³ / (3 EI), which cubic elements reproduce at a node;
+    // K's condition number (10¹⁵ here) leaves about six digits (a dense LU gave four).
+    let exact = b.length.powi(3) / (3.0 * b.ei());
+    let f = s.static_flexibility().unwrap();
+    assert!((f / exact - 1.0).abs() < 2e-6, "{f} vs {exact}");
 }
 
 #[test]
@@ -172,7 +195,7 @@ fn two_dof(separation: f64) -> Structure {
         vec![1.0, 0.0],
         vec![1.0, 0.0],
         2e8,
-        Gain::G1(39000.0),
+        Some(Gain::G1(39000.0)),
         vec![0.004, 0.0165],
         None,
     )
@@ -347,7 +370,7 @@ fn unsupported_or_uncontrollable_designs_are_refused() {
         vec![1.0, 0.0],
         vec![1.0, 0.0],
         1.0,
-        Gain::G(0.05),
+        Some(Gain::G(0.05)),
         vec![0.1],
         None,
     )
@@ -370,7 +393,7 @@ fn unsupported_or_uncontrollable_designs_are_refused() {
         vec![1.0, 0.0],
         vec![0.0, 1.0],
         1.0,
-        Gain::G(0.05),
+        Some(Gain::G(0.05)),
         vec![0.1],
         None,
     )
