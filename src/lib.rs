@@ -11,4 +11,5 @@ pub mod figures;
 pub mod output;
 pub mod plots;
 pub mod progress;
+pub mod signals;
 pub use nppf_api::system_file;

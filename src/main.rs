@@ -39,6 +39,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    nppf::signals::install();
     let code = output_guard(|| {
         let cli = match Cli::try_parse() {
             Ok(cli) => cli,
@@ -68,6 +69,10 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             // A closed pipe (`nppf frf | head`) is the reader's choice, not an error.
             Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+            Err(_) if nppf::signals::requested() => {
+                output::warn("interrupted: no output written");
+                ExitCode::from(130)
+            }
             Err(e) => {
                 output::warn(&format!("error: {e:#}"));
                 exit_code(&e)
@@ -85,6 +90,9 @@ fn exit_code(e: &anyhow::Error) -> ExitCode {
     use nppf_engine::EngineError;
     use nppf_ppf::PpfError;
     use nppf_testbed::TestbedError;
+    if nppf::signals::requested() {
+        return ExitCode::from(130);
+    }
     if let Some(e) = e.chain().find_map(|c| c.downcast_ref::<nppf_api::Error>()) {
         return ExitCode::from(e.exit_code());
     }

@@ -7,16 +7,65 @@
 //! are flushed and synced; a folder `dir/name` is built as `dir/.name.tmp-PID-N/` and
 //! renamed at the end. A rename within one folder is atomic on POSIX file systems, so a
 //! reader (or a second run writing the same path) sees the old file or the new one whole,
-//! never a mix. On an error the temporary is removed; a run killed mid-way (SIGINT,
-//! SIGKILL) leaves only a `.NAME.tmp-PID-N` entry, never a partial file under the final
-//! name: such leftovers can be deleted safely.
+//! never a mix. On an error the temporary is removed. An interrupted run (SIGINT,
+//! SIGTERM: [`crate::signals`]) renames nothing into place and removes its temporaries;
+//! only a run killed outright (SIGKILL, a power cut) leaves a `.NAME.tmp-PID-N` entry,
+//! never a partial file under the final name: such leftovers can be deleted safely.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 
 use anyhow::{Context, Result};
+
+/// Every temporary file and folder not yet renamed or removed, for [`remove_temporaries`].
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn registered(path: PathBuf) -> PathBuf {
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(path.clone());
+    path
+}
+
+fn released(path: &Path) {
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|p| p != path);
+}
+
+/// Removes every temporary still in use (a second Ctrl-C, just before the process exits).
+pub fn remove_temporaries() {
+    let list = std::mem::take(&mut *TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner()));
+    for p in list {
+        let _ = fs::remove_dir_all(&p).or_else(|_| fs::remove_file(&p));
+    }
+}
+
+/// The error of a write stopped by a signal: `main` exits with 130 on it. (Not
+/// `ErrorKind::Interrupted`, which `write_all` retries for ever.)
+fn stopped() -> io::Error {
+    io::Error::other("interrupted")
+}
+
+/// A writer that stops once a signal asked the run to stop (checked per buffered block).
+struct Stoppable<W>(W);
+
+impl<W: Write> Write for Stoppable<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if crate::signals::requested() {
+            return Err(stopped());
+        }
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
 
 /// The temporary sibling of `path`: `.NAME.tmp-PID-N` in the same folder.
 pub fn temp_path(path: &Path) -> PathBuf {
@@ -53,22 +102,30 @@ pub fn atomic_write(
         }
         Err(_) => path,
     };
-    let tmp = temp_path(path);
-    let file = File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
-    let result = (|| {
-        let mut w = BufWriter::new(file);
-        body(&mut w)?;
-        w.flush()?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()
-    })()
-    .with_context(|| format!("cannot write {}", path.display()))
-    .and_then(|()| {
-        fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
-    });
+    let tmp = registered(temp_path(path));
+    let result = File::create(&tmp)
+        .with_context(|| format!("cannot create {}", path.display()))
+        .and_then(|file| {
+            (|| {
+                let mut w = BufWriter::new(Stoppable(file));
+                body(&mut w)?;
+                w.flush()?;
+                let file = w.into_inner().map_err(|e| e.into_error())?.0;
+                file.sync_all()?;
+                if crate::signals::requested() {
+                    return Err(stopped());
+                }
+                Ok(())
+            })()
+            .with_context(|| format!("cannot write {}", path.display()))
+        })
+        .and_then(|()| {
+            fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+        });
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }
+    released(&tmp);
     result
 }
 
@@ -110,8 +167,11 @@ impl AtomicDir {
             fs::create_dir_all(parent)
                 .with_context(|| format!("cannot create {}", parent.display()))?;
         }
-        let tmp = temp_path(target);
-        fs::create_dir(&tmp).with_context(|| format!("cannot create {}", target.display()))?;
+        let tmp = registered(temp_path(target));
+        if let Err(e) = fs::create_dir(&tmp) {
+            released(&tmp);
+            return Err(e).with_context(|| format!("cannot create {}", target.display()));
+        }
         Ok(Self {
             target: target.to_path_buf(),
             tmp,
@@ -129,8 +189,13 @@ impl AtomicDir {
         &self.target
     }
 
-    /// Puts the folder in place under its final name.
+    /// Puts the folder in place under its final name (not once a signal asked the run to
+    /// stop: the folder is then removed).
     pub fn commit(mut self) -> Result<()> {
+        if crate::signals::requested() {
+            return Err(stopped())
+                .with_context(|| format!("{} not written", self.target.display()));
+        }
         let err = || {
             format!(
                 "cannot move the finished folder to {}",
@@ -159,6 +224,7 @@ impl AtomicDir {
             return Err(e).with_context(err);
         }
         self.committed = true;
+        released(&self.tmp);
         if let Some(old) = old {
             let _ = fs::remove_dir_all(old);
         }
@@ -170,8 +236,42 @@ impl Drop for AtomicDir {
     fn drop(&mut self) {
         if !self.committed {
             let _ = fs::remove_dir_all(&self.tmp);
+            released(&self.tmp);
         }
     }
+}
+
+/// Refuses `--out DIR` when DIR exists and holds an entry that `command` does not write
+/// (`ours` false for its name): the folder is replaced whole when the run ends
+/// ([`AtomicDir::commit`]), which must never delete someone's own files.
+pub fn check_replaceable(dir: &Path, command: &str, ours: impl Fn(&str) -> bool) -> Result<()> {
+    let meta = match fs::symlink_metadata(dir) {
+        Ok(m) => m,
+        Err(_) => return Ok(()),
+    };
+    if !meta.is_dir() {
+        anyhow::bail!(
+            "--out: {} exists and is not a folder; name a new folder",
+            dir.display()
+        );
+    }
+    let entries =
+        fs::read_dir(dir).with_context(|| format!("--out: cannot read {}", dir.display()))?;
+    for entry in entries {
+        let name = entry
+            .with_context(|| format!("--out: cannot read {}", dir.display()))?
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
+        if !ours(&name) {
+            anyhow::bail!(
+                "--out: {} holds {name:?}, which {command} did not write; the folder is \
+                 replaced whole at the end of the run, so name a new or empty folder",
+                dir.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Writes formatted text to stdout, returning the error instead of panicking like

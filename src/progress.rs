@@ -72,7 +72,8 @@ impl Progress {
 }
 
 /// The library's progress reports ([`nppf_api::Progress`]) drawn on stderr: a bar for a
-/// measured stage, a spinner for the others, each hidden for its first second.
+/// measured stage, a spinner for the others, each hidden for its first second; the
+/// process's signal token ([`crate::signals`]) stops the call.
 #[derive(Default)]
 pub struct Bars {
     current: std::sync::Mutex<Option<Progress>>,
@@ -112,5 +113,9 @@ impl nppf_api::Progress for Bars {
                 }
             }
         }
+    }
+
+    fn interrupt(&self) -> Option<&nppf_api::Interrupt> {
+        Some(crate::signals::token())
     }
 }

@@ -1,8 +1,7 @@
-//! Interrupted and concurrent runs (issue 12): `reproduce` and a long `testbed sweep`
-//! stopped by SIGINT mid-way leave nothing under the final name (or the previous
-//! complete output untouched) and only their recognisable temporaries
-//! (`.NAME.tmp-PID-N`); a re-run completes; two runs writing one `--out` end with one
-//! run's whole file.
+//! Interrupted and concurrent runs (issues 12 and 22): `reproduce`, `design`, and a long
+//! `testbed sweep` stopped by SIGINT mid-way exit with 130, leave nothing under the final
+//! name (or the previous complete output untouched) and no temporary behind; a re-run
+//! completes; two runs writing one `--out` end with one run's whole file.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -51,15 +50,24 @@ fn wait_for(child: &mut Child, mut ready: impl FnMut() -> bool) -> bool {
     panic!("the run neither got ready nor ended in 300 s");
 }
 
-/// Sends SIGINT to the child (as Ctrl-C does) and reaps it.
-fn interrupt(child: &mut Child) {
+/// Sends `signal` to the child and reaps it: it must end with 130, as after Ctrl-C.
+fn signal(child: &mut Child, signal: &str) {
     let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
     let status = child.wait().unwrap();
-    assert!(!status.success(), "the interrupted run reported success");
+    assert_eq!(
+        status.code(),
+        Some(130),
+        "the interrupted run ended with {status}"
+    );
+}
+
+/// Sends SIGINT to the child (as Ctrl-C does) and reaps it.
+fn interrupt(child: &mut Child) {
+    signal(child, "-INT");
 }
 
 /// The temporary sibling prefix of `name` for process `pid`.
@@ -68,7 +76,7 @@ fn temp_prefix(name: &str, pid: u32) -> String {
 }
 
 #[test]
-fn an_interrupted_sweep_leaves_the_previous_file_and_only_its_temporary() {
+fn an_interrupted_sweep_leaves_the_previous_file_and_no_temporary() {
     let dir = scratch("sweep");
     let out = dir.join("big.csv");
     let short = [
@@ -93,9 +101,7 @@ fn an_interrupted_sweep_leaves_the_previous_file_and_only_its_temporary() {
     assert!(writing, "the sweep ended before its file was being written");
     interrupt(&mut child);
     assert_eq!(fs::read(&out).unwrap(), previous, "big.csv was touched");
-    for e in entries(&dir) {
-        assert!(e == "big.csv" || e.starts_with(&prefix), "unexpected {e}");
-    }
+    assert_eq!(entries(&dir), ["big.csv"], "a temporary was left behind");
     // A re-run completes, and its file is whole: every row as wide as the header.
     run(&[
         &short[..],
@@ -130,9 +136,7 @@ fn an_interrupted_reproduce_leaves_no_folder_under_its_name() {
     assert!(started, "reproduce ended before writing a panel");
     interrupt(&mut child);
     assert!(!out.exists(), "a partial folder is under the final name");
-    for e in entries(&dir) {
-        assert!(e.starts_with(&prefix), "unexpected {e}");
-    }
+    assert!(entries(&dir).is_empty(), "left behind: {:?}", entries(&dir));
     // A re-run completes and holds the whole output.
     run(&[
         "reproduce",
@@ -160,12 +164,53 @@ fn an_interrupted_reproduce_leaves_no_folder_under_its_name() {
         })
     });
     assert!(started, "reproduce ended before writing a panel");
-    interrupt(&mut child);
+    signal(&mut child, "-TERM");
     assert_eq!(
         entries(&out),
         ["fig02.csv", "fig02.png", "fig02.svg", "report.md"]
     );
     assert_eq!(fs::read(out.join("report.md")).unwrap(), report);
+    assert_eq!(entries(&dir), ["paper"], "a temporary was left behind");
+    fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_interrupted_design_leaves_the_previous_folder_whole_and_no_temporary() {
+    let dir = scratch("design");
+    let out = dir.join("d");
+    let quick = ["design", "--out", out.to_str().unwrap()];
+    run(&quick);
+    let previous: Vec<(String, Vec<u8>)> = entries(&out)
+        .into_iter()
+        .map(|e| {
+            let bytes = fs::read(out.join(&e)).unwrap();
+            (e, bytes)
+        })
+        .collect();
+    assert_eq!(previous.len(), 8, "{:?}", entries(&out));
+    // The beam's design (about 10 s), interrupted while it computes.
+    let mut child = nppf()
+        .args(["design", "--structure", "builtin:testbed-beam", "--out"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    interrupt(&mut child);
+    assert_eq!(entries(&dir), ["d"], "a temporary was left behind");
+    for (name, bytes) in &previous {
+        assert_eq!(&fs::read(out.join(name)).unwrap(), bytes, "{name} changed");
+    }
+    assert_eq!(entries(&out).len(), previous.len());
+    // A folder holding someone's own file is refused before anything is computed.
+    fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = nppf().args(quick).stderr(Stdio::piped()).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("holds \"notes.txt\", which design did not write"),
+        "{stderr}"
+    );
+    assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
     fs::remove_dir_all(&dir).ok();
 }
 

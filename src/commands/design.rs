@@ -12,7 +12,7 @@ use nppf_plot::{Figure, Line, CYCLE};
 use nppf_ppf::performance::{BetaRule, Performance, ResponseSummary, Summary};
 
 use crate::commands::num;
-use crate::output::{out, outln};
+use crate::output::{out, outln, AtomicDir};
 
 /// Arguments of `nppf design`.
 #[derive(Args, Debug)]
@@ -27,8 +27,17 @@ pub struct DesignArgs {
     pub json: bool,
 }
 
-/// Runs `nppf design`.
+/// Whether `name` is an entry `design` writes in `--out`.
+fn ours(name: &str) -> bool {
+    matches!(name, "frf.csv" | "summary.json" | "single_mode")
+        || name.starts_with("mode_")
+        || (name.starts_with("frf_") && (name.ends_with(".svg") || name.ends_with(".png")))
+}
+
+/// Runs `nppf design`. The folder is built under a temporary name and renamed when whole
+/// ([`AtomicDir`]): an interrupted or failed run leaves the previous one as it was.
 pub fn run(args: &DesignArgs) -> Result<()> {
+    crate::output::check_replaceable(&args.out, "design", ours)?;
     let result = design(&args.request, &crate::progress::Bars::default())?;
     super::emit(&result.warnings);
     if let Some(path) = &args.request.structure {
@@ -38,11 +47,12 @@ pub fn run(args: &DesignArgs) -> Result<()> {
         anyhow::bail!("design: no single-mode result");
     };
     let json = result.json_text();
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    plot(performance, &args.out)?;
-    write_csv(performance, &args.out.join("frf.csv"))?;
-    super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    let folder = AtomicDir::new(&args.out)?;
+    let dir = folder.path();
+    plot(performance, dir)?;
+    write_csv(performance, &dir.join("frf.csv"))?;
+    super::write_file(&dir.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    folder.commit()?;
     if args.json {
         outln!("{json}").map_err(super::finite::stdout_error)?;
     } else {
@@ -261,19 +271,23 @@ fn run_structure(
     let designs = result.structure_designs();
     let several = designs.len() > 1;
     let mut text = String::new();
+    let folder = AtomicDir::new(&args.out)?;
     for d in designs {
         let dir = if several {
-            args.out.join(format!("mode_{}", d.summary.mode))
+            folder.path().join(format!("mode_{}", d.summary.mode))
         } else {
-            args.out.clone()
+            folder.path().to_path_buf()
         };
         write_structure(d, &dir)?;
         text.push_str(&structure_table(d, path));
     }
     let json = result.json_text();
     if several {
-        super::write_file(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+        super::write_file(&folder.path().join("summary.json"), |w| {
+            writeln!(w, "{json}")
+        })?;
     }
+    folder.commit()?;
     if args.json {
         outln!("{json}").map_err(super::finite::stdout_error)?;
         return Ok(());

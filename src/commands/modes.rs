@@ -29,18 +29,25 @@ const TABLE_MODES: usize = 10;
 
 /// Runs `nppf modes`.
 pub fn run(args: &ModesArgs) -> Result<()> {
+    if let Some(out) = &args.out {
+        crate::output::check_replaceable(out, "modes", |name| {
+            matches!(name, "modes.json" | "shapes.csv")
+        })?;
+    }
     let result = modes(&args.request, &crate::progress::Bars::default())?;
     super::emit(&result.warnings);
     let summary = &result.summary;
     // The summary in its fields' order (`to_json`'s object, whose keys a `Value` sorts).
     let json = super::finite::json_text(summary)?;
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    if let Some(out) = &args.out {
+        // Both files or neither, under a temporary name until whole.
+        let folder = crate::output::AtomicDir::new(out)?;
+        let dir = folder.path();
         super::write_file(&dir.join("modes.json"), |w| writeln!(w, "{json}"))?;
         let (header, rows) = result.shapes_rows();
         let header: Vec<&str> = header.iter().map(String::as_str).collect();
         super::finite::write_csv(Some(&dir.join("shapes.csv")), &header, &rows)?;
+        folder.commit()?;
     }
     if args.json {
         outln!("{json}").map_err(super::finite::stdout_error)?;

@@ -4,11 +4,11 @@
 //! and the errata of NOTES.md with what the program found for each.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use clap::Args;
 use nppf_ppf::model::{Setup, TABLE1_PRINTED};
 use nppf_ppf::system::Control;
@@ -81,7 +81,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .iter()
         .filter(|(id, _, _)| args.only.is_empty() || args.only.iter().any(|o| o == id))
         .collect();
-    check_replaceable(&args.out)?;
+    crate::output::check_replaceable(&args.out, "reproduce", ours)?;
     // Built under a temporary name beside --out and renamed at the end: an interrupted
     // or failed run leaves no folder under the final name (a previous one is untouched).
     let folder = AtomicDir::new(&args.out)?;
@@ -99,11 +99,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         let fraction = p.1 as f64 / total as f64;
         p.0.set_fraction(fraction);
     };
+    // Each figure's loops poll the signal token (crate::signals), in every worker thread.
+    let token = Some(crate::signals::token().clone());
     let results: Vec<Result<Section>> = jobs
         .par_iter()
         .map(|(_, name, job)| {
             let t = Instant::now();
-            let section = job(&out).map_err(|e| e.context(format!("{name}")));
+            let section = nppf_engine::interrupt::within(&token, || job(&out))
+                .map_err(|e| e.context(format!("{name}")));
             warnln!("{name}: {:.1} s", t.elapsed().as_secs_f64());
             tick();
             section
@@ -158,42 +161,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     Ok(())
 }
 
-/// Refuses an `--out` that `reproduce` must not replace: a file, or a folder holding
-/// anything but a previous run's output (`report.md` and the panels' files), so that no
-/// one's other files are deleted when the new folder takes its place.
-fn check_replaceable(dir: &Path) -> Result<()> {
-    let meta = match std::fs::symlink_metadata(dir) {
-        Ok(m) => m,
-        Err(_) => return Ok(()),
-    };
-    if !meta.is_dir() {
-        bail!(
-            "--out: {} exists and is not a folder; name a new folder",
-            dir.display()
-        );
-    }
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("--out: cannot read {}", dir.display()))?;
-    for entry in entries {
-        let name = entry
-            .with_context(|| format!("--out: cannot read {}", dir.display()))?
-            .file_name()
-            .to_string_lossy()
-            .into_owned();
-        let ours = name == "report.md"
-            || name.rsplit_once('.').is_some_and(|(stem, ext)| {
-                matches!(ext, "svg" | "png" | "csv")
-                    && JOBS.iter().any(|(id, _, _)| stem.starts_with(id))
-            });
-        if !ours {
-            bail!(
-                "--out: {} holds {name:?}, which reproduce did not write; the folder is \
-                 replaced whole at the end of the run, so name a new or empty folder",
-                dir.display()
-            );
-        }
-    }
-    Ok(())
+/// Whether `name` is an entry `reproduce` writes (`report.md`, a figure's SVG/PNG/CSV).
+fn ours(name: &str) -> bool {
+    name == "report.md"
+        || name.rsplit_once('.').is_some_and(|(stem, ext)| {
+            matches!(ext, "svg" | "png" | "csv")
+                && JOBS.iter().any(|(id, _, _)| stem.starts_with(id))
+        })
 }
 
 fn table1(d: &Design) -> String {
