@@ -131,7 +131,8 @@ fn design_of_the_test_bed() {
         "frf.csv",
         "summary.json",
     ] {
-        let meta = std::fs::metadata(dir.join("out").join(file)).unwrap_or_else(|_| panic!("{file} missing"));
+        let meta = std::fs::metadata(dir.join("out").join(file))
+            .unwrap_or_else(|_| panic!("{file} missing"));
         assert!(meta.len() > 1000, "{file} is too small");
     }
     std::fs::remove_dir_all(&dir).ok();

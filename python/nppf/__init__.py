@@ -141,11 +141,11 @@ def frf(
     arguments are then refused). `all=True` also searches for isolas.
 
     `solver` (the CLI's `--solver`, for a `system`): `"full"` (every DOF's harmonics are
-    unknowns; the default for a `System`), `"condensed"` (only the nonlinear DOFs'
-    harmonics, the linear DOFs solved exactly per harmonic with sparse LU; the result
-    reports every DOF up to 100 DOFs, else the output and nonlinear DOFs) or `"auto"`
-    (condensed above 8 DOFs or with sparse matrices; the default for a file's path, as in
-    the CLI). A `System`'s matrices go to the library in memory (scipy.sparse ones stay
+    unknowns, the matrices dense: at most 2000 DOFs), `"condensed"` (only the nonlinear
+    DOFs' harmonics, the linear DOFs solved exactly per harmonic with sparse LU; the
+    result reports every DOF up to 100 DOFs, else the output and nonlinear DOFs) or
+    `"auto"` (the default, as in the CLI: condensed above 8 DOFs or with sparse matrices,
+    else full). A `System`'s matrices go to the library in memory (scipy.sparse ones stay
     sparse), never through a file; the result's `parameters` say
     `{"system": "nppf.System"}`.
 
@@ -155,8 +155,6 @@ def frf(
 
     Warnings of the call (a resonance beyond the range, an incomplete branch) are issued
     as `nppf.NppfWarning`; Ctrl-C stops the call within one continuation step."""
-    if isinstance(system, System) and solver is None:
-        solver = "full"
     data, coefficients, warnings = _native.frf(
         _system(system),
         solver=solver,

@@ -43,6 +43,23 @@ def test_a_3000_dof_sparse_system_goes_to_the_engine_in_memory():
         assert a == pytest.approx(abs(x[n - 1]), rel=1e-6)
 
 
+def test_a_large_system_is_solved_sparse_by_default_and_never_densified():
+    n = 3000
+    m, c, k, f = chain(n, 1e-12)
+    # A System's default solver is the CLI's auto: condensed for a nonlinear one.
+    system = nppf.System(mass=m, damping=c, stiffness=k, force=f, cubic=[{"dof": 0, "k": 1e-12}])
+    r = nppf.frf(system, omega=(2e-4, 3e-4), harmonics=1, output_dof=n - 1)
+    assert r.to_dict()["solver"] == "condensed"
+    # What needs the matrices dense is refused before any dense copy (a 10^6-DOF one
+    # raised MemoryError for 7.28 TiB), naming the key and the budget.
+    linear = nppf.System(mass=m, damping=c, stiffness=k, force=f)
+    with pytest.raises(nppf.InputError, match="3000 DOFs is more than the 2000") as e:
+        nppf.frf(linear, omega=(2e-4, 3e-4), harmonics=1)
+    assert e.value.key == "mass"
+    with pytest.raises(nppf.InputError, match="more than the 2000"):
+        nppf.frf(system, solver="full", omega=(2e-4, 3e-4), harmonics=1)
+
+
 def test_input_errors_name_the_key():
     with pytest.raises(nppf.InputError) as e:
         nppf.frf(max_step=5.0)

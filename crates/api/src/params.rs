@@ -405,20 +405,36 @@ pub const SLOW_HILL_SIZE: usize = 300;
 /// machine.
 const HILL_SIZE_PER_SECOND: f64 = 750.0;
 
+/// The most a frequency response may be estimated to take (one branch of 100 points)
+/// before it is refused: one hour.
+pub const BUDGET_SECONDS: f64 = 3600.0;
+
 /// A warning for `harmonics` on a system of `dofs` DOFs when Hill's stability analysis
-/// would take long, with the estimate, or `None`.
-pub fn harmonics_warning(harmonics: usize, dofs: usize) -> Option<String> {
+/// would take long, with the estimate, or `None`; refused (naming `--harmonics`) when
+/// the estimate for a branch of 100 points is above [`BUDGET_SECONDS`].
+pub fn harmonics_warning(harmonics: usize, dofs: usize) -> Result<Option<String>> {
     let size = 2 * dofs * (2 * harmonics + 1);
-    (size > SLOW_HILL_SIZE).then(|| {
-        let per_point = (size as f64 / HILL_SIZE_PER_SECOND).powi(3);
-        format!(
-            "warning: --harmonics {harmonics} with {dofs} DOFs: Hill's stability matrix is \
-             {size} x {size}, about {} s a point, {} s for a branch of 100 points; a smaller \
-             --harmonics is faster",
-            num(per_point),
-            num((100.0 * per_point).round())
-        )
-    })
+    if size <= SLOW_HILL_SIZE {
+        return Ok(None);
+    }
+    let per_point = (size as f64 / HILL_SIZE_PER_SECOND).powi(3);
+    let cost = format!(
+        "--harmonics: H = {harmonics} with {dofs} DOFs: Hill's stability matrix is {size} x {size}, \
+         about {} s a point, {} s for a branch of 100 points",
+        num(per_point),
+        num((100.0 * per_point).round())
+    );
+    if 100.0 * per_point > BUDGET_SECONDS {
+        bail!(
+            "{cost}, more than the {} s a run may take; use --solver condensed (the default \
+             above 8 DOFs: only the nonlinear DOFs' harmonics are unknowns) or a smaller \
+             --harmonics",
+            num(BUDGET_SECONDS)
+        );
+    }
+    Ok(Some(format!(
+        "warning: {cost}; a smaller --harmonics is faster"
+    )))
 }
 
 /// The system to solve: the PPF system or a general system file, with DOF names, the
@@ -665,15 +681,25 @@ mod tests {
 
     #[test]
     fn large_harmonics_warn_with_an_estimate() {
-        assert!(harmonics_warning(5, 2).is_none());
-        assert!(harmonics_warning(32, 2).is_none());
-        let w = harmonics_warning(64, 2).unwrap();
+        assert!(harmonics_warning(5, 2).unwrap().is_none());
+        assert!(harmonics_warning(32, 2).unwrap().is_none());
+        let w = harmonics_warning(64, 2).unwrap().unwrap();
         // 2 N (2H + 1) = 516; (516 / 750)^3 = 0.3257 s.
         assert!(
             w.contains("516 x 516") && w.contains("about 0.325") && w.contains("33 s"),
             "{w}"
         );
-        assert!(harmonics_warning(10, 8).unwrap().contains("336 x 336"));
+        assert!(harmonics_warning(10, 8)
+            .unwrap()
+            .unwrap()
+            .contains("336 x 336"));
+        // 300 DOFs at H = 5: 6600 x 6600, (6600 / 750)^3 = 681 s a point: refused.
+        let e = harmonics_warning(5, 300).unwrap_err().to_string();
+        assert!(e.starts_with("--harmonics: H = 5 with 300 DOFs: Hill's stability matrix is 6600 x 6600, about 681.472 s a point"), "{e}");
+        assert!(
+            e.contains("more than the 3600 s a run may take; use --solver condensed"),
+            "{e}"
+        );
     }
 
     mod properties {

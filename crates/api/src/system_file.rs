@@ -571,7 +571,8 @@ fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseM
             .memory
             .iter()
             .find(|(key, _)| key.as_str() == &file[MEMORY.len()..])
-            .map(|(_, m)| (m.clone(), true))
+            // Not a file: a library caller's matrices leave `--solver auto` to the size.
+            .map(|(_, m)| (m.clone(), false))
             .with_context(|| format!("{name}: no in-memory matrix {file:?} was given")),
         toml::Value::String(file) => {
             let path = base.folder.join(file);
@@ -749,8 +750,22 @@ fn parse_parts(text: &str, base: &Base) -> Result<Parsed> {
     })
 }
 
-/// The dense system with the physical checks ([`MechanicalSystem::check_passive`]).
+/// Largest system an analysis that needs the matrices dense takes (`simulate`, `loci`,
+/// `frf --solver full` or `--all`): three 2000 x 2000 matrices are 96 MB, and their
+/// checks and solves cost `O(N³)`; the condensed balance keeps larger ones sparse.
+pub const MAX_DENSE_DOFS: usize = 2000;
+
+/// The dense system with the physical checks ([`MechanicalSystem::check_passive`]),
+/// refused above [`MAX_DENSE_DOFS`] before any dense copy is made.
 fn dense(p: &Parsed) -> Result<MechanicalSystem> {
+    let n = p.mass.dim();
+    if n > MAX_DENSE_DOFS {
+        bail!(
+            "mass: {n} DOFs is more than the {MAX_DENSE_DOFS} of an analysis on dense matrices \
+             (simulate, loci, frf --solver full or --all: 8 N^2 bytes per matrix, O(N^3) \
+             solves); frf --solver condensed keeps the system sparse"
+        );
+    }
     let system = MechanicalSystem::new(
         p.mass.to_dense(),
         p.damping.to_dense(),
@@ -792,16 +807,46 @@ pub fn load(path: &Path) -> Result<LoadedSystem> {
     .with_context(|| format!("in {}", path.display()))
 }
 
-/// Largest system whose physical checks (definiteness by dense eigenvalues) are done in
-/// full when read sparse; above it only symmetry and the signs of the diagonals are
-/// checked (necessary conditions), since a dense eigenproblem would cost `O(N³)`.
+/// Largest system whose physical checks (definiteness by dense eigenvalues) are done
+/// dense when read sparse; above it definiteness is checked by sparse Cholesky factors
+/// ([`definite_sparse`]), since a dense eigenproblem would cost `O(N³)`.
 pub const DENSE_CHECK_DOFS: usize = 200;
+
+/// Relative tolerance of the sparse semi-definiteness checks: `A + τ (max|A| / max|M|) M`
+/// must have a Cholesky factor, so an eigenvalue of `(A, M)` below `−τ max|A| / max|M|`
+/// (a negative spring, an energy source) is refused.
+const SEMI_DEFINITE_TOLERANCE: f64 = 1e-8;
+
+/// The physical checks of a large sparse system: `M` positive definite, the symmetric
+/// parts of `C` and `K` positive semi-definite to [`SEMI_DEFINITE_TOLERANCE`], each by
+/// a sparse Cholesky factor (`SparseMatrix::cholesky_exists`).
+fn definite_sparse(p: &Parsed) -> Result<()> {
+    if !p.mass.cholesky_exists(0.0, &p.mass) {
+        bail!("mass: must be positive definite (its sparse Cholesky factor failed)");
+    }
+    let largest = |m: &SparseMatrix| m.values().iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mass = largest(&p.mass);
+    for (name, m, what) in [
+        ("damping", &p.damping, "an energy source"),
+        ("stiffness", &p.stiffness, "a negative spring"),
+    ] {
+        let scale = largest(m);
+        if scale > 0.0 && !m.cholesky_exists(SEMI_DEFINITE_TOLERANCE * scale / mass, &p.mass) {
+            bail!(
+                "{name}: must be positive semi-definite ({what}): the sparse Cholesky factor of \
+                 its symmetric part + {} (max|{name}| / max|mass|) mass failed",
+                num(SEMI_DEFINITE_TOLERANCE)
+            );
+        }
+    }
+    Ok(())
+}
 
 /// A system read from a file, kept sparse, with its analysis settings.
 pub struct LoadedSparse {
     pub system: SparseSystem,
     pub analysis: Analysis,
-    /// Some matrix came from a Matrix Market file.
+    /// Some matrix came from a Matrix Market file (in-memory matrices do not count).
     pub from_files: bool,
 }
 
@@ -853,6 +898,7 @@ fn parse_sparse(text: &str, base: &Base) -> Result<LoadedSparse> {
                     );
                 }
             }
+            definite_sparse(&p)?;
         }
         let system = SparseSystem::new(p.mass, p.damping, p.stiffness, p.force, p.elements)
             .map_err(engine_message)?;

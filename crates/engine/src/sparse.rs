@@ -147,6 +147,30 @@ impl SparseMatrix {
         self.triplets().all(|(i, j, v)| self.get(j, i) == v)
     }
 
+    /// Whether the symmetric part of `self + shift · other` is positive definite: its
+    /// sparse Cholesky factor (faer, fill-reducing ordering) exists. With `shift = 0` the
+    /// test of definiteness; with a small `shift` times a positive definite `other` (the
+    /// mass), of semi-definiteness to that tolerance: an eigenvalue of `(self, other)`
+    /// below `−shift` fails it. `O(fill-in)`, so it scales to systems whose dense
+    /// eigenvalues are out of reach.
+    pub fn cholesky_exists(&self, shift: f64, other: &SparseMatrix) -> bool {
+        use faer::sparse::{SparseColMat, Triplet};
+        let lower = |(i, j, v): (usize, usize, f64)| {
+            let v = if i == j { v } else { 0.5 * v };
+            Triplet::new(i.max(j), i.min(j), v)
+        };
+        let mut entries: Vec<Triplet<usize, usize, f64>> = self.triplets().map(lower).collect();
+        if shift != 0.0 {
+            entries.extend(other.triplets().map(|(i, j, v)| lower((i, j, shift * v))));
+        }
+        let Ok(matrix) =
+            SparseColMat::<usize, f64>::try_new_from_triplets(self.n, self.n, &entries)
+        else {
+            return false;
+        };
+        matrix.sp_cholesky(faer::Side::Lower).is_ok()
+    }
+
     /// The dense matrix.
     pub fn to_dense(&self) -> DMatrix<f64> {
         let mut m = DMatrix::zeros(self.n, self.n);
@@ -408,6 +432,38 @@ impl SparseSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cholesky_tells_definite_semi_definite_and_indefinite_apart() {
+        // tridiag(-1, d, -1) of order n has the eigenvalues d - 2 cos(k π / (n + 1)):
+        // d = 2 definite, d = 1.9 indefinite with a positive diagonal; the free-free
+        // chain (d = 1 at both ends) singular semi-definite.
+        let n = 300;
+        let chain = |d: f64, ends: f64| {
+            let mut t = Vec::new();
+            for i in 0..n {
+                t.push((i, i, if i == 0 || i == n - 1 { ends } else { d }));
+                if i + 1 < n {
+                    t.push((i, i + 1, -1.0));
+                    t.push((i + 1, i, -1.0));
+                }
+            }
+            SparseMatrix::from_triplets(n, &t).unwrap()
+        };
+        let identity =
+            SparseMatrix::from_triplets(n, &(0..n).map(|i| (i, i, 1.0)).collect::<Vec<_>>())
+                .unwrap();
+        assert!(chain(2.0, 2.0).cholesky_exists(0.0, &identity));
+        assert!(!chain(1.9, 1.9).cholesky_exists(0.0, &identity));
+        assert!(!chain(1.9, 1.9).cholesky_exists(1e-8, &identity));
+        let free = chain(2.0, 1.0);
+        assert!(free.cholesky_exists(1e-8, &identity));
+        // Only the symmetric part counts: a skew part adds nothing.
+        let mut skewed: Vec<_> = chain(2.0, 2.0).triplets().collect();
+        skewed.extend([(0, 5, 3.0), (5, 0, -3.0)]);
+        let skewed = SparseMatrix::from_triplets(n, &skewed).unwrap();
+        assert!(skewed.cholesky_exists(0.0, &identity));
+    }
 
     #[test]
     fn triplets_are_summed_and_sorted() {

@@ -185,9 +185,20 @@ impl TryFrom<ExcitationFields> for Excitation {
     }
 }
 
+/// Most excitation levels a design takes: each costs three responses (none, LPPF, NPPF)
+/// and a structure design three more per spillover mode; 100 levels is the beam's design
+/// about 30 times over (several minutes), a curve of levels drawn finer than any plot.
+pub const MAX_LEVELS: usize = 100;
+
 impl Excitation {
-    /// Validated levels: every F_d finite and positive.
+    /// Validated levels: at most [`MAX_LEVELS`], every F_d finite and positive.
     pub fn new(levels: Vec<f64>) -> Result<Self, PpfError> {
+        if levels.len() > MAX_LEVELS {
+            return Err(PpfError::Config(format!(
+                "excitation.levels: at most {MAX_LEVELS} levels, got {}",
+                levels.len()
+            )));
+        }
         for (i, &f) in levels.iter().enumerate() {
             PpfError::positive(&format!("excitation.levels[{i}]"), f)?;
         }
@@ -324,6 +335,13 @@ pub const TABLE1_PRINTED: Table1Printed = Table1Printed {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn more_levels_than_the_budget_are_refused_naming_the_key() {
+        assert!(Excitation::new(vec![0.01; MAX_LEVELS]).is_ok());
+        let e = Excitation::new(vec![0.01; 500]).unwrap_err().to_string();
+        assert_eq!(e, "excitation.levels: at most 100 levels, got 500");
+    }
 
     #[test]
     fn round_trip_dimensional_normalised() {

@@ -60,7 +60,7 @@ impl Problem {
         }
         // The file's analysis.harmonics is checked when the file is read.
         let harmonics = harmonics.or(choice.analysis.harmonics).unwrap_or(5);
-        if let Some(w) = harmonics_warning(harmonics, choice.system.dofs()) {
+        if let Some(w) = harmonics_warning(harmonics, choice.system.dofs())? {
             crate::warn!("{w}");
         }
         let omega = omega_flag.or(choice.analysis.omega).unwrap_or([0.6, 1.5]);
