@@ -126,8 +126,17 @@ impl From<anyhow::Error> for Error {
             _ => Some(Error::Computation(message.clone())),
         };
         for c in e.chain() {
+            // A typed error keeps its kind (and key), the message its context.
             if let Some(done) = c.downcast_ref::<Error>() {
-                return done.clone();
+                return match done {
+                    Error::Input { key, .. } => Error::Input {
+                        key: key.clone(),
+                        message,
+                    },
+                    Error::Computation(_) => Error::Computation(message),
+                    Error::Io(_) => Error::Io(message),
+                    Error::Interrupted => Error::Interrupted,
+                };
             }
             if let Some(k) = c.downcast_ref::<EngineError>().and_then(engine_kind) {
                 return k;
@@ -201,5 +210,12 @@ mod tests {
         assert_eq!(stopped.exit_code(), 130);
         let io = std::io::Error::new(std::io::ErrorKind::NotFound, "x.toml: no such file");
         assert_eq!(Error::from(anyhow::Error::new(io)).exit_code(), 1);
+        // A typed error under a context keeps its kind and gains the context's words.
+        let typed = anyhow::Error::new(Error::Computation("mass: did not converge".into()))
+            .context("in s.toml");
+        assert_eq!(
+            Error::from(typed),
+            Error::Computation("in s.toml: mass: did not converge".into())
+        );
     }
 }

@@ -553,11 +553,13 @@ fn other_elements(file: &SystemFile, n: usize) -> Result<Vec<NonlinearElement>> 
     Ok(out)
 }
 
-/// An engine error's message without its kind, so that it starts with the key.
+/// An engine error's message without its kind, so that it starts with the key; a failed
+/// solve (singular, diverged) stays a failure (exit 1), not refused input.
 fn engine_message(e: EngineError) -> anyhow::Error {
     match e {
-        EngineError::InvalidInput(m) | EngineError::Singular(m) | EngineError::Diverged(m) => {
-            anyhow::anyhow!(m)
+        EngineError::InvalidInput(m) => anyhow::anyhow!(m),
+        EngineError::Singular(m) | EngineError::Diverged(m) => {
+            anyhow::Error::new(crate::Error::Computation(m))
         }
         EngineError::Interrupted => anyhow::Error::new(e),
     }
@@ -827,8 +829,8 @@ fn definite_sparse(p: &Parsed) -> Result<()> {
     let largest = |m: &SparseMatrix| m.values().iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let mass = largest(&p.mass);
     for (name, m, what) in [
-        ("damping", &p.damping, "an energy source"),
         ("stiffness", &p.stiffness, "a negative spring"),
+        ("damping", &p.damping, "an energy source"),
     ] {
         let scale = largest(m);
         if scale > 0.0 && !m.cholesky_exists(SEMI_DEFINITE_TOLERANCE * scale / mass, &p.mass) {
@@ -871,8 +873,8 @@ fn parse_sparse(text: &str, base: &Base) -> Result<LoadedSparse> {
         } else {
             for (name, m, may_skew) in [
                 ("mass", &p.mass, false),
-                ("damping", &p.damping, p.allow_non_symmetric),
                 ("stiffness", &p.stiffness, p.allow_non_symmetric),
+                ("damping", &p.damping, p.allow_non_symmetric),
             ] {
                 if !may_skew && !m.is_symmetric() {
                     let hint = if name == "mass" {
@@ -1058,6 +1060,8 @@ output_dof = 0
             ("dof = 1\nto = 0", "dof = 1\nto = 7", "cubic[1].to: 7 is out of range"),
             ("k = 0.003", "k = -inf", "cubic[0].k: must be a finite number"),
             ("damping = [[0.02, 0.0], [0.0, 0.28]]", "damping = [[0.02]]", "damping: the matrix is 1 x 1, but mass is 2 x 2"),
+            // Rayleigh damping inherits a non-symmetric stiffness: the stiffness is blamed.
+            ("damping = [[0.02, 0.0], [0.0, 0.28]]\nstiffness = [[1.0, -0.05], [-0.05, 1.0]]", "damping = { rayleigh = [0.01, 0.01] }\nstiffness = [[1.0, -0.05], [-1.5, 1.0]]", "stiffness: must be symmetric, but [0][1] = -0.05 and [1][0] = -1.5"),
         ] {
             let e = err(from, to);
             assert!(e.starts_with(needle), "{to}: {e}");

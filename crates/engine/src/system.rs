@@ -561,20 +561,7 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
 /// semi-definite matrix), and below which a positive one of the mass counts as singular.
 pub const DEFINITENESS_TOLERANCE: f64 = 1e-12;
 
-/// A number in six significant digits, for messages.
-fn short(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
-        let s = format!("{x:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" {
-            "0".into()
-        } else {
-            s.to_string()
-        }
-    } else {
-        format!("{x:.5e}")
-    }
-}
+use crate::text::num as short;
 
 /// The eigenvalues of the symmetric matrix `a`, ascending (scaled to unit largest entry
 /// for the bounded Jacobi-free QL iteration of `nalgebra`, scaled back).
@@ -606,8 +593,9 @@ impl MechanicalSystem {
         let invalid = |m: String| Err(EngineError::InvalidInput(m));
         for (name, m, may_skew) in [
             ("mass", &self.mass, false),
-            ("damping", &self.damping, allow_non_symmetric),
+            // Before the damping, which may be derived from it (Rayleigh, modal).
             ("stiffness", &self.stiffness, allow_non_symmetric),
+            ("damping", &self.damping, allow_non_symmetric),
         ] {
             let scale = m.amax();
             if !may_skew {
