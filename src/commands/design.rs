@@ -147,7 +147,7 @@ fn table(s: &Summary) -> String {
     let mut t = String::new();
     let (l, np) = (&s.lppf, &s.nppf);
     t.push_str(&format!(
-        "LPPF: g = {}, mu = {}, alpha = {}, omega_f = {} rad/s; stability margin 1 - g/mu^2 = {}\n",
+        "LPPF: g = {}, mu = {}, alpha = {}, omega_f = {} rad/s; stability margin 1 - g1/g1_max = {}\n",
         num(l.g),
         num(l.mu),
         num(l.alpha),

@@ -46,6 +46,7 @@ pub fn structure_error(e: nppf_structure::StructureError) -> anyhow::Error {
         E::Engine(e) => anyhow::Error::new(e),
         E::Ppf(e) => anyhow::Error::new(e),
         E::InvalidInput(m) => anyhow::anyhow!(m),
+        E::Unstable(m) => anyhow::Error::new(crate::Error::Computation(m)),
     }
 }
 

@@ -539,6 +539,37 @@ pub fn design_structure_with(
             }))
             .collect()
     };
+    // The linear loop first: a controller that destabilises it has no response to
+    // predict, so no reduction is reported (the loop's poles say why).
+    let lin_ctl = controller(Control::Lppf, 0.0);
+    let closed: LinearLoop = model.linear_loop(&lin_ctl)?;
+    let open = model.linear_loop(&[])?;
+    let g1_max = model.g1_limit(&lin_ctl)?;
+    if !closed.stable {
+        use nppf_engine::text::num;
+        let worst = closed
+            .poles
+            .iter()
+            .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio));
+        return Err(StructureError::Unstable(format!(
+            "mode {}: the closed loop is unstable with the LPPF designed on it (g1 = {} N/m: \
+             a pole at {} Hz with the damping ratio {}), so no response or reduction is \
+             reported; {}",
+            options.mode,
+            num(g1),
+            worst.map_or("-".into(), |p| num(p.frequency_hz)),
+            worst.map_or("-".into(), |p| num(p.damping_ratio)),
+            match g1_max {
+                Some(m) if m > 0.0 => format!(
+                    "it is stable below g1 = {} N/m: give a smaller controller.g1 or g",
+                    num(m)
+                ),
+                _ => "it is unstable at any gain of this filter (another mode's spillover): \
+                      choose another mode or move the sensor"
+                    .into(),
+            }
+        )));
+    }
     let m_per_n = model.receptance_scale();
     let hz = model.hz_scale();
     // The levels are independent: in parallel (rayon), each level's responses in order,
@@ -629,11 +660,6 @@ pub fn design_structure_with(
         }
     }
 
-    // The linear loop.
-    let lin_ctl = controller(Control::Lppf, 0.0);
-    let closed: LinearLoop = model.linear_loop(&lin_ctl)?;
-    let open = model.linear_loop(&[])?;
-    let g1_max = model.g1_limit(&lin_ctl)?;
     let largest = |pick: fn(&StructureLevel) -> &Prediction| {
         out.iter()
             .filter(|l| {

@@ -9,6 +9,11 @@ pub enum StructureError {
     /// An input outside its admissible range, or a structure file that does not match.
     #[error("{0}")]
     InvalidInput(String),
+    /// The designed controller destabilises the structure's linear closed loop: no
+    /// response and no reduction exist to report (the message gives the pole and the gain
+    /// limit).
+    #[error("{0}")]
+    Unstable(String),
     /// The engine refused an input or failed to solve.
     #[error(transparent)]
     Engine(#[from] nppf_engine::EngineError),

@@ -358,6 +358,54 @@ fn adding_modes_changes_the_testbed_response_by_less_than_1e_6() {
 }
 
 #[test]
+fn a_design_that_destabilises_the_loop_is_refused_not_reported() {
+    // At zero frequency the filter (DC gain 1/ω_f²) closes the collocated loop into the
+    // static stiffness K - (g1/ω_f²) b bᵀ: a real pole crosses zero once
+    // g1 > ω_f² / (bᵀ K⁻¹ b), the static flexibility's closed form.
+    let on = |g1: f64| {
+        let s = Structure::from_beam(
+            beam(0.0274, 20),
+            0.01,
+            0.375,
+            0.375,
+            2e8,
+            Some(Gain::G1(g1)),
+            vec![0.0165],
+        )
+        .unwrap();
+        let options = StructureOptions {
+            mode: 2,
+            ..StructureOptions::default()
+        };
+        let flexibility = s.static_flexibility().unwrap();
+        (design_structure(&s, &options, |_| {}), flexibility)
+    };
+    let (stable, flexibility) = on(39000.0);
+    let summary = match stable {
+        Ok(d) => d.summary,
+        Err(e) => panic!("{e}"),
+    };
+    let omega_f = summary.lppf.omega_f_rad_s;
+    let limit = summary.closed_loop.g1_max.unwrap();
+    let exact = omega_f * omega_f / flexibility;
+    assert!((limit / exact - 1.0).abs() < 1e-6, "{limit} vs {exact}");
+    // Above it: refused, with no response, the pole and the limit named.
+    let e = match on(2.0 * exact).0 {
+        Ok(_) => panic!("an unstable loop's design was reported"),
+        Err(e) => e,
+    };
+    assert!(matches!(e, nppf_structure::StructureError::Unstable(_)));
+    let text = e.to_string();
+    assert!(
+        text.starts_with("mode 2: the closed loop is unstable with the LPPF designed on it")
+            && text.contains("damping ratio -1")
+            && text.contains("no response or reduction is reported")
+            && text.contains("it is stable below g1 = "),
+        "{text}"
+    );
+}
+
+#[test]
 fn unsupported_or_uncontrollable_designs_are_refused() {
     // A free two-mass chain (a rigid-body mode): modes are computed, the design refused.
     let m = DMatrix::identity(2, 2);
