@@ -21,11 +21,15 @@ def _call_chunk(function: Callable[..., Any], chunk: Sequence[Mapping[str, Any]]
 
 
 def maximum(**frf_flags: Any) -> Dict[str, Any]:
-    """The largest response of `nppf.frf(**frf_flags)` over its range on any branch:
-    the JSON's `maximum` (`omega`, `amplitude`, `at_range_end`): a small, picklable
-    figure for studies of thousands of responses."""
+    """The largest response of `nppf.frf(**frf_flags)` over its range on any branch,
+    isolas included: the worst case a design must bear (the README's "the worst case is
+    what to design for"), so `all=True` (the isola search) unless `all=False` is given,
+    which is the explicit choice of the main branch alone (the response swept up from
+    rest). The JSON's `maximum` (`omega`, `amplitude`, `at_range_end`): a small,
+    picklable figure for studies of thousands of responses."""
     from . import frf
 
+    frf_flags.setdefault("all", True)
     return dict(frf(**frf_flags).maximum)
 
 

@@ -3,6 +3,7 @@ pool, give the serial run's results exactly, in the parameters' order."""
 
 import functools
 
+import numpy as np
 import pytest
 
 import nppf
@@ -22,10 +23,24 @@ PARAMS = [
 
 def test_serial_study_is_the_plain_loop():
     serial = nppf.study(nppf.maximum, PARAMS, workers=1)
-    assert serial == [dict(nppf.frf(**p).maximum) for p in PARAMS]
+    assert serial == [dict(nppf.frf(**p, all=True).maximum) for p in PARAMS]
     assert nppf.study(nppf.maximum, []) == []
     with pytest.raises(ValueError, match="workers"):
         nppf.study(nppf.maximum, PARAMS, workers=0)
+
+
+def test_maximum_is_the_worst_case_isolas_included():
+    # At delta = 0.0035 the NPPF of g = 0.05 has an isola far above its main branch
+    # (issue 22: 25.0 against 5.97); from rest is the explicit all=False.
+    flags = {"controller": "nppf", "g": 0.05, "delta": 0.0035, "omega": (0.6, 2.5)}
+    worst = nppf.maximum(**flags)
+    from_rest = nppf.maximum(**flags, all=False)
+    r = nppf.frf(**flags, all=True)
+    assert worst == dict(r.maximum)
+    isolas = [b["id"] for b in r.branches if b["isola"]]
+    assert isolas, "no isola found"
+    top = r.amplitude[np.isin(r.branch, isolas)].max()
+    assert worst["amplitude"] >= top > 3 * from_rest["amplitude"]
 
 
 def test_process_pool_equals_serial():
