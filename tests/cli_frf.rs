@@ -434,3 +434,51 @@ fn all_finds_the_lppf_isola() {
         .any(|b| b["branch"] == 1 && b["kind"] == "fold"));
     // On a system file --all searches by deflated Newton: tests/cli_frf_all.rs.
 }
+
+#[test]
+fn the_truncation_estimate_is_the_error_of_the_maximum_and_is_warned_about() {
+    // The Duffing oscillator at δ = 0.01 far up its backbone (Ω to 4). At H = 3 the
+    // harmonics left out would carry 1.2e-3 of the response, warned about; the maximum
+    // differs from H = 9's (a second, converged computation) by about that much, and at
+    // H = 5 both fall to about 4e-5.
+    let run = |h: &str| {
+        let out = nppf(&[
+            "frf",
+            "--controller",
+            "none",
+            "--delta",
+            "0.01",
+            "--omega",
+            "0.6:4",
+            "--harmonics",
+            h,
+            "--json",
+        ]);
+        assert!(out.status.success());
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let t = v["branches"][0]["truncation"].as_f64().unwrap();
+        let max = v["maximum"]["amplitude"].as_f64().unwrap();
+        (t, max, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (_, max9, err9) = run("9");
+    for h in ["3", "5"] {
+        let (t, max, err) = run(h);
+        let error = ((max - max9) / max9).abs();
+        assert!(
+            error > t / 2.0 && error < 2.0 * t,
+            "H = {h}: estimate {t}, error {error}"
+        );
+        assert_eq!(
+            err.contains("harmonic truncation"),
+            t > 1e-3,
+            "H = {h}: {err}"
+        );
+    }
+    assert!(run("3").2.contains(
+        "warning: harmonic truncation: on branch 0 the harmonics above the 3 computed would carry about 0.00123811"
+    ));
+    assert!(!err9.contains("truncation"), "{err9}");
+    // Below 3 harmonics there is nothing to extrapolate from: no estimate.
+    let v = json(&["frf", "--harmonics", "2", "--json"]);
+    assert!(v["branches"][0]["truncation"].is_null());
+}

@@ -89,8 +89,9 @@ proptest! {
         }
         let hi = lo.parse::<f64>().map_or("2".to_string(), |l| format!("{}", l + width));
         args.push(format!("--omega={lo}:{hi}"));
-        // Without a controller its parameters are null (not applicable).
-        check(&args, &["parameters.g", "parameters.mu", "parameters.alpha", "parameters.beta"])?;
+        // Without a controller its parameters are null (not applicable), and below three
+        // harmonics the truncation estimate.
+        check(&args, &["parameters.g", "parameters.mu", "parameters.alpha", "parameters.beta", "truncation"])?;
     }
 
     #[test]

@@ -132,6 +132,9 @@ pub fn solve_if_condensed(
         source.description(),
         omega,
     )?;
+    if let Some(w) = super::problem::truncation_warning(0, out.h, out.truncation) {
+        crate::warn!("{w}");
+    }
     crate::json::ensure_finite(
         out.response
             .points()
@@ -158,6 +161,8 @@ pub struct Condensed {
     reported: Vec<usize>,
     /// Index of the output DOF among the reported ones.
     out: usize,
+    /// The largest harmonic-truncation estimate over the reported DOFs' points, and its Ω.
+    truncation: Option<(f64, f64)>,
     h: usize,
     n: usize,
     nonlinear: Vec<usize>,
@@ -196,7 +201,14 @@ impl Condensed {
             .map(|b| balance.recover(&b.x, b.omega, &[output_dof]))
             .collect::<Result<Vec<_>, _>>()
             .map_err(engine_error)?;
+        let points = recovered.iter().zip(response.points());
+        let truncation = super::problem::truncation(
+            points.map(|(x, p)| (p.omega, x.as_slice())),
+            reported.len(),
+            hb.harmonics,
+        );
         Ok(Self {
+            truncation,
             response,
             peaks,
             recovered,
@@ -276,6 +288,7 @@ impl Condensed {
                 "isola": false,
                 "complete": t.is_complete(),
                 "termination": termination(t),
+                "truncation": self.truncation.map(|t| t.0),
                 "points": points,
             }],
             "bifurcations": bifurcations,

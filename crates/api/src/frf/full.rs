@@ -11,7 +11,7 @@ use nppf_ppf::model::Normalised;
 use nppf_ppf::system::Control;
 use serde_json::{json, Value};
 
-use super::problem::{beyond_range_warning, maximum, Problem};
+use super::problem::{beyond_range_warning, maximum, truncation_warning, Problem};
 use crate::progress::{Progress, Stage};
 use crate::table::Cell;
 use crate::text::{num, short_numbers};
@@ -49,6 +49,9 @@ pub struct Computed {
     pub amplitudes: Vec<Vec<f64>>,
     /// The same per bifurcation.
     pub bifurcation_amplitudes: Vec<Vec<f64>>,
+    /// The largest harmonic-truncation estimate over the points and its Ω
+    /// ([`super::problem::truncation`]); `None` below 3 harmonics.
+    pub truncation: Option<(f64, f64)>,
 }
 
 impl Computed {
@@ -62,7 +65,9 @@ impl Computed {
         let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
             .map_err(engine_error)?;
         let all = |x: &[f64]| (0..n).map(|k| max_abs(x, n, h, k)).collect();
+        let points = response.points().iter().map(|p| (p.omega, p.x.as_slice()));
         Ok(Self {
+            truncation: super::problem::truncation(points, n, h),
             amplitudes: response.points().iter().map(|p| all(&p.x)).collect(),
             bifurcation_amplitudes: response.bifurcations.iter().map(|b| all(&b.x)).collect(),
             kind,
@@ -216,6 +221,7 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
             "complete": c.complete(),
             "termination": c.termination(),
             "stability_method": (!r.floquet.is_empty()).then(|| r.stability.name()),
+            "truncation": c.truncation.map(|t| t.0),
             "points": points,
         })
     };
@@ -358,6 +364,11 @@ pub fn solve(
                 "warning: a detached branch is incomplete ({}); the output holds what was computed",
                 c.termination()
             );
+        }
+    }
+    for (id, c) in computed.iter().enumerate() {
+        if let Some(w) = truncation_warning(id, problem.harmonics, c.truncation) {
+            crate::warn!("{w}");
         }
     }
     if let Some(w) = beyond_range_warning(problem, &maximum(problem, &computed)) {

@@ -153,6 +153,34 @@ pub fn maximum(problem: &Problem, branches: &[Computed]) -> Maximum {
     }
 }
 
+/// The harmonic-truncation estimate ([`nppf_engine::hb::truncation`]) above which a
+/// response is warned about: the first neglected harmonics would carry 0.1 % of it.
+pub const TRUNCATION_WARNING: f64 = 1e-3;
+
+/// The largest truncation estimate over a branch's points, with the Ω where it is:
+/// `points` gives each point's Ω and coefficients (of `n` DOFs, `h` harmonics).
+pub fn truncation<'a>(
+    points: impl Iterator<Item = (f64, &'a [f64])>,
+    n: usize,
+    h: usize,
+) -> Option<(f64, f64)> {
+    points
+        .filter_map(|(omega, x)| nppf_engine::hb::truncation(x, n, h).map(|t| (t, omega)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The warning for a branch whose truncation estimate is above [`TRUNCATION_WARNING`].
+pub(super) fn truncation_warning(branch: usize, h: usize, t: Option<(f64, f64)>) -> Option<String> {
+    let (t, omega) = t.filter(|t| t.0 > TRUNCATION_WARNING)?;
+    Some(format!(
+        "warning: harmonic truncation: on branch {branch} the harmonics above the {h} computed \
+         would carry about {} of the response (at Omega = {}), so its amplitudes may be off \
+         by about as much; a larger --harmonics resolves it",
+        num(t),
+        num(omega)
+    ))
+}
+
 /// The warning for a response still rising at an end of the range: where, and an
 /// `--omega` twice as wide on that side.
 pub(super) fn beyond_range_warning(problem: &Problem, m: &Maximum) -> Option<String> {

@@ -15,7 +15,7 @@
 
 mod signal;
 
-pub use signal::{amplitude_h1, max_abs, time_value};
+pub use signal::{amplitude_h1, max_abs, time_value, truncation};
 
 use std::f64::consts::PI;
 use std::sync::Arc;

@@ -22,6 +22,36 @@ pub fn time_value(x: &[f64], n: usize, h: usize, dof: usize, theta: f64) -> f64 
         })
 }
 
+/// The harmonic-truncation estimate of a solution with harmonics `1..=h` of an `n`-DOF
+/// system: the share of the response the first neglected harmonics would carry, each
+/// extrapolated geometrically from the two highest of its parity,
+/// `A_{p+2} ≈ A_p² / A_{p-2}` for `p = h, h - 1`, with `A_k = sqrt(Σ_dof a_k² + b_k²)`,
+/// over `sqrt(Σ_k A_k²)`. For a smooth nonlinearity the harmonics decay geometrically
+/// and this is the size of what the balance leaves out (the paper's NPPF at H = 3:
+/// 1.4e-5 against H = 5's 1.3e-5); a non-smooth one (a gap, friction) decays slower and
+/// is underestimated, so read it as an indicator. `None` for `h < 3` or no oscillation.
+pub fn truncation(x: &[f64], n: usize, h: usize) -> Option<f64> {
+    if h < 3 {
+        return None;
+    }
+    let amplitude = |k: usize| {
+        (0..n)
+            .map(|d| x[cos_slot(k) * n + d].powi(2) + x[sin_slot(k) * n + d].powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let total = (1..=h).map(|k| amplitude(k).powi(2)).sum::<f64>().sqrt();
+    let next = |p: usize| {
+        let below = amplitude(p - 2);
+        if p >= 3 && below > 0.0 {
+            amplitude(p).powi(2) / below
+        } else {
+            0.0
+        }
+    };
+    (total > 0.0).then(|| next(h).max(next(h - 1)) / total)
+}
+
 /// First and second derivatives of `q_dof` with respect to `θ`.
 fn derivatives(x: &[f64], n: usize, h: usize, dof: usize, theta: f64) -> (f64, f64) {
     (1..=h)
@@ -77,6 +107,27 @@ pub fn max_abs(x: &[f64], n: usize, h: usize, dof: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn truncation_extrapolates_the_first_neglected_harmonic() {
+        // One DOF, h = 3: cos θ + 0.01 cos 3θ predicts 10⁻⁴ at 5θ, over sqrt(1 + 10⁻⁴).
+        let mut x = vec![0.0; 7];
+        x[cos_slot(1)] = 1.0;
+        x[cos_slot(3)] = 0.01;
+        let t = truncation(&x, 1, 3).unwrap();
+        assert!((t - 1e-4 / (1.0f64 + 1e-4).sqrt()).abs() < 1e-18, "{t}");
+        // h = 4 with every harmonic: 2θ at 0.1 and 4θ at 0.02 predict 0.004 at 6θ.
+        let mut x = vec![0.0; 9];
+        x[cos_slot(1)] = 1.0;
+        x[sin_slot(2)] = 0.1;
+        x[cos_slot(3)] = 0.01;
+        x[cos_slot(4)] = 0.02;
+        let t = truncation(&x, 1, 4).unwrap();
+        let total = (1.0f64 + 0.01 + 1e-4 + 4e-4).sqrt();
+        assert!((t - 0.004 / total).abs() < 1e-15, "{t}");
+        assert_eq!(truncation(&x[..3], 1, 1), None);
+        assert_eq!(truncation(&[0.0; 7], 1, 3), None);
+    }
 
     #[test]
     fn max_of_a_two_harmonic_signal() {
