@@ -811,7 +811,7 @@ pub fn load(path: &Path) -> Result<LoadedSystem> {
 
 /// Largest system whose physical checks (definiteness by dense eigenvalues) are done
 /// dense when read sparse; above it definiteness is checked by sparse Cholesky factors
-/// ([`definite_sparse`]), since a dense eigenproblem would cost `O(N³)`.
+/// (`SparseMatrix::cholesky_exists`), since a dense eigenproblem would cost `O(N³)`.
 pub const DENSE_CHECK_DOFS: usize = 200;
 
 /// Relative tolerance of the sparse semi-definiteness checks: `A + τ (max|A| / max|M|) M`
