@@ -56,11 +56,23 @@ def _number(x: float) -> str:
     return repr(x)
 
 
-def _spring(kind: str, i: int, s: Mapping[str, Any], keys: Iterable[str]) -> Dict[str, Any]:
+def _spring(
+    kind: str, i: int, s: Mapping[str, Any], keys: Iterable[str], required: Iterable[str]
+) -> Dict[str, Any]:
+    """A spring's dict checked here, naming `kind[i].key`, so that no error quotes a line
+    of the system file text the package writes for the library."""
+    if not isinstance(s, Mapping):
+        raise ValueError(f"{kind}[{i}]: expected a dict such as {{'dof': 0, 'k': 0.5}}, got {s!r}")
     unknown = set(s) - set(keys)
     if unknown:
         raise ValueError(f"{kind}[{i}]: unknown key(s) {', '.join(sorted(unknown))}")
+    missing = [k for k in required if s.get(k) is None]
+    if missing:
+        raise ValueError(f"{kind}[{i}]: missing {', '.join(missing)}")
     out = dict(s)
+    k = out["k"]
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, numbers.Real):
+        raise ValueError(f"{kind}[{i}].k: expected a number, got {k!r}")
     for key in ("dof", "to", "exponent"):
         v = out.get(key)
         if v is None:
@@ -99,10 +111,10 @@ class System:
         self.stiffness = _matrix("stiffness", stiffness)
         self.force = np.atleast_1d(np.asarray(force, dtype=float))
         self.cubic: List[Dict[str, Any]] = [
-            _spring("cubic", i, s, ("dof", "to", "k")) for i, s in enumerate(cubic)
+            _spring("cubic", i, s, ("dof", "to", "k"), ("dof", "k")) for i, s in enumerate(cubic)
         ]
         self.polynomial: List[Dict[str, Any]] = [
-            _spring("polynomial", i, s, ("dof", "to", "k", "exponent"))
+            _spring("polynomial", i, s, ("dof", "to", "k", "exponent"), ("dof", "k", "exponent"))
             for i, s in enumerate(polynomial)
         ]
         if not isinstance(allow_non_symmetric, (bool, np.bool_)):

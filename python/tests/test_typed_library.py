@@ -141,3 +141,24 @@ def test_a_system_refuses_what_it_would_silently_round():
     # Whole floats are whole numbers.
     s = nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], cubic=[{"dof": 1.0, "k": 0.5}])
     assert s.cubic[0]["dof"] == 1
+
+
+def test_a_system_names_its_own_keys_never_a_line_of_generated_toml():
+    m = [[1.0, 0.0], [0.0, 1.0]]
+    for kind, spring, message in (
+        ("cubic", {"k": 0.5}, "cubic[0]: missing dof"),
+        ("cubic", {"dof": 0}, "cubic[0]: missing k"),
+        ("cubic", {"dof": 0, "k": "big"}, "cubic[0].k: expected a number, got 'big'"),
+        ("cubic", {"dof": 0, "k": True}, "cubic[0].k: expected a number"),
+        ("cubic", [0, 0.5], "cubic[0]: expected a dict"),
+        ("polynomial", {"dof": 0, "k": 0.5}, "polynomial[0]: missing exponent"),
+    ):
+        with pytest.raises(ValueError) as e:
+            nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], **{kind: [spring]})
+        assert str(e.value).startswith(message), str(e.value)
+        assert "line" not in str(e.value)
+    # What the library checks (a DOF out of range) names the key too, without a line.
+    s = nppf.System(mass=m, damping=m, stiffness=m, force=[1.0, 0.0], cubic=[{"dof": 5, "k": 0.5}])
+    with pytest.raises(nppf.InputError) as e:
+        nppf.frf(s)
+    assert e.value.key == "cubic[0].dof" and "line" not in str(e.value), str(e.value)
