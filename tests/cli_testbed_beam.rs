@@ -103,6 +103,16 @@ fn white_noise_on_the_beam_shows_mode_1_and_mode_2() {
         top[1] > 3.0 * at(50.0) && top[1] > 3.0 * at(75.0),
         "{top:?}"
     );
+    // And `peaks` reports it (it is 0.2 % of mode 1, far below a relative threshold, but
+    // stands far above the valleys beside it), at the closed form's peak within the
+    // scatter of a 100 s H1 estimate (1 % here; mode 1's is 3 %).
+    let peaks = j["peaks"].as_array().unwrap();
+    assert_eq!(peaks.len(), 2, "{peaks:?}");
+    let closed = j["closed_form_peaks"].as_array().unwrap();
+    let (est, exact) = (&peaks[1], &closed[1]);
+    let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+    assert!((f(est, "frequency_hz") - MODE2_HZ).abs() < 0.2, "{est}");
+    assert!((f(est, "magnitude") / f(exact, "magnitude") - 1.0).abs() < 2e-2, "{est} vs {exact}");
 }
 
 #[test]

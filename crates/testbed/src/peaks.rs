@@ -43,9 +43,11 @@ pub fn local_maxima(f: &[f64], m: &[f64]) -> Vec<Peak> {
 
 /// The peaks of `magnitude` over uniformly spaced `frequency` within `band` (Hz): points
 /// that are the largest within `separation` Hz on either side (so ripples of an estimate
-/// do not count) and reach `relative_threshold` times the largest value in the band. The
-/// frequency and value are refined by a parabola through the point and its neighbours.
-/// Sorted by frequency.
+/// do not count) and either reach `relative_threshold` times the largest value in the
+/// band or stand [`PROMINENCE`] times above the valleys on both sides (a resonance far
+/// below the largest, as a beam's mode 2 at 0.2 % of mode 1, is a peak; a bump on a
+/// flank is not). The frequency and value are refined by a parabola through the point and
+/// its neighbours. Sorted by frequency.
 pub(crate) fn find_peaks(
     frequency: &[f64],
     magnitude: &[f64],
@@ -57,6 +59,28 @@ pub(crate) fn find_peaks(
         .into_iter()
         .map(|i| refine(frequency, magnitude, i))
         .collect()
+}
+
+/// How far (a ratio, 6 dB) a peak below the relative threshold must stand above the
+/// lowest values between it and the nearest higher point on each side (or the band's end).
+pub const PROMINENCE: f64 = 2.0;
+
+/// Peaks far below the largest are not looked for under this share of it (where an
+/// estimate's noise is as large as its value).
+const PROMINENT_FLOOR: f64 = 1e-4;
+
+/// `magnitude[inside[k]]` over the higher of the lowest values between it and the nearest
+/// higher point on each side (the band's end if none).
+fn prominence(inside: &[usize], k: usize, magnitude: &[f64]) -> f64 {
+    let m = magnitude[inside[k]];
+    let valley = |side: &mut dyn Iterator<Item = &usize>| {
+        side.map(|&j| magnitude[j])
+            .take_while(|&v| v <= m)
+            .fold(m, f64::min)
+    };
+    let left = valley(&mut inside[..k].iter().rev());
+    let right = valley(&mut inside[k + 1..].iter());
+    m / left.max(right)
 }
 
 /// The indices of the points [`find_peaks`] reports, before refinement, in order.
@@ -80,7 +104,10 @@ pub(crate) fn peak_indices(
     let mut peaks = Vec::new();
     for (k, &i) in inside.iter().enumerate() {
         let m = magnitude[i];
-        if m < floor || !m.is_finite() {
+        if !m.is_finite()
+            || m < PROMINENT_FLOOR * magnitude[largest]
+            || (m < floor && prominence(&inside, k, magnitude) < PROMINENCE)
+        {
             continue;
         }
         let mut before = inside[..k]
@@ -147,9 +174,33 @@ mod tests {
         assert_eq!(p.len(), 2, "{p:?}");
         assert!((p[0].frequency_hz - 7.6).abs() < 0.02 && (p[1].frequency_hz - 9.7).abs() < 0.03);
         assert!((p[0].magnitude - 1.0).abs() < 0.02);
-        // The ripple on the flanks is not a peak, and a threshold drops the smaller one.
-        assert_eq!(find_peaks(&f, &m, [4.0, 15.0], 0.25, 0.9).len(), 1);
+        // The ripple on the flanks is not a peak; a threshold keeps the smaller one only
+        // because it stands far above the valley between them.
+        assert_eq!(find_peaks(&f, &m, [4.0, 15.0], 0.25, 0.9).len(), 2);
         assert!(find_peaks(&f, &m, [30.0, 40.0], 0.25, 0.1).is_empty());
+        // A shoulder 0.8 times the main peak, 0.4 Hz away: its valley is shallow, so the
+        // threshold drops it.
+        let shoulder: Vec<f64> = f.iter().map(|&f| lorentz(f, 7.6, 1.0) + lorentz(f, 8.0, 0.8)).collect();
+        let above = find_peaks(&f, &shoulder, [4.0, 15.0], 0.25, 0.1).len();
+        assert!(above >= 1 && find_peaks(&f, &shoulder, [4.0, 15.0], 0.25, 0.99).len() == 1);
+    }
+
+    #[test]
+    fn a_resonance_far_below_the_largest_is_found_by_its_prominence() {
+        // Mode 2 at 0.2 % of mode 1 (the test bed beam's 62 Hz mode under its 8.6 Hz one),
+        // with the flank of mode 1 between them.
+        let f: Vec<f64> = (0..10_000).map(|i| 2.0 + i as f64 * 0.01).collect();
+        let mode = |f: f64, f0: f64, zeta: f64, a: f64| {
+            let r = f / f0;
+            a / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt()
+        };
+        let m: Vec<f64> = f
+            .iter()
+            .map(|&f| (mode(f, 8.6, 0.01, 1.0) - mode(f, 62.0, 0.01, 0.002)).abs())
+            .collect();
+        let p = find_peaks(&f, &m, [2.0, 100.0], 0.3, 0.1);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!((p[1].frequency_hz - 62.0).abs() < 0.05, "{p:?}");
     }
 
     #[test]
