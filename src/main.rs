@@ -74,7 +74,7 @@ fn main() -> ExitCode {
                 ExitCode::from(130)
             }
             Err(e) => {
-                output::warn(&format!("error: {e:#}"));
+                output::warn(&nppf_api::text::short_message(&format!("error: {e:#}")));
                 exit_code(&e)
             }
         }

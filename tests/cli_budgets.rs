@@ -191,3 +191,14 @@ fn a_large_indefinite_mass_or_stiffness_is_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_huge_value_is_not_echoed_whole() {
+    let huge = "x".repeat(100_000);
+    let err = refused(&["frf", "--stability", &huge], 5.0);
+    assert!(
+        err.len() < 400 && err.contains("... (100002 characters)"),
+        "{}",
+        &err[..err.len().min(400)]
+    );
+}

@@ -112,7 +112,10 @@ fn white_noise_on_the_beam_shows_mode_1_and_mode_2() {
     let (est, exact) = (&peaks[1], &closed[1]);
     let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
     assert!((f(est, "frequency_hz") - MODE2_HZ).abs() < 0.2, "{est}");
-    assert!((f(est, "magnitude") / f(exact, "magnitude") - 1.0).abs() < 2e-2, "{est} vs {exact}");
+    assert!(
+        (f(est, "magnitude") / f(exact, "magnitude") - 1.0).abs() < 2e-2,
+        "{est} vs {exact}"
+    );
 }
 
 #[test]

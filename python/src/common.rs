@@ -78,7 +78,7 @@ pub fn request<T: DeserializeOwned>(
         } else {
             path
         };
-        input_error(py, &key, format!("{key}: {inner}"))
+        input_error(py, &key, nppf_api::text::short_message(&format!("{key}: {inner}")))
     })
 }
 

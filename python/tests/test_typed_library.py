@@ -162,3 +162,10 @@ def test_a_system_names_its_own_keys_never_a_line_of_generated_toml():
     with pytest.raises(nppf.InputError) as e:
         nppf.frf(s)
     assert e.value.key == "cubic[0].dof" and "line" not in str(e.value), str(e.value)
+
+
+def test_a_huge_value_is_not_echoed_whole():
+    with pytest.raises(nppf.InputError) as e:
+        nppf.frf(stability="x" * 5_000_000)
+    assert e.value.key == "stability"
+    assert len(str(e.value)) < 300 and "characters)" in str(e.value), str(e.value)[:300]

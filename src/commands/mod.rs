@@ -96,7 +96,7 @@ pub fn usage_error(e: clap::Error) -> ExitCode {
             } else {
                 first.to_string()
             };
-            crate::output::warnln!("{line}");
+            crate::output::warnln!("{}", nppf_api::text::short_message(&line));
             ExitCode::from(2)
         }
     }

@@ -119,7 +119,7 @@ impl From<std::io::Error> for Error {
 /// I/O error a failure, everything else refused input.
 impl From<anyhow::Error> for Error {
     fn from(e: anyhow::Error) -> Self {
-        let message = format!("{e:#}");
+        let message = crate::text::short_message(&format!("{e:#}"));
         let engine_kind = |e: &EngineError| match e {
             EngineError::Interrupted => Some(Error::Interrupted),
             EngineError::InvalidInput(_) => None,

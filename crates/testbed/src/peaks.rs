@@ -180,7 +180,10 @@ mod tests {
         assert!(find_peaks(&f, &m, [30.0, 40.0], 0.25, 0.1).is_empty());
         // A shoulder 0.8 times the main peak, 0.4 Hz away: its valley is shallow, so the
         // threshold drops it.
-        let shoulder: Vec<f64> = f.iter().map(|&f| lorentz(f, 7.6, 1.0) + lorentz(f, 8.0, 0.8)).collect();
+        let shoulder: Vec<f64> = f
+            .iter()
+            .map(|&f| lorentz(f, 7.6, 1.0) + lorentz(f, 8.0, 0.8))
+            .collect();
         let above = find_peaks(&f, &shoulder, [4.0, 15.0], 0.25, 0.1).len();
         assert!(above >= 1 && find_peaks(&f, &shoulder, [4.0, 15.0], 0.25, 0.99).len() == 1);
     }
