@@ -5,7 +5,7 @@
 set -eu
 cd "$(dirname "$0")"
 seconds="${1:-60}"
-for target in design_config system_file; do
+for target in design_config system_file matrix_market structure_file; do
     mkdir -p "corpus/$target"
     cp seeds/"$target"/* "corpus/$target/" 2>/dev/null || true
     cargo +nightly fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=4096

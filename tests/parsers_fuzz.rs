@@ -1,12 +1,18 @@
 //! The file parsers under mutated input, on stable (the cargo-fuzz targets in `fuzz/` run
 //! the same invariants under libFuzzer): the shipped example files with numbers replaced
-//! by extreme or non-finite values, lines dropped, duplicated or cut, and bytes inserted.
-//! Never a panic; an accepted file gives valid data; a refusal is one line.
+//! by extreme or non-finite values, lines dropped, duplicated or cut, and bytes inserted:
+//! design, system and structure files (beam and matrices) and Matrix Market files.
+//! Never a panic or an abort (a size line of 10^9 rows); an accepted file gives valid
+//! data; a refusal is one line naming the line or the key.
 
 use proptest::prelude::*;
 
 const DESIGN: &str = include_str!("../examples/test_bed.toml");
 const SYSTEM: &str = include_str!("../examples/two_dof_duffing.toml");
+const BEAM: &str = include_str!("../examples/testbed_beam.toml");
+const CHAIN: &str = include_str!("../examples/two_mode_chain.toml");
+/// A symmetric Matrix Market file with a comment, as finite-element codes write them.
+const MTX: &str = "%%MatrixMarket matrix coordinate real symmetric\n% a 3-DOF chain\n3 3 5\n1 1 2.0\n2 1 -1.0\n2 2 2.0\n3 2 -1.0\n3 3 1.0\n";
 
 /// Values a number may be replaced with.
 const VALUES: &[&str] = &[
@@ -144,6 +150,43 @@ proptest! {
                 let m = format!("{e:#}");
                 prop_assert!(!m.trim().is_empty());
                 prop_assert!(m.lines().count() <= 1 || m.contains("TOML"), "{m}");
+            }
+        }
+    }
+
+    #[test]
+    fn structure_files(edits in prop::collection::vec(edit(), 1..4), beam in any::<bool>()) {
+        let text = apply(if beam { BEAM } else { CHAIN }, &edits);
+        match nppf_structure::file::parse(&text, std::path::Path::new(".")) {
+            Ok(s) => {
+                prop_assert!(s.dofs() > 0 && s.dofs() <= nppf_structure::file::MAX_DOFS);
+                prop_assert!(s.modes.omega.iter().all(|w| w.is_finite() && *w >= 0.0), "{text}");
+                prop_assert!(s.modes.shapes.iter().all(|v| v.is_finite()), "{text}");
+                prop_assert!(s.levels.iter().all(|f| f.is_finite() && *f > 0.0));
+            }
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(!m.trim().is_empty() && m.lines().count() == 1, "{m}");
+                prop_assert!(m.len() < 2000, "{m}");
+            }
+        }
+    }
+
+    #[test]
+    fn matrix_market_files(edits in prop::collection::vec(edit(), 1..4)) {
+        let text = apply(MTX, &edits);
+        match nppf_engine::matrix_market::parse(&text) {
+            Ok(c) => {
+                prop_assert!(c.rows <= nppf_engine::matrix_market::MAX_DIM);
+                prop_assert!(c.entries.iter().all(|&(i, j, v)| i < c.rows && j < c.cols && v.is_finite()));
+                if let Ok(m) = c.to_matrix() {
+                    prop_assert_eq!(m.dim(), c.rows);
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(m.lines().count() == 1, "{m}");
+                prop_assert!(m.contains("line") || m.contains("entries"), "{m}");
             }
         }
     }
