@@ -113,3 +113,44 @@ fn a_bad_element_is_refused_naming_its_key() {
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
+
+#[test]
+fn a_gap_fold_at_contact_is_placed_at_the_contact_not_on_the_linear_branch() {
+    // x'' + 0.02 x' + x + 2 (|x| - 1)+ sign x = 0.1 cos Ωt: the linear response reaches the
+    // gap, |x| = 1, where (1 - Ω²)² + (0.02 Ω)² = 0.1², Ω = 1.04775 on the upper side; the
+    // hardening branch turns back there, at the contact corner, a fold the corrector
+    // cannot converge onto. It was reported at the neighbouring point, Ω = 1.0513 with
+    // |x| = 0.932 (on the linear branch); now at the turning point between the two.
+    let path = temp_file(
+        "gap_fold.toml",
+        "mass = [[1.0]]\ndamping = [[0.02]]\nstiffness = [[1.0]]\nforce = [0.1]\n\n\
+         [[gap]]\ndof = 0\nk = 2.0\ngap = 1.0\n",
+    );
+    let v = json(&["frf", "--system", &path, "--omega", "0.6:1.6", "--json"]);
+    let mut omega: f64 = 1.05;
+    for _ in 0..50 {
+        let r = 1.0 - omega * omega;
+        let f = r * r + (0.02 * omega).powi(2) - 0.01;
+        let df = -4.0 * omega * r + 2.0 * 0.0004 * omega;
+        omega -= f / df;
+    }
+    let contact = v["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "fold")
+        .min_by(|a, b| {
+            let d = |x: &serde_json::Value| (x["omega"].as_f64().unwrap() - omega).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap();
+    let (w, a) = (
+        contact["omega"].as_f64().unwrap(),
+        contact["amplitude"].as_f64().unwrap(),
+    );
+    assert!((w - omega).abs() < 2e-3, "fold at {w}, contact at {omega}");
+    assert!(
+        (a - 1.0).abs() < 0.02,
+        "amplitude {a} at the fold, the gap is 1"
+    );
+}

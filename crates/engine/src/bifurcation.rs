@@ -236,10 +236,20 @@ fn locate_or_bracket<B: Balance>(
             } else {
                 (b, fb, gb)
             };
+            // A fold the corrector cannot converge onto (a non-smooth element's contact
+            // corner): the turning point of the cubic through both points' Ω and dΩ/ds,
+            // not the nearer point, which lies on one side of the corner.
+            let (omega, x) = match (test, fold_between(a, b)) {
+                (Test::Fold, Some(t)) => (
+                    hermite(a, b, t),
+                    a.x.iter().zip(&b.x).map(|(u, v)| u + t * (v - u)).collect(),
+                ),
+                _ => (p.omega, p.x.clone()),
+            };
             Bifurcation {
                 kind: kind_at(f),
-                omega: p.omega,
-                x: p.x.clone(),
+                omega,
+                x,
                 after_point: index,
                 critical_multipliers: critical_at(f),
                 residual: g.abs(),
@@ -247,6 +257,51 @@ fn locate_or_bracket<B: Balance>(
             }
         }
     }
+}
+
+/// The arclength from `a` to `b` in the variables of their unit tangents `(X, Ω)`, as
+/// the chord.
+fn chord(a: &BranchPoint, b: &BranchPoint) -> f64 {
+    let dx: f64 = a.x.iter().zip(&b.x).map(|(u, v)| (v - u).powi(2)).sum();
+    (dx + (b.omega - a.omega).powi(2)).sqrt()
+}
+
+/// `Ω(t)`, `t ∈ [0, 1]` along the step from `a` to `b`: the cubic Hermite interpolant of
+/// both points' Ω and `dΩ/ds` over the step's arclength ([`chord`]).
+fn hermite(a: &BranchPoint, b: &BranchPoint, t: f64) -> f64 {
+    let ds = chord(a, b);
+    let (t2, t3) = (t * t, t * t * t);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * a.omega
+        + (t3 - 2.0 * t2 + t) * ds * a.omega_slope()
+        + (-2.0 * t3 + 3.0 * t2) * b.omega
+        + (t3 - t2) * ds * b.omega_slope()
+}
+
+/// Where in `(0, 1)` the Hermite interpolant [`hermite`] of Ω turns (`dΩ/dt = 0`), if
+/// the slopes at the two points have opposite signs (a fold between them).
+fn fold_between(a: &BranchPoint, b: &BranchPoint) -> Option<f64> {
+    let (ds, sa, sb) = (chord(a, b), a.omega_slope(), b.omega_slope());
+    if !(ds > 0.0) || sa * sb >= 0.0 {
+        return None;
+    }
+    // dΩ/dt = c2 t² + c1 t + c0.
+    let dw = b.omega - a.omega;
+    let c2 = 6.0 * (-dw) + 3.0 * ds * (sa + sb);
+    let c1 = 6.0 * dw - ds * (4.0 * sa + 2.0 * sb);
+    let c0 = ds * sa;
+    let roots: Vec<f64> = if c2.abs() < 1e-14 * (c1.abs() + c0.abs()) {
+        vec![-c0 / c1]
+    } else {
+        let disc = c1 * c1 - 4.0 * c2 * c0;
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+        vec![q / c2, c0 / q]
+    };
+    roots
+        .into_iter()
+        .find(|t| t.is_finite() && *t > 0.0 && *t < 1.0)
 }
 
 /// Illinois regula falsi on the arclength `s ∈ (0, ds)` from `a`, with test values
@@ -311,6 +366,31 @@ fn locate<B: Balance>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The point at arclength `s` of the unit circle `(X, Ω) = (sin s, 1 + cos s)`, whose
+    /// fold (largest Ω) is at `s = 0`.
+    fn on_circle(s: f64) -> BranchPoint {
+        BranchPoint {
+            x: vec![s.sin()],
+            omega: 1.0 + s.cos(),
+            tangent: vec![s.cos(), -s.sin()],
+            step: 0.0,
+        }
+    }
+
+    #[test]
+    fn an_unlocated_fold_is_the_turning_point_of_the_hermite_cubic() {
+        // A branch turning in Ω at Ω = 2 (a circle of unit radius): from two points 0.2 and
+        // 0.1 rad of arclength either side, the cubic's turning point is within 1e-4 of
+        // Ω = 2, where the nearer point was 0.005 off.
+        let (a, b) = (on_circle(-0.2), on_circle(0.1));
+        let t = fold_between(&a, &b).unwrap();
+        let omega = hermite(&a, &b, t);
+        assert!((omega - 2.0).abs() < 1e-4, "{omega}");
+        assert!((b.omega - 2.0).abs() > 4e-3);
+        // No sign change of dΩ/ds, no fold.
+        assert!(fold_between(&on_circle(0.1), &on_circle(0.3)).is_none());
+    }
 
     fn floquet(exponents: &[(f64, f64)]) -> Floquet {
         let mut exponents: Vec<Complex<f64>> = exponents
