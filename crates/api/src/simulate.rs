@@ -148,6 +148,34 @@ pub struct SimulateResult {
 /// above it ([`estimated_steps`]) is refused with the estimate.
 pub const MAX_STEPS: f64 = 3e7;
 
+/// The cost of one integration step of `system` in steps of the PPF system (2 DOFs),
+/// which [`MAX_STEPS`] counts: DOP853 evaluates the dense right-hand side 12 times a
+/// step, each `O(N²)` (the mass solve, damping and stiffness), so `1 + N² / 200`,
+/// measured on a 300-DOF chain (0.63 ms a step against the PPF system's 1.4 µs: 450).
+pub fn step_cost(system: &MechanicalSystem) -> f64 {
+    let n = system.dofs() as f64;
+    1.0 + n * n / 200.0
+}
+
+/// What a limit's message adds for a large system: why its limit is lower.
+fn dofs_note(system: &MechanicalSystem) -> String {
+    let cost = step_cost(system);
+    if cost < 2.0 {
+        String::new()
+    } else {
+        format!(
+            ": {} DOFs, each step as costly as {} of the PPF system's",
+            system.dofs(),
+            num(cost.round())
+        )
+    }
+}
+
+/// [`MAX_STEPS`] in steps of `system`.
+fn max_steps(system: &MechanicalSystem) -> f64 {
+    MAX_STEPS / step_cost(system)
+}
+
 /// `omega` must lie within this factor of the system's frequency scale (`sqrt(‖M⁻¹K‖)`,
 /// about 1 for the PPF system) either way: further below, the response is the static
 /// deflection to 1e-6; further above, the mass-line response `F / (M Ω²)`, nothing left to
@@ -299,16 +327,18 @@ fn compute(
         let mut integrator = Dop853Options::default().with_tolerances(1e-9, 1e-12);
         let duration = width / rate;
         let steps = estimated_steps(&choice.system, duration, top, integrator.rtol);
-        if steps > MAX_STEPS {
+        let limit = max_steps(&choice.system);
+        if steps > limit {
             bail!(
                 "--rate: a sweep over {} at {} lasts {} time units, about {} integration \
-                 steps, more than the limit of {} (about a minute); use --rate {} or more",
+                 steps, more than the limit of {} (about a minute{}); use --rate {} or more",
                 omega_text,
                 num(rate),
                 num(duration),
                 num(steps),
-                num(MAX_STEPS),
-                num(rate * steps / MAX_STEPS)
+                num(limit),
+                dofs_note(&choice.system),
+                num(rate * steps / limit)
             );
         }
         integrator.max_steps = step_limit(steps);
@@ -354,9 +384,8 @@ fn compute(
             .map(|w| steady_work(&choice.system, w, &options))
             .into_iter()
             .fold((0.0f64, 0.0f64), |(s, p), (a, b)| (s.max(a), p.max(b)));
-        let most = (MAX_STEPS / per_frequency)
-            .floor()
-            .min(MAX_FREQUENCIES as f64);
+        let limit = max_steps(&choice.system);
+        let most = (limit / per_frequency).floor().min(MAX_FREQUENCIES as f64);
         if count > most {
             let hint = if most >= 2.0 {
                 format!("use --step {} or more", num(width / (most - 1.0)))
@@ -366,7 +395,7 @@ fn compute(
             bail!(
                 "--step: {} in steps of {} is {} frequencies of up to {} forcing periods each \
                  (--max-transient {} + --periods {}), about {} integration steps; the limits \
-                 are {MAX_FREQUENCIES} frequencies and {} steps (about a minute); {hint}",
+                 are {MAX_FREQUENCIES} frequencies and {} steps (about a minute{}); {hint}",
                 omega_text,
                 num(step),
                 num(count),
@@ -374,7 +403,8 @@ fn compute(
                 request.max_transient,
                 request.periods,
                 num(count * per_frequency),
-                num(MAX_STEPS)
+                num(limit),
+                dofs_note(&choice.system)
             );
         }
         let omegas = match direction {
@@ -408,28 +438,31 @@ fn compute(
         .with_context(|| format!("--omega: {omega_text:?} is not a number"))?;
     check_omega(omega, bounds)?;
     let (steps, periods) = steady_work(&choice.system, omega, &options);
-    if steps > MAX_STEPS {
+    let limit = max_steps(&choice.system);
+    if steps > limit {
         let per_period = steps / periods;
-        let room = (MAX_STEPS / per_period).floor() - request.periods as f64;
+        let room = (limit / per_period).floor() - request.periods as f64;
         if room >= 1.0 {
             bail!(
                 "--max-transient: up to {} forcing periods at Omega = {} are about {} \
-                 integration steps, more than the limit of {} (about a minute); use \
+                 integration steps, more than the limit of {} (about a minute{}); use \
                  --max-transient {} or less",
                 num(periods),
                 num(omega),
                 num(steps),
-                num(MAX_STEPS),
+                num(limit),
+                dofs_note(&choice.system),
                 num(room)
             );
         }
         bail!(
             "--omega: {} forcing periods at Omega = {} are about {} integration steps, more \
-             than the limit of {} (about a minute); use a higher --omega or fewer --periods",
+             than the limit of {} (about a minute{}); use a higher --omega or fewer --periods",
             num(periods),
             num(omega),
             num(steps),
-            num(MAX_STEPS)
+            num(limit),
+            dofs_note(&choice.system)
         );
     }
     // One integrator call covers at most the recorded window or a chunk of 8 periods.
@@ -628,6 +661,36 @@ mod clap_tests {
     use crate::clap_parse::request;
 
     #[test]
+    fn a_large_system_has_a_lower_step_limit_named_in_the_refusal() {
+        // 300 DOFs: 1 + 300² / 200 = 451 PPF steps a step, so 3e7 / 451 = 66519 steps.
+        let n = 300;
+        let k = DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 if i == n - 1 => 1.0,
+            0 => 2.0,
+            1 => -1.0,
+            _ => 0.0,
+        });
+        let mut force = vec![0.0; n];
+        force[n - 1] = 0.1;
+        let system =
+            MechanicalSystem::new(DMatrix::identity(n, n), &k * 0.01, k, force, Vec::new())
+                .unwrap();
+        assert_eq!(step_cost(&system), 451.0);
+        assert!((max_steps(&system) - 3e7 / 451.0).abs() < 1e-6);
+        assert!(dofs_note(&system).contains("300 DOFs, each step as costly as 451"));
+        // The 2-DOF PPF system is the unit.
+        let two = MechanicalSystem::new(
+            DMatrix::identity(2, 2),
+            DMatrix::identity(2, 2) * 0.01,
+            DMatrix::identity(2, 2),
+            vec![1.0, 0.0],
+            Vec::new(),
+        )
+        .unwrap();
+        assert_eq!(step_cost(&two), 1.02);
+    }
+
+    #[test]
     fn the_default_is_what_the_cli_parses_without_flags() {
         // --omega is required on the command line; the default has none.
         let parsed: SimulateRequest = request(&["--omega", "1.2"]).unwrap();
@@ -644,6 +707,7 @@ mod clap_tests {
 mod tests {
     use super::*;
     use crate::Silent;
+    use nppf_engine::nalgebra::DMatrix;
 
     fn request(json: Value) -> SimulateRequest {
         serde_json::from_value(json).unwrap()
