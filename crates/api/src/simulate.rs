@@ -661,6 +661,25 @@ mod clap_tests {
     use crate::clap_parse::request;
 
     #[test]
+    fn the_default_is_what_the_cli_parses_without_flags() {
+        // --omega is required on the command line; the default has none.
+        let parsed: SimulateRequest = request(&["--omega", "1.2"]).unwrap();
+        let default = SimulateRequest {
+            omega: Some("1.2".into()),
+            ..SimulateRequest::default()
+        };
+        assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
+        assert!(request::<SimulateRequest>(&[]).is_err());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Silent;
+    use nppf_engine::nalgebra::DMatrix;
+
+    #[test]
     fn a_large_system_has_a_lower_step_limit_named_in_the_refusal() {
         // 300 DOFs: 1 + 300² / 200 = 451 PPF steps a step, so 3e7 / 451 = 66519 steps.
         let n = 300;
@@ -689,25 +708,6 @@ mod clap_tests {
         .unwrap();
         assert_eq!(step_cost(&two), 1.02);
     }
-
-    #[test]
-    fn the_default_is_what_the_cli_parses_without_flags() {
-        // --omega is required on the command line; the default has none.
-        let parsed: SimulateRequest = request(&["--omega", "1.2"]).unwrap();
-        let default = SimulateRequest {
-            omega: Some("1.2".into()),
-            ..SimulateRequest::default()
-        };
-        assert_eq!(format!("{parsed:?}"), format!("{default:?}"));
-        assert!(request::<SimulateRequest>(&[]).is_err());
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::Silent;
-    use nppf_engine::nalgebra::DMatrix;
 
     fn request(json: Value) -> SimulateRequest {
         serde_json::from_value(json).unwrap()
