@@ -90,9 +90,6 @@ fn exit_code(e: &anyhow::Error) -> ExitCode {
     use nppf_engine::EngineError;
     use nppf_ppf::PpfError;
     use nppf_testbed::TestbedError;
-    if nppf::signals::requested() {
-        return ExitCode::from(130);
-    }
     if let Some(e) = e.chain().find_map(|c| c.downcast_ref::<nppf_api::Error>()) {
         return ExitCode::from(e.exit_code());
     }
