@@ -91,8 +91,16 @@ fn engine(e: &EngineError) -> Error {
     match e {
         EngineError::InvalidInput(m) => Error::input(m.clone()),
         EngineError::Interrupted => Error::Interrupted,
-        EngineError::Singular(_) | EngineError::Diverged(_) => Error::Computation(e.to_string()),
+        // The message alone, which names what failed (`mass: the mass matrix is singular`).
+        EngineError::Singular(m) | EngineError::Diverged(m) => Error::Computation(m.clone()),
     }
+}
+
+/// An engine error as an `anyhow` error that keeps its kind ([`Error::from`]): refused
+/// input its message alone (so that it starts with the key), a failed solve a failure
+/// (exit 1), an interrupt an interrupt, whatever context is added on the way up.
+pub(crate) fn engine_anyhow(e: EngineError) -> anyhow::Error {
+    anyhow::Error::new(Error::from(e))
 }
 
 impl From<EngineError> for Error {

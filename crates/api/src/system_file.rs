@@ -94,7 +94,6 @@ use nppf_engine::elements::{
 use nppf_engine::nalgebra::DMatrix;
 use nppf_engine::sparse::{modal_damping, SparseMatrix, SparseSystem};
 use nppf_engine::system::{MechanicalSystem, NonlinearElement, MAX_EXPONENT};
-use nppf_engine::EngineError;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -553,18 +552,6 @@ fn other_elements(file: &SystemFile, n: usize) -> Result<Vec<NonlinearElement>> 
     Ok(out)
 }
 
-/// An engine error's message without its kind, so that it starts with the key; a failed
-/// solve (singular, diverged) stays a failure (exit 1), not refused input.
-fn engine_message(e: EngineError) -> anyhow::Error {
-    match e {
-        EngineError::InvalidInput(m) => anyhow::anyhow!(m),
-        EngineError::Singular(m) | EngineError::Diverged(m) => {
-            anyhow::Error::new(crate::Error::Computation(m))
-        }
-        EngineError::Interrupted => anyhow::Error::new(e),
-    }
-}
-
 /// A matrix key as written: rows, or the path of a Matrix Market file (relative to the
 /// system file's folder, `base`).
 fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseMatrix, bool)> {
@@ -582,7 +569,9 @@ fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseM
                 .with_context(|| format!("{name}: cannot read the Matrix Market file {file}"))?;
             let m = nppf_engine::matrix_market::parse(&text)
                 .and_then(|c| c.to_matrix())
-                .map_err(|e| anyhow::anyhow!("{name}: {file}: {}", engine_message(e)))?;
+                .map_err(|e| {
+                    anyhow::anyhow!("{name}: {file}: {}", crate::error::engine_anyhow(e))
+                })?;
             Ok((m, true))
         }
         toml::Value::Array(rows) => {
@@ -602,7 +591,8 @@ fn matrix_value(name: &str, value: &toml::Value, base: &Base) -> Result<(SparseM
                 out.push(row);
             }
             Ok((
-                SparseMatrix::from_dense(&matrix(name, &out)?).map_err(engine_message)?,
+                SparseMatrix::from_dense(&matrix(name, &out)?)
+                    .map_err(crate::error::engine_anyhow)?,
                 false,
             ))
         }
@@ -648,7 +638,7 @@ fn damping_value(
         ([_], Some(toml::Value::Array(ab)), None) if ab.len() == 2 => {
             let a = number("damping.rayleigh[0]", &ab[0])?;
             let b = number("damping.rayleigh[1]", &ab[1])?;
-            let c = SparseMatrix::combination(a, mass, b, stiffness).map_err(engine_message)?;
+            let c = SparseMatrix::combination(a, mass, b, stiffness).map_err(crate::error::engine_anyhow)?;
             Ok((c, false))
         }
         ([_], Some(_), None) => bail!("damping.rayleigh: expected [a, b] (C = a M + b K)"),
@@ -662,7 +652,7 @@ fn damping_value(
                 other => vec![number("damping.modal", other)?],
             };
             let c = modal_damping(mass, stiffness, &zetas)
-                .map_err(|e| anyhow::anyhow!("damping.modal: {}", engine_message(e)))?;
+                .map_err(|e| anyhow::anyhow!("damping.modal: {}", crate::error::engine_anyhow(e)))?;
             Ok((c, false))
         }
         _ => bail!(
@@ -775,10 +765,10 @@ fn dense(p: &Parsed) -> Result<MechanicalSystem> {
         p.force.clone(),
         p.elements.clone(),
     )
-    .map_err(engine_message)?;
+    .map_err(crate::error::engine_anyhow)?;
     system
         .check_passive(p.allow_non_symmetric)
-        .map_err(engine_message)?;
+        .map_err(crate::error::engine_anyhow)?;
     Ok(system)
 }
 
@@ -903,7 +893,7 @@ fn parse_sparse(text: &str, base: &Base) -> Result<LoadedSparse> {
             definite_sparse(&p)?;
         }
         let system = SparseSystem::new(p.mass, p.damping, p.stiffness, p.force, p.elements)
-            .map_err(engine_message)?;
+            .map_err(crate::error::engine_anyhow)?;
         Ok(LoadedSparse {
             system,
             analysis: p.analysis,

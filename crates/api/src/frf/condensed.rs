@@ -10,9 +10,10 @@ use nppf_engine::sparse::SparseSystem;
 use nppf_engine::stability::reduced::ReducedOptions;
 use serde_json::{json, Value};
 
-use super::full::{engine_error, termination};
+use super::full::termination;
 use super::problem::Problem;
 use super::FrfRequest;
+use crate::error::engine_anyhow;
 use crate::params::parse_range;
 use crate::progress::{Progress, Stage};
 use crate::system_file::{SystemSource, MAX_HARMONICS};
@@ -102,10 +103,10 @@ pub fn solve_if_condensed(
                 Event::Bifurcations => "locating bifurcations".into(),
             })
         })
-        .map_err(engine_error)?;
+        .map_err(engine_anyhow)?;
     progress.finish();
     let peaks =
-        condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_error)?;
+        condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_anyhow)?;
     let main = &response.branch.termination;
     if !main.is_complete() {
         crate::warn!(
@@ -183,13 +184,13 @@ impl Condensed {
         description: Value,
         omega: [f64; 2],
     ) -> Result<Self> {
-        let mut balance = CondensedBalance::new(sys, *hb).map_err(engine_error)?;
+        let mut balance = CondensedBalance::new(sys, *hb).map_err(engine_anyhow)?;
         let recovered = response
             .points()
             .iter()
             .map(|p| balance.recover(&p.x, p.omega, &reported))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(engine_error)?;
+            .map_err(engine_anyhow)?;
         let out = reported
             .iter()
             .position(|&d| d == output_dof)
@@ -200,7 +201,7 @@ impl Condensed {
             .flat_map(|s| &s.bifurcations)
             .map(|b| balance.recover(&b.x, b.omega, &[output_dof]))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(engine_error)?;
+            .map_err(engine_anyhow)?;
         let points = recovered.iter().zip(response.points());
         let truncation = super::problem::truncation(
             points.map(|(x, p)| (p.omega, x.as_slice())),

@@ -1,7 +1,7 @@
 //! The full harmonic balance's frequency response (every DOF's harmonics unknowns):
 //! the main branch and, with the isola search, the detached branches; their JSON and CSV.
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use nppf_engine::continuation::Termination;
 use nppf_engine::deflation::IsolaSearchOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
@@ -12,9 +12,10 @@ use nppf_ppf::system::Control;
 use serde_json::{json, Value};
 
 use super::problem::{beyond_range_warning, maximum, truncation_warning, Problem};
+use crate::error::engine_anyhow;
 use crate::progress::{Progress, Stage};
 use crate::table::Cell;
-use crate::text::{num, short_numbers};
+use crate::text::num;
 
 /// What a computed branch is.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,7 +64,7 @@ impl Computed {
     ) -> Result<Self> {
         let (n, h, d) = (problem.system.dofs(), problem.harmonics, problem.output_dof);
         let peaks = peaks(&problem.system, options, &response, |x| max_abs(x, n, h, d))
-            .map_err(engine_error)?;
+            .map_err(engine_anyhow)?;
         let all = |x: &[f64]| (0..n).map(|k| max_abs(x, n, h, k)).collect();
         let points = response.points().iter().map(|p| (p.omega, p.x.as_slice()));
         Ok(Self {
@@ -133,13 +134,13 @@ pub fn compute(
     let response = frequency_response(&problem.system, options, |p| {
         progress.set_message(format!("Omega = {}", num(p.omega)))
     })
-    .map_err(engine_error)?;
+    .map_err(engine_anyhow)?;
     progress.finish();
     let mut detached = match isolas {
         Some(IsolaSearch::Ppf(p, control)) => {
             let progress = Stage::spinner(sink, "isola search (one-term balance)");
             let found = nppf_ppf::isola::detached(&p, control, options, &response, ISOLA_PROBES)
-                .map_err(engine_error)?;
+                .map_err(engine_anyhow)?;
             progress.finish();
             found
         }
@@ -154,7 +155,7 @@ pub fn compute(
                     ..Default::default()
                 },
             )
-            .map_err(engine_error)?;
+            .map_err(engine_anyhow)?;
             progress.finish();
             found
         }
@@ -172,11 +173,6 @@ pub fn compute(
         all.push(Computed::new(problem, options, kind, d.response)?);
     }
     Ok(all)
-}
-
-/// An engine error as one line, its long numbers shortened.
-pub fn engine_error(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow!(short_numbers(&e.to_string()))
 }
 
 pub fn termination(t: &Termination) -> String {
