@@ -41,7 +41,6 @@ use serde::Deserialize;
 
 use crate::beam::{Beam, MAX_ELEMENTS};
 use crate::error::StructureError;
-use crate::modes::modes;
 use crate::structure::{Gain, Structure};
 
 /// Largest structure given by matrices: as many DOFs as the finest beam
@@ -279,7 +278,7 @@ pub fn parse(text: &str, base: &Path) -> Result<Structure, StructureError> {
                                 nppf_engine::text::num(z)
                             ));
                         }
-                        modes(&m, &k)?.modal_damping(&m, z)
+                        return Structure::modally_damped(m, k, z, b, c, k3, gain, levels, None);
                     }
                     (None, None) => DMatrix::zeros(n, n),
                     (Some(_), Some(_)) => return bad(

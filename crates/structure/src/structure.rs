@@ -202,14 +202,10 @@ impl Structure {
         let (m, k) = beam.mass_stiffness();
         let b = beam.point("actuator.position", actuator_position)?;
         let c = beam.point("sensor.position", sensor_position)?;
-        // The beam's matrices are symmetric and definite by construction (a clamp, positive
-        // properties), its modal damping semi-definite: one eigenproblem serves all.
-        let modes = modes(&m, &k)?;
-        let c_mat = modes.modal_damping(&m, damping_ratio);
-        Self::checked(
+        Self::modally_damped(
             m,
-            c_mat,
             k,
+            damping_ratio,
             b,
             c,
             k3,
@@ -221,7 +217,30 @@ impl Structure {
                 sensor_position,
                 damping_ratio,
             }),
-            modes,
+        )
+    }
+
+    /// [`Structure::new`] with the damping ratio `zeta` in every mode
+    /// ([`Modes::modal_damping`], semi-definite by construction, so only its finiteness is
+    /// checked: an overflowing `K` makes it infinite): one eigenproblem checks `M` and `K`
+    /// and serves the damping and the structure's modes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn modally_damped(
+        mass: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        zeta: f64,
+        actuator: Vec<f64>,
+        sensor: Vec<f64>,
+        k3: f64,
+        gain: Option<Gain>,
+        levels: Vec<f64>,
+        layout: Option<BeamLayout>,
+    ) -> Result<Self, StructureError> {
+        let modes = modes(&mass, &stiffness)?;
+        let damping = modes.modal_damping(&mass, zeta);
+        check_symmetric("damping", &damping, mass.nrows())?;
+        Self::checked(
+            mass, damping, stiffness, actuator, sensor, k3, gain, levels, layout, modes,
         )
     }
 }
