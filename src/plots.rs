@@ -1,6 +1,6 @@
 //! The figures the commands draw, built from engine results with `nppf-plot`: frequency
 //! responses (stable solid, unstable dashed, ● folds, ∇ Neimark-Sacker points, ■ period
-//! doubling, ◆-like squares for quasi-periodic maxima), time series and sweeps.
+//! doubling, ▲ branch points, ◆-like squares for quasi-periodic maxima), time series and sweeps.
 
 use std::path::Path;
 
@@ -18,6 +18,7 @@ pub struct FrfPlot {
     folds: (Vec<f64>, Vec<f64>),
     neimark_sacker: (Vec<f64>, Vec<f64>),
     doubling: (Vec<f64>, Vec<f64>),
+    branch_points: (Vec<f64>, Vec<f64>),
     quasi_periodic: (Vec<f64>, Vec<f64>),
     /// A point of a curve with unstable parts, if any: where the legend's
     /// "unstable (dashed)" entry is anchored (it draws nothing).
@@ -32,6 +33,7 @@ impl FrfPlot {
             folds: Default::default(),
             neimark_sacker: Default::default(),
             doubling: Default::default(),
+            branch_points: Default::default(),
             quasi_periodic: Default::default(),
             unstable: None,
         }
@@ -92,6 +94,7 @@ impl FrfPlot {
                 BifurcationKind::Fold => &mut self.folds,
                 BifurcationKind::NeimarkSacker => &mut self.neimark_sacker,
                 BifurcationKind::PeriodDoubling => &mut self.doubling,
+                BifurcationKind::BranchPoint => &mut self.branch_points,
             };
             set.0.push(b.omega);
             set.1.push(amplitude(&b.x));
@@ -126,6 +129,12 @@ impl FrfPlot {
                 true,
             ),
             (&self.doubling, Marker::Square, "period doubling", true),
+            (
+                &self.branch_points,
+                Marker::TriangleUp,
+                "branch point",
+                true,
+            ),
             (
                 &self.quasi_periodic,
                 Marker::Square,

@@ -45,6 +45,12 @@ pub fn figure(result: &FrfResult) -> nppf_plot::Figure {
                     BranchKind::Main => format!("H = {h}"),
                     BranchKind::Isola => format!("isola {id}"),
                     BranchKind::Open { .. } => format!("detached branch {id}"),
+                    BranchKind::Crossing { omega, .. } => {
+                        format!(
+                            "branch {id}, crossing at Ω = {}",
+                            nppf_api::text::num(omega)
+                        )
+                    }
                 };
                 plot.add_response(&c.response, |x| max_abs(x, n, h, d), &label);
             }

@@ -11,9 +11,11 @@
 //!   the kind, by its argument (which, unlike `Im λ`, does not depend on which copy
 //!   `λ + ikΩ` the stability method returned): `arg μ = π` (through −1) is a period
 //!   doubling, `0 < |arg μ| < π` (a complex pair through the unit circle) a Neimark-Sacker
-//!   point; `μ = +1` belongs to a fold, reported by its tangent, or to a branch point,
-//!   which is not classified here. A located bifurcation carries its critical
-//!   multipliers (`μ`, and `μ̄` for a Neimark-Sacker pair), on the unit circle.
+//!   point; `μ = +1` belongs to a fold, reported by its tangent, or, where `dΩ/ds` keeps
+//!   its sign, to a **branch point**: another branch crosses there (a symmetry-breaking
+//!   pitchfork: the response of a symmetric system growing even harmonics), followed by
+//!   [`crate::branching`]. A located bifurcation carries its critical multipliers (`μ`,
+//!   and `μ̄` for a Neimark-Sacker pair), on the unit circle.
 //!
 //! Each sign change between two consecutive points is located by the Illinois variant of
 //! regula falsi on the arclength `s` from the first point: each trial point is a
@@ -34,15 +36,18 @@ pub enum BifurcationKind {
     Fold,
     NeimarkSacker,
     PeriodDoubling,
+    /// A real multiplier `+1` where the branch has no fold: another branch crosses.
+    BranchPoint,
 }
 
 impl BifurcationKind {
-    /// `fold`, `neimark_sacker` or `period_doubling`.
+    /// `fold`, `neimark_sacker`, `period_doubling` or `branch_point`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Fold => "fold",
             Self::NeimarkSacker => "neimark_sacker",
             Self::PeriodDoubling => "period_doubling",
+            Self::BranchPoint => "branch_point",
         }
     }
 }
@@ -109,8 +114,9 @@ enum Test {
     RealPart(usize),
 }
 
-/// Finds every fold and every change of stability by a complex pair or a multiplier −1
-/// between consecutive points of a branch (`floquet[i]` belongs to `points[i]`), and
+/// Finds every fold and every change of stability by a complex pair, a multiplier −1 or,
+/// away from a fold, a multiplier +1 (a branch point) between consecutive points of a
+/// branch (`floquet[i]` belongs to `points[i]`), and
 /// locates each, for any [`Balance`], with `stability(balance, x, Ω)` the Floquet
 /// data of a solution of it (as `floquet` was computed).
 pub fn detect_and_locate_with<B: Balance>(
@@ -121,10 +127,15 @@ pub fn detect_and_locate_with<B: Balance>(
 ) -> Vec<Bifurcation> {
     let stability = &mut stability;
     let mut found = Vec::new();
-    for i in 0..points.len().saturating_sub(1) {
+    let last = points.len().saturating_sub(1);
+    let fold_in = |i: usize| points[i].omega_slope() * points[i + 1].omega_slope() < 0.0;
+    // A multiplier +1 within an interval of a fold is the fold's (its stability change
+    // can fall one interval off the tangent's sign change).
+    let near_fold = |i: usize| (i.saturating_sub(1)..(i + 2).min(last)).any(fold_in);
+    for i in 0..last {
         let (a, b) = (&points[i], &points[i + 1]);
         let (fa, fb) = (&floquet[i], &floquet[i + 1]);
-        if a.omega_slope() * b.omega_slope() < 0.0 {
+        if fold_in(i) {
             found.push(locate_or_bracket(
                 corrector,
                 stability,
@@ -140,8 +151,8 @@ pub fn detect_and_locate_with<B: Balance>(
             let k = na.min(nb);
             if k < fa.exponents.len() {
                 // The kind is read off the critical multiplier once located; +1 is a
-                // fold's (reported above) or a branch point's, and is left out.
-                let bif = locate_or_bracket(
+                // fold's (reported above) or a branch point's.
+                let mut bif = locate_or_bracket(
                     corrector,
                     stability,
                     i,
@@ -151,6 +162,9 @@ pub fn detect_and_locate_with<B: Balance>(
                     None,
                 );
                 if bif.kind != BifurcationKind::Fold {
+                    found.push(bif);
+                } else if !near_fold(i) {
+                    bif.kind = BifurcationKind::BranchPoint;
                     found.push(bif);
                 }
             }

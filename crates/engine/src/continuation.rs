@@ -216,6 +216,9 @@ pub enum Termination {
     MaxPoints { omega: f64 },
     /// The branch came back to its first point: a closed curve (an isola), complete.
     Closed,
+    /// A crossing branch reached another branch point of the branch it crossed
+    /// ([`crate::branching`]): complete from one branch point to the other.
+    Joined { omega: f64 },
 }
 
 impl Termination {
@@ -223,7 +226,7 @@ impl Termination {
     /// whole closed curve; a branch that turned back and left through its start has not
     /// reached the far end.
     pub fn is_complete(&self) -> bool {
-        matches!(self, Self::Completed | Self::Closed)
+        matches!(self, Self::Completed | Self::Closed | Self::Joined { .. })
     }
 }
 
@@ -426,6 +429,46 @@ impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
         }
         t[len] = sign * self.dz[len] / norm * so;
         Ok(t)
+    }
+
+    /// At a branch point `(x, Ω)` of a branch whose unit tangent there is close to
+    /// `along`: the unit direction (original variables, unit length in the scaled ones)
+    /// of the other branch through it. There `[∂R/∂X ∂R/∂Ω]` has a two-dimensional null
+    /// space, so the bordered matrix `[∂R/∂X σ ∂R/∂Ω σ; τᵀ]` with `τ` = `along` is
+    /// singular, and its null vector (found by inverse iteration) is the null direction
+    /// orthogonal to `along`: the crossing branch's tangent.
+    pub fn null_direction(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        along: &[f64],
+    ) -> Result<Vec<f64>, EngineError> {
+        let len = self.len;
+        let (sx, so) = self.scales(x);
+        let mut tau = std::mem::take(&mut self.row);
+        self.scaled_unit(along, sx, so, &mut tau)?;
+        self.row = tau;
+        self.factor_at(x, omega, sx, so)?;
+        // A start with a component along every direction (no symmetry of the system can
+        // make it orthogonal to the null vector).
+        let mut v: Vec<f64> = (0..=len).map(|i| (0.7 * i as f64 + 0.3).sin()).collect();
+        for _ in 0..4 {
+            self.lu.solve(&v, &mut self.dz);
+            let norm = self.dz.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Err(EngineError::Singular(format!(
+                    "no null direction at Omega = {omega:e}"
+                )));
+            }
+            v.iter_mut().zip(&self.dz).for_each(|(a, b)| *a = b / norm);
+        }
+        // Exactly orthogonal to `along` in the scaled variables.
+        let dot: f64 = v.iter().zip(&self.row).map(|(a, b)| a * b).sum();
+        v.iter_mut().zip(&self.row).for_each(|(a, b)| *a -= dot * b);
+        let norm = v.iter().map(|c| c * c).sum::<f64>().sqrt();
+        Ok((0..=len)
+            .map(|i| v[i] / norm * if i < len { sx } else { so })
+            .collect())
     }
 
     /// Largest scaled difference between two points (scales of the first).

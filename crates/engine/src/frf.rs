@@ -2,6 +2,7 @@
 //! located bifurcations.
 
 use crate::bifurcation::{detect_and_locate_with, Bifurcation, BifurcationKind};
+use crate::branching::{crossing_branches, own_bifurcations};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
@@ -127,6 +128,39 @@ pub fn analyse(
         floquet,
         bifurcations,
     })
+}
+
+/// The branches crossing `response` (computed for `system` with `options`) at its located
+/// branch points ([`crate::branching`]), each with its stability and bifurcations (those
+/// of the crossed branch's branch points left out), and the index of the branch point
+/// in `response.bifurcations` it was traced from. `on_point` sees every point traced.
+pub fn crossing_responses(
+    system: &MechanicalSystem,
+    options: &FrfOptions,
+    response: &FrequencyResponse,
+    mut on_point: impl FnMut(&BranchPoint),
+) -> Result<Vec<(usize, FrequencyResponse)>, EngineError> {
+    if !(response.bifurcations.iter()).any(|b| b.kind == BifurcationKind::BranchPoint) {
+        return Ok(Vec::new());
+    }
+    let mut hb = HarmonicBalance::new(system, options.hb)?;
+    let crossings = {
+        let mut corrector = Corrector::new(&mut hb, options.continuation)?;
+        crossing_branches(
+            &mut corrector,
+            response.points(),
+            &response.bifurcations,
+            &mut on_point,
+        )?
+    };
+    crossings
+        .into_iter()
+        .map(|c| {
+            let mut r = analyse(&mut hb, options, c.branch)?;
+            r.bifurcations = own_bifurcations(&r.branch, std::mem::take(&mut r.bifurcations));
+            Ok((c.from, r))
+        })
+        .collect()
 }
 
 /// `|μ − 1|` within which a located fold's critical multiplier counts as the fold's `+1`

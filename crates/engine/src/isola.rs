@@ -175,7 +175,7 @@ pub fn detached_from(
 /// One branch from the two halves traced from the same first point in opposite
 /// directions: `backward` reversed (its tangents turned round, each step moved to the
 /// point it leads to), then `forward`, whose termination the branch keeps.
-fn join(backward: Branch, forward: Branch) -> Branch {
+pub(crate) fn join(backward: Branch, forward: Branch) -> Branch {
     let back = backward.points;
     let mut points: Vec<BranchPoint> = Vec::with_capacity(back.len() + forward.points.len());
     for i in (1..back.len()).rev() {

@@ -15,7 +15,8 @@
 //! | [`modal`] | lowest modes of large sparse structures (shift-invert Lanczos) |
 //! | [`stability`] | Floquet exponents and multipliers (Hill's method; on a reduced model at large `N`) |
 //! | [`frf`] | all of it in one call: a frequency response with stability and bifurcations |
-//! | [`bifurcation`] | detection and location of folds, Neimark-Sacker and period-doubling points |
+//! | [`bifurcation`] | detection and location of folds, Neimark-Sacker, period-doubling and branch points |
+//! | [`branching`] | branch switching: the branch crossing a continued one at a branch point |
 //! | [`locus`] | fold and Neimark-Sacker points continued in two parameters (Ω and a parameter the system is affine in) |
 //! | [`time`] | explicit adaptive time integration (DOP853) |
 //! | [`signal`] | spectra, dominant frequencies, envelopes, FRF estimation from sampled signals |
@@ -27,6 +28,7 @@
 //! | [`interrupt`] | stopping a long computation from outside (a token polled by every loop) |
 
 pub mod bifurcation;
+pub mod branching;
 pub mod condensed;
 pub mod continuation;
 pub mod deflation;

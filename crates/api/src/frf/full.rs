@@ -2,6 +2,7 @@
 //! the main branch and, with the isola search, the detached branches; their JSON and CSV.
 
 use anyhow::Result;
+use nppf_engine::bifurcation::BifurcationKind;
 use nppf_engine::continuation::Termination;
 use nppf_engine::deflation::IsolaSearchOptions;
 use nppf_engine::frf::{frequency_response, peaks, FrequencyResponse, FrfOptions};
@@ -27,15 +28,19 @@ pub enum BranchKind {
     /// A branch the main branch never reaches that leaves the range; `start` is how its
     /// first point ended (its last point's is the branch's termination).
     Open { start: Termination, complete: bool },
+    /// A branch crossing branch `parent` at its branch point at `omega`
+    /// ([`nppf_engine::branching`]).
+    Crossing { parent: usize, omega: f64 },
 }
 
 impl BranchKind {
-    /// `main`, `isola` or `detached`.
+    /// `main`, `isola`, `detached` or `crossing`.
     pub fn name(&self) -> &'static str {
         match self {
             Self::Main => "main",
             Self::Isola => "isola",
             Self::Open { .. } => "detached",
+            Self::Crossing { .. } => "crossing",
         }
     }
 }
@@ -123,7 +128,8 @@ pub const ISOLA_PROBES: usize = 60;
 
 /// The main branch from the start of the range (with a spinner on stderr), then, with
 /// `isolas`, the detached branches (isolas and branches leaving the range) found by that
-/// search at [`ISOLA_PROBES`] probe frequencies.
+/// search at [`ISOLA_PROBES`] probe frequencies, then the branches crossing each of them
+/// at a branch point.
 pub fn compute(
     problem: &Problem,
     options: &FrfOptions,
@@ -172,6 +178,29 @@ pub fn compute(
         };
         all.push(Computed::new(problem, options, kind, d.response)?);
     }
+    for parent in 0..all.len() {
+        let bifurcations = &all[parent].response.bifurcations;
+        if !bifurcations
+            .iter()
+            .any(|b| b.kind == BifurcationKind::BranchPoint)
+        {
+            continue;
+        }
+        let mut progress = Stage::spinner(sink, "branch switching");
+        let crossing = nppf_engine::frf::crossing_responses(
+            &problem.system,
+            options,
+            &all[parent].response,
+            |p| progress.set_message(format!("Omega = {}", num(p.omega))),
+        )
+        .map_err(engine_anyhow)?;
+        progress.finish();
+        for (from, response) in crossing {
+            let omega = all[parent].response.bifurcations[from].omega;
+            let kind = BranchKind::Crossing { parent, omega };
+            all.push(Computed::new(problem, options, kind, response)?);
+        }
+    }
     Ok(all)
 }
 
@@ -183,6 +212,12 @@ pub fn termination(t: &Termination) -> String {
             format!("step below the minimum at Omega = {}", num(*omega))
         }
         Termination::Closed => "closed (an isola)".into(),
+        Termination::Joined { omega } => {
+            format!(
+                "joined the branch it crosses at its branch point at Omega = {}",
+                num(*omega)
+            )
+        }
         Termination::MaxPoints { omega } => {
             format!("too many points, stopped at Omega = {}", num(*omega))
         }
@@ -216,6 +251,10 @@ pub fn to_json(problem: &Problem, branches: &[Computed]) -> Value {
             "isola": c.kind == BranchKind::Isola,
             "complete": c.complete(),
             "termination": c.termination(),
+            "crosses": match c.kind {
+                BranchKind::Crossing { parent, omega } => json!({ "branch": parent, "omega": omega }),
+                _ => Value::Null,
+            },
             "stability_method": (!r.floquet.is_empty()).then(|| r.stability.name()),
             "truncation": c.truncation.map(|t| t.0),
             "points": points,

@@ -67,7 +67,7 @@ pub fn continue_seeds(family: &mut Family<'_>, seeds: &[Seed], options: LocusOpt
     for seed in seeds {
         let b = &seed.bifurcation;
         let start = match b.kind {
-            BifurcationKind::PeriodDoubling => continue,
+            BifurcationKind::PeriodDoubling | BifurcationKind::BranchPoint => continue,
             _ if !b.located => None,
             BifurcationKind::Fold => Some(None),
             BifurcationKind::NeimarkSacker => critical_frequency(b).map(Some),
