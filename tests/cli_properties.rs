@@ -91,7 +91,7 @@ proptest! {
         args.push(format!("--omega={lo}:{hi}"));
         // Without a controller its parameters are null (not applicable), and below three
         // harmonics the truncation estimate.
-        check(&args, &["parameters.g", "parameters.mu", "parameters.alpha", "parameters.beta", "truncation"])?;
+        check(&args, &["parameters.g", "parameters.mu", "parameters.alpha", "parameters.beta", "truncation", "crosses"])?;
     }
 
     #[test]

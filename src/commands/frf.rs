@@ -57,14 +57,27 @@ pub fn figure(result: &FrfResult) -> nppf_plot::Figure {
             plot.finish()
         }
         Response::Condensed(c) => {
-            let (response, name) = c.output_response();
-            let h = response.harmonics;
+            let (responses, name) = c.output_responses();
             let mut plot =
                 crate::plots::FrfPlot::new("Ω", &format!("max |{}|", crate::plots::pretty(&name)));
-            plot.add_response(&response, |x| max_abs(x, 1, h, 0), &format!("H = {h}"));
+            for (id, (response, crosses)) in responses.iter().enumerate() {
+                let h = response.harmonics;
+                let label = crossing_label(id, *crosses).unwrap_or(format!("H = {h}"));
+                plot.add_response(response, |x| max_abs(x, 1, h, 0), &label);
+            }
             plot.finish()
         }
     }
+}
+
+/// The legend of crossing branch `id`, at the branch point at `crosses`.
+fn crossing_label(id: usize, crosses: Option<f64>) -> Option<String> {
+    crosses.map(|omega| {
+        format!(
+            "branch {id}, crossing at Ω = {}",
+            nppf_api::text::num(omega)
+        )
+    })
 }
 
 /// Writes the CSV of `result` to `path` or stdout (finite numbers only).

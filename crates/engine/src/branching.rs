@@ -154,19 +154,15 @@ fn passes_through<B: Balance>(
     })
 }
 
-/// The bifurcations located on a crossing branch, without the branch points it was
-/// traced from and ended at (the crossed branch's, reported there): a branch point in
-/// its first interval, or in its last when it [`Termination::Joined`] the crossed branch.
-pub fn own_bifurcations(branch: &Branch, bifurcations: Vec<Bifurcation>) -> Vec<Bifurcation> {
+/// Whether a bifurcation located on a crossing branch is its own, not one of the crossed
+/// branch's branch points it was traced from or ended at (reported there): those are the
+/// branch points and folds (at a pitchfork the crossing branch turns in Ω) in its first
+/// interval, or in its last when it [`Termination::Joined`] the crossed branch.
+pub fn is_own(branch: &Branch, b: &Bifurcation) -> bool {
     let last = branch.points.len().saturating_sub(2);
     let joined = matches!(branch.termination, Termination::Joined { .. });
-    bifurcations
-        .into_iter()
-        .filter(|b| {
-            b.kind != BifurcationKind::BranchPoint
-                || !(b.after_point == 0 || (joined && b.after_point == last))
-        })
-        .collect()
+    let at_end = b.after_point == 0 || (joined && b.after_point == last);
+    !(at_end && matches!(b.kind, BifurcationKind::BranchPoint | BifurcationKind::Fold))
 }
 
 #[cfg(test)]

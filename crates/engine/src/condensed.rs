@@ -27,7 +27,8 @@ use faer::{Conj, MatMut};
 use nalgebra::DMatrix;
 use num_complex::Complex;
 
-use crate::bifurcation::{detect_and_locate_with, Bifurcation};
+use crate::bifurcation::{detect_and_locate_with, Bifurcation, BifurcationKind};
+use crate::branching::{crossing_branches, is_own};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
@@ -696,6 +697,80 @@ pub fn frequency_response_observed(
         stability,
         tolerance: continuation.tolerance,
     })
+}
+
+/// The branches crossing `response` (of `system`, computed with `options` and
+/// `reduced`) at its located branch points ([`crate::branching`]), each with its reduced
+/// stability (as [`frequency_response_observed`]'s; the crossed branch's branch points
+/// left out, by the Floquet method the response's was), and the index of the branch
+/// point in the response's bifurcations it was traced from. Every [`Event`] is reported
+/// to `observe`.
+pub fn crossing_responses(
+    system: &SparseSystem,
+    options: &FrfOptions,
+    reduced: ReducedOptions,
+    response: &CondensedResponse,
+    mut observe: impl FnMut(Event<'_>),
+) -> Result<Vec<(usize, CondensedResponse)>, EngineError> {
+    let Some(stability) = &response.stability else {
+        return Ok(Vec::new());
+    };
+    if !(stability.bifurcations.iter()).any(|b| b.kind == BifurcationKind::BranchPoint) {
+        return Ok(Vec::new());
+    }
+    let options = &FrfOptions {
+        stability: match stability.method {
+            StabilityModel::Reduced { floquet, .. } | StabilityModel::Full { floquet } => floquet,
+        },
+        ..*options
+    };
+    let mut balance = CondensedBalance::new(system, options.hb)?;
+    let continuation = ContinuationOptions {
+        tolerance: response.tolerance,
+        ..options.continuation
+    };
+    let crossings = {
+        let mut corrector = Corrector::new(&mut balance, continuation)?;
+        let mut count = 0;
+        crossing_branches(
+            &mut corrector,
+            response.points(),
+            &stability.bifurcations,
+            &mut |p| {
+                observe(Event::Point(count, p));
+                count += 1;
+            },
+        )?
+    };
+    crossings
+        .into_iter()
+        .map(|c| {
+            let mut s = reduced_stability(
+                &mut balance,
+                options,
+                continuation,
+                reduced,
+                &c.branch,
+                &mut observe,
+            )?;
+            let own: Vec<bool> = (s.bifurcations.iter())
+                .map(|b| is_own(&c.branch, b))
+                .collect();
+            let mut keep = own.iter().copied();
+            s.bifurcations.retain(|_| keep.next().unwrap_or(true));
+            let mut keep = own.iter().copied();
+            s.omega_errors.retain(|_| keep.next().unwrap_or(true));
+            Ok((
+                c.from,
+                CondensedResponse {
+                    harmonics: options.hb.harmonics,
+                    branch: c.branch,
+                    stability: Some(s),
+                    tolerance: continuation.tolerance,
+                },
+            ))
+        })
+        .collect()
 }
 
 /// Stability on two Craig-Bampton models (the model and the check model of the error

@@ -2,7 +2,7 @@
 //! located bifurcations.
 
 use crate::bifurcation::{detect_and_locate_with, Bifurcation, BifurcationKind};
-use crate::branching::{crossing_branches, own_bifurcations};
+use crate::branching::{crossing_branches, is_own};
 use crate::continuation::{
     trace_branch, Balance, Branch, BranchPoint, ContinuationOptions, Corrector,
 };
@@ -134,6 +134,9 @@ pub fn analyse(
 /// branch points ([`crate::branching`]), each with its stability and bifurcations (those
 /// of the crossed branch's branch points left out), and the index of the branch point
 /// in `response.bifurcations` it was traced from. `on_point` sees every point traced.
+/// The stability is computed by the method `response`'s was (the one that located the
+/// branch point: the monodromy of a truncated balance's orbit puts the crossing branch's
+/// multiplier `+1` a little off the branch point, Hill's method exactly on it).
 pub fn crossing_responses(
     system: &MechanicalSystem,
     options: &FrfOptions,
@@ -143,6 +146,10 @@ pub fn crossing_responses(
     if !(response.bifurcations.iter()).any(|b| b.kind == BifurcationKind::BranchPoint) {
         return Ok(Vec::new());
     }
+    let options = &FrfOptions {
+        stability: response.stability,
+        ..*options
+    };
     let mut hb = HarmonicBalance::new(system, options.hb)?;
     let crossings = {
         let mut corrector = Corrector::new(&mut hb, options.continuation)?;
@@ -157,7 +164,8 @@ pub fn crossing_responses(
         .into_iter()
         .map(|c| {
             let mut r = analyse(&mut hb, options, c.branch)?;
-            r.bifurcations = own_bifurcations(&r.branch, std::mem::take(&mut r.bifurcations));
+            let branch = &r.branch;
+            r.bifurcations.retain(|b| is_own(branch, b));
             Ok((c.from, r))
         })
         .collect()

@@ -93,27 +93,25 @@ pub fn solve_if_condensed(
     options.hb.time_samples = loaded.analysis.time_samples;
     options.stability = args.stability.into();
     let mut progress = Stage::spinner(sink, "continuation (condensed)");
-    let response =
-        condensed::frequency_response_observed(sys, &options, ReducedOptions::default(), |e| {
-            progress.set_message(match e {
-                Event::Point(i, p) => format!("point {}, Omega = {}", i + 1, num(p.omega)),
-                Event::Stability { done, total } => {
-                    format!("stability (reduced model): point {done} of {total}")
-                }
-                Event::Bifurcations => "locating bifurcations".into(),
-            })
-        })
-        .map_err(engine_anyhow)?;
+    let describe = |e: Event<'_>| match e {
+        Event::Point(i, p) => format!("point {}, Omega = {}", i + 1, num(p.omega)),
+        Event::Stability { done, total } => {
+            format!("stability (reduced model): point {done} of {total}")
+        }
+        Event::Bifurcations => "locating bifurcations".into(),
+    };
+    let reduced = ReducedOptions::default();
+    let response = condensed::frequency_response_observed(sys, &options, reduced, |e| {
+        progress.set_message(describe(e))
+    })
+    .map_err(engine_anyhow)?;
     progress.finish();
-    let peaks =
-        condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_anyhow)?;
-    let main = &response.branch.termination;
-    if !main.is_complete() {
-        crate::warn!(
-            "warning: the branch is incomplete ({}); the output holds what was computed",
-            termination(main)
-        );
-    }
+    let mut progress = Stage::spinner(sink, "branch switching (condensed)");
+    let crossing = condensed::crossing_responses(sys, &options, reduced, &response, |e| {
+        progress.set_message(describe(e))
+    })
+    .map_err(engine_anyhow)?;
+    progress.finish();
     let mut reported: Vec<usize> = if n <= REPORT_ALL_DOFS {
         (0..n).collect()
     } else {
@@ -123,78 +121,97 @@ pub fn solve_if_condensed(
         reported.push(output_dof);
         reported.sort_unstable();
     }
-    let out = Condensed::new(
-        sys,
-        &options.hb,
-        response,
-        peaks,
-        reported,
-        output_dof,
-        source.description(),
-        omega,
-    )?;
-    if let Some(w) = super::problem::truncation_warning(0, out.h, out.truncation) {
-        crate::warn!("{w}");
+    let branch_point = |from: usize| {
+        (response.stability.as_ref()).map_or(f64::NAN, |s| s.bifurcations[from].omega)
+    };
+    let crossing: Vec<(Option<f64>, CondensedResponse)> = crossing
+        .into_iter()
+        .map(|(from, r)| (Some(branch_point(from)), r))
+        .collect();
+    let mut parts = Vec::new();
+    for (crosses, response) in std::iter::once((None, response)).chain(crossing) {
+        let peaks =
+            condensed::peaks(sys, &options, &response.branch, output_dof).map_err(engine_anyhow)?;
+        parts.push(Part::new(
+            sys,
+            &options.hb,
+            response,
+            peaks,
+            &reported,
+            output_dof,
+            crosses,
+        )?);
     }
-    crate::json::ensure_finite(
-        out.response
-            .points()
-            .iter()
-            .map(|p| ("omega of a point", p.omega))
-            .chain(
-                out.recovered
-                    .iter()
-                    .flatten()
-                    .map(|&v| ("a harmonic coefficient", v)),
-            ),
-    )?;
-    Ok(Some(out))
+    for (id, part) in parts.iter().enumerate() {
+        let t = &part.response.branch.termination;
+        if !t.is_complete() {
+            let which = if id == 0 {
+                "the branch"
+            } else {
+                "a crossing branch"
+            };
+            crate::warn!(
+                "warning: {which} is incomplete ({}); the output holds what was computed",
+                termination(t)
+            );
+        }
+        if let Some(w) = super::problem::truncation_warning(id, harmonics, part.truncation) {
+            crate::warn!("{w}");
+        }
+        crate::json::ensure_finite(
+            (part.response.points().iter())
+                .map(|p| ("omega of a point", p.omega))
+                .chain((part.recovered.iter().flatten()).map(|&v| ("a harmonic coefficient", v))),
+        )?;
+    }
+    let out = reported
+        .iter()
+        .position(|&d| d == output_dof)
+        .expect("the output DOF is reported");
+    Ok(Some(Condensed {
+        parts,
+        reported,
+        out,
+        h: harmonics,
+        n,
+        nonlinear: sys.nonlinear_dofs().to_vec(),
+        description: source.description(),
+        omega,
+    }))
 }
 
-/// A condensed response with the reported DOFs' coefficients recovered at every point.
-pub struct Condensed {
+/// One branch of a condensed response with the reported DOFs' coefficients recovered at
+/// every point.
+struct Part {
     response: CondensedResponse,
     peaks: Vec<Peak>,
     /// Per point: coefficients of the reported DOFs (harmonic-major over them).
     recovered: Vec<Vec<f64>>,
     /// Per located bifurcation: the output DOF's coefficients.
     bifurcation_coefficients: Vec<Vec<f64>>,
-    reported: Vec<usize>,
-    /// Index of the output DOF among the reported ones.
-    out: usize,
     /// The largest harmonic-truncation estimate over the reported DOFs' points, and its Ω.
     truncation: Option<(f64, f64)>,
-    h: usize,
-    n: usize,
-    nonlinear: Vec<usize>,
-    /// The `parameters` of the JSON.
-    description: Value,
-    omega: [f64; 2],
+    /// A branch crossing the main one: the Ω of the branch point it crosses at.
+    crosses: Option<f64>,
 }
 
-impl Condensed {
-    #[allow(clippy::too_many_arguments)]
+impl Part {
     fn new(
         sys: &SparseSystem,
         hb: &nppf_engine::hb::HbOptions,
         response: CondensedResponse,
         peaks: Vec<Peak>,
-        reported: Vec<usize>,
+        reported: &[usize],
         output_dof: usize,
-        description: Value,
-        omega: [f64; 2],
+        crosses: Option<f64>,
     ) -> Result<Self> {
         let mut balance = CondensedBalance::new(sys, *hb).map_err(engine_anyhow)?;
         let recovered = response
             .points()
             .iter()
-            .map(|p| balance.recover(&p.x, p.omega, &reported))
+            .map(|p| balance.recover(&p.x, p.omega, reported))
             .collect::<Result<Vec<_>, _>>()
             .map_err(engine_anyhow)?;
-        let out = reported
-            .iter()
-            .position(|&d| d == output_dof)
-            .expect("the output DOF is reported");
         let bifurcation_coefficients = response
             .stability
             .iter()
@@ -214,134 +231,154 @@ impl Condensed {
             peaks,
             recovered,
             bifurcation_coefficients,
-            out,
-            h: hb.harmonics,
-            n: sys.dofs(),
-            nonlinear: sys.nonlinear_dofs().to_vec(),
-            reported,
-            description,
-            omega,
+            crosses,
         })
     }
+}
 
-    /// Per point, the harmonic coefficients of the reported DOFs, slot-major (slot `s`
-    /// of the `r`-th reported DOF at `s * reported + r`; slot 0 the mean, 2k - 1 the
-    /// cos(kΩt) and 2k the sin(kΩt) coefficient), and the reported DOFs.
-    pub fn coefficients(&self) -> (&[Vec<f64>], &[usize]) {
-        (&self.recovered, &self.reported)
+/// A condensed response: the main branch, then the branches crossing it at its branch
+/// points, each with the reported DOFs' coefficients recovered at every point.
+pub struct Condensed {
+    parts: Vec<Part>,
+    reported: Vec<usize>,
+    /// Index of the output DOF among the reported ones.
+    out: usize,
+    h: usize,
+    n: usize,
+    nonlinear: Vec<usize>,
+    /// The `parameters` of the JSON.
+    description: Value,
+    omega: [f64; 2],
+}
+
+impl Condensed {
+    /// Per branch and point, the harmonic coefficients of the reported DOFs, slot-major
+    /// (slot `s` of the `r`-th reported DOF at `s * reported + r`; slot 0 the mean,
+    /// 2k - 1 the cos(kΩt) and 2k the sin(kΩt) coefficient), and the reported DOFs.
+    pub fn coefficients(&self) -> (Vec<&[Vec<f64>]>, &[usize]) {
+        let per_branch = self.parts.iter().map(|p| p.recovered.as_slice()).collect();
+        (per_branch, &self.reported)
     }
 
     /// What `nppf frf --solver condensed --json` prints.
     pub fn json(&self) -> Value {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
-        let points: Vec<Value> = self
-            .recovered
-            .iter()
-            .zip(self.response.points())
-            .enumerate()
-            .map(|(i, (x, p))| {
-                json!({
-                    "omega": p.omega,
-                    "amplitude": max_abs(x, nr, h, d),
-                    "amplitude_h1": amplitude_h1(x, nr, d),
-                    "amplitudes": (0..nr).map(|k| max_abs(x, nr, h, k)).collect::<Vec<_>>(),
-                    "stable": self.response.stable(i),
+        let branch = |id: usize, part: &Part| {
+            let points: Vec<Value> = (part.recovered.iter())
+                .zip(part.response.points())
+                .enumerate()
+                .map(|(i, (x, p))| {
+                    json!({
+                        "omega": p.omega,
+                        "amplitude": max_abs(x, nr, h, d),
+                        "amplitude_h1": amplitude_h1(x, nr, d),
+                        "amplitudes": (0..nr).map(|k| max_abs(x, nr, h, k)).collect::<Vec<_>>(),
+                        "stable": part.response.stable(i),
+                    })
                 })
+                .collect();
+            let t = &part.response.branch.termination;
+            json!({
+                "id": id,
+                "kind": if part.crosses.is_some() { "crossing" } else { "main" },
+                "isola": false,
+                "complete": t.is_complete(),
+                "termination": termination(t),
+                "crosses": part.crosses.map(|omega| json!({ "branch": 0, "omega": omega })),
+                "truncation": part.truncation.map(|t| t.0),
+                "points": points,
+            })
+        };
+        let bifurcations: Vec<Value> = (self.parts.iter().enumerate())
+            .flat_map(|(id, part)| {
+                (part.response.stability.iter())
+                    .flat_map(|s| s.bifurcations.iter().zip(&s.omega_errors))
+                    .zip(&part.bifurcation_coefficients)
+                    .map(move |((b, err), coefficients)| {
+                        json!({
+                            "kind": b.kind.name(),
+                            "branch": id,
+                            "omega": b.omega,
+                            "omega_error_estimate": err,
+                            "amplitude": max_abs(coefficients, 1, h, 0),
+                            "located": b.located,
+                            "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
+                        })
+                    })
             })
             .collect();
-        let t = &self.response.branch.termination;
-        let output_dof = self.reported[d];
-        let bifurcations: Vec<Value> = self
-            .response
-            .stability
-            .iter()
-            .flat_map(|s| s.bifurcations.iter().zip(&s.omega_errors))
-            .zip(&self.bifurcation_coefficients)
-            .map(|((b, err), coefficients)| {
-                json!({
-                    "kind": b.kind.name(),
-                    "branch": 0,
-                    "omega": b.omega,
-                    "omega_error_estimate": err,
-                    "amplitude": max_abs(coefficients, 1, h, 0),
-                    "located": b.located,
-                    "critical_multipliers": b.critical_multipliers.iter().map(|m| [m.re, m.im]).collect::<Vec<_>>(),
-                })
+        let peaks: Vec<Value> = (self.parts.iter().enumerate())
+            .flat_map(|(id, part)| {
+                (part.peaks.iter()).map(
+                    move |p| json!({ "branch": id, "omega": p.omega, "amplitude": p.amplitude }),
+                )
             })
-            .collect();
-        let peaks: Vec<Value> = self
-            .peaks
-            .iter()
-            .map(|p| json!({ "branch": 0, "omega": p.omega, "amplitude": p.amplitude }))
             .collect();
         json!({
             "parameters": self.description,
             "solver": "condensed",
             "harmonics": h,
-            "output_dof": format!("q{output_dof}"),
+            "output_dof": format!("q{}", self.reported[d]),
             "dofs": self.n,
             "nonlinear_dofs": self.nonlinear.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
             "reported_dofs": self.reported.iter().map(|k| format!("q{k}")).collect::<Vec<_>>(),
-            "stability_computed": self.response.stability.is_some(),
+            "stability_computed": self.parts[0].response.stability.is_some(),
             "stability_method": self.stability_method(),
-            "branches": [{
-                "id": 0,
-                "isola": false,
-                "complete": t.is_complete(),
-                "termination": termination(t),
-                "truncation": self.truncation.map(|t| t.0),
-                "points": points,
-            }],
+            "branches": self.parts.iter().enumerate().map(|(id, p)| branch(id, p)).collect::<Vec<_>>(),
             "bifurcations": bifurcations,
             "peaks": peaks,
             "maximum": self.maximum(),
         })
     }
 
-    /// The output DOF's response against Ω with its stability and bifurcations, as a
-    /// one-DOF [`FrequencyResponse`] (what a plot of the full balance's branch draws), and
-    /// the output DOF's name.
-    pub fn output_response(&self) -> (FrequencyResponse, String) {
+    /// Per branch, the output DOF's response against Ω with its stability and
+    /// bifurcations, as a one-DOF [`FrequencyResponse`] (what a plot of the full balance's
+    /// branch draws) with the Ω of the branch point a crossing branch crosses at; and the
+    /// output DOF's name.
+    pub fn output_responses(&self) -> (Vec<(FrequencyResponse, Option<f64>)>, String) {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
         // The output DOF's coefficients alone (one DOF), points and bifurcations.
         let own = |x: &[f64]| -> Vec<f64> { (0..2 * h + 1).map(|c| x[c * nr + d]).collect() };
-        let mut branch = self.response.branch.clone();
-        for (p, x) in branch.points.iter_mut().zip(&self.recovered) {
-            p.x = own(x);
-        }
-        let (floquet, bifurcations) = match &self.response.stability {
-            Some(s) => (
-                s.floquet.clone(),
-                s.bifurcations
-                    .iter()
-                    .zip(&self.bifurcation_coefficients)
-                    .map(|(b, x)| nppf_engine::bifurcation::Bifurcation {
-                        x: x.clone(),
-                        ..b.clone()
-                    })
-                    .collect(),
-            ),
-            None => (vec![], vec![]),
-        };
-        let stability = match self.response.stability.as_ref().map(|s| &s.method) {
-            Some(StabilityModel::Reduced { floquet, .. } | StabilityModel::Full { floquet }) => {
-                *floquet
+        let responses = self.parts.iter().map(|part| {
+            let mut branch = part.response.branch.clone();
+            for (p, x) in branch.points.iter_mut().zip(&part.recovered) {
+                p.x = own(x);
             }
-            None => nppf_engine::stability::StabilityMethod::Hill,
-        };
-        let response = FrequencyResponse {
-            harmonics: h,
-            branch,
-            stability,
-            floquet,
-            bifurcations,
-        };
-        (response, format!("q{}", self.reported[d]))
+            let (floquet, bifurcations) = match &part.response.stability {
+                Some(s) => (
+                    s.floquet.clone(),
+                    (s.bifurcations.iter())
+                        .zip(&part.bifurcation_coefficients)
+                        .map(|(b, x)| nppf_engine::bifurcation::Bifurcation {
+                            x: x.clone(),
+                            ..b.clone()
+                        })
+                        .collect(),
+                ),
+                None => (vec![], vec![]),
+            };
+            let stability = match part.response.stability.as_ref().map(|s| &s.method) {
+                Some(
+                    StabilityModel::Reduced { floquet, .. } | StabilityModel::Full { floquet },
+                ) => *floquet,
+                None => nppf_engine::stability::StabilityMethod::Hill,
+            };
+            let response = FrequencyResponse {
+                harmonics: h,
+                branch,
+                stability,
+                floquet,
+                bifurcations,
+            };
+            (response, part.crosses)
+        });
+        (responses.collect(), format!("q{}", self.reported[d]))
     }
 
-    /// How stability was computed: the reduced models and the error estimate.
+    /// How stability was computed: the reduced models and the error estimate (of the
+    /// main branch).
     fn stability_method(&self) -> Value {
-        match self.response.stability.as_ref() {
+        match self.parts[0].response.stability.as_ref() {
             None => Value::Null,
             Some(s) => match &s.method {
                 StabilityModel::Reduced {
@@ -366,19 +403,19 @@ impl Condensed {
         }
     }
 
-    /// As [`super::frf`]'s `maximum`: the highest peak, or a range end still rising.
+    /// As [`super::frf`]'s `maximum`: the highest peak, or a range end still rising, over
+    /// every branch.
     pub fn maximum(&self) -> Value {
         let (nr, h, d) = (self.reported.len(), self.h, self.out);
-        let (omega, amplitude, at_end) = self
-            .peaks
-            .iter()
-            .map(|p| (p.omega, p.amplitude, false))
-            .chain(
-                self.recovered
-                    .iter()
-                    .zip(self.response.points())
-                    .map(|(x, p)| (p.omega, max_abs(x, nr, h, d), true)),
-            )
+        let (omega, amplitude, at_end) = (self.parts.iter())
+            .flat_map(|part| {
+                let points = (part.recovered.iter())
+                    .zip(part.response.points())
+                    .map(move |(x, p)| (p.omega, max_abs(x, nr, h, d), true));
+                (part.peaks.iter())
+                    .map(|p| (p.omega, p.amplitude, false))
+                    .chain(points)
+            })
             .fold((f64::NAN, f64::NEG_INFINITY, false), |a, b| {
                 if b.1 > a.1 {
                     b
@@ -400,20 +437,24 @@ impl Condensed {
             .chain(names.iter().map(|s| format!("max_{s}")))
             .chain(names.iter().map(|s| format!("h1_{s}")))
             .collect();
-        let rows: Vec<Vec<Cell>> = self
-            .recovered
-            .iter()
-            .zip(self.response.points())
-            .enumerate()
-            .map(|(i, (x, p))| {
-                let stable = self.response.stable(i).map_or(Cell::Empty, Cell::Flag);
-                [Cell::Number(0.0), Cell::Number(p.omega), stable]
-                    .into_iter()
-                    .chain((0..nr).map(|k| Cell::Number(max_abs(x, nr, h, k))))
-                    .chain((0..nr).map(|k| Cell::Number(amplitude_h1(x, nr, k))))
-                    .collect()
-            })
-            .collect();
+        let mut rows: Vec<Vec<Cell>> = Vec::new();
+        for (id, part) in self.parts.iter().enumerate() {
+            for (i, (x, p)) in part
+                .recovered
+                .iter()
+                .zip(part.response.points())
+                .enumerate()
+            {
+                let stable = part.response.stable(i).map_or(Cell::Empty, Cell::Flag);
+                rows.push(
+                    [Cell::Number(id as f64), Cell::Number(p.omega), stable]
+                        .into_iter()
+                        .chain((0..nr).map(|k| Cell::Number(max_abs(x, nr, h, k))))
+                        .chain((0..nr).map(|k| Cell::Number(amplitude_h1(x, nr, k))))
+                        .collect(),
+                );
+            }
+        }
         (header, rows)
     }
 }

@@ -167,11 +167,11 @@ impl FrfResult {
                 (per_branch, 2 * problem.harmonics + 1, problem.system.dofs())
             }
             Response::Condensed(c) => {
-                let (recovered, reported) = c.coefficients();
-                let slots = recovered
-                    .first()
+                let (per_branch, reported) = c.coefficients();
+                let slots = (per_branch.first().and_then(|b| b.first()))
                     .map_or(1, |x| x.len() / reported.len().max(1));
-                (vec![recovered.concat()], slots, reported.len())
+                let per_branch = per_branch.iter().map(|b| b.concat()).collect();
+                (per_branch, slots, reported.len())
             }
         }
     }
