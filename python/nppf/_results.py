@@ -38,10 +38,10 @@ class FrequencyResponse(_Result):
     period), `amplitude_h1` (its first harmonic), `amplitudes` (points x N, max |q_k|),
     `stable` (each point's stability; False also where it was not computed, see
     `stable_known`),
-    `branch` (0 the main branch, then the detached ones), `coefficients` (points x (2H+1)
-    x N: slot 0 the mean, 2k-1 the cos(kΩt), 2k the sin(kΩt) coefficient). From the JSON:
+    `branch` (0 the main branch, then the detached and crossing ones), `coefficients`
+    (points x (2H+1) x N: slot 0 the mean, 2k-1 the cos(kΩt), 2k the sin(kΩt) coefficient). From the JSON:
     `peaks`, `bifurcations`, `maximum`, `branches` (per branch: `id`, `kind`, `isola`,
-    `complete`, `termination`), `parameters`, `harmonics`, `output_dof`. From the
+    `complete`, `termination`, `crosses`), `parameters`, `harmonics`, `output_dof`. From the
     condensed solver (`solver="condensed"`), `amplitudes` and `coefficients` run over the
     JSON's `reported_dofs` (every DOF up to 100 DOFs), and `stable` is unknown where the
     JSON's `stability_computed` is false.

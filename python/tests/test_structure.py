@@ -199,3 +199,31 @@ def test_sparse_system_pickles_and_writes_matrix_market(tmp_path):
     a.pop("parameters")
     b.pop("parameters")
     assert a == b
+
+
+def test_the_chains_crossing_branch_has_even_harmonics():
+    """Issue 22's 20-DOF chain: its symmetric response (odd harmonics only, the odd cubic
+    and the cosine force keep q(t) = -q(t + T/2)) loses stability at a branch point, and
+    the crossing branch is the response that breaks the symmetry: a mean and a second
+    harmonic, which the main branch has not."""
+    n = 20
+    k = np.diag(np.full(n, 2.0)) - np.diag(np.ones(n - 1), 1) - np.diag(np.ones(n - 1), -1)
+    k[n - 1, n - 1] = 1.0
+    force = np.zeros(n)
+    force[n - 1] = 0.1
+    system = nppf.System(
+        mass=np.eye(n), damping=0.01 * np.eye(n) + 0.01 * k, stiffness=k, force=force,
+        cubic=[{"dof": n - 1, "k": 0.5}],
+    )
+    r = nppf.frf(system, omega=(0.05, 0.07), harmonics=5, output_dof=n - 1)
+    kinds = [b["kind"] for b in r.branches]
+    assert kinds == ["main", "crossing"]
+    assert [b["kind"] for b in r.bifurcations if b["branch"] == 0] == ["branch_point"] * 2
+    assert r.coefficients.shape == (len(r.omega), 11, n)
+    main, crossing = r.branch == 0, r.branch == 1
+    even = np.abs(r.harmonic(0, n - 1)) + np.abs(r.harmonic(2, n - 1))
+    assert np.all(even[main] < 1e-9 * r.amplitude[main])
+    # Between its two ends (the branch points) the symmetry is broken, by percents.
+    share = even[crossing] / r.amplitude[crossing]
+    assert np.all(share[1:-1] > 1e-4)
+    assert np.max(share) > 0.05

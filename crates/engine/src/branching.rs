@@ -299,25 +299,21 @@ mod tests {
         assert_eq!(cut.termination, Termination::Joined { omega: 1.2 });
         assert_eq!(cut.points.len(), 3);
         assert_eq!(cut.points[2].x, other.x);
-        let own = own_bifurcations(
-            &cut,
-            vec![
-                Bifurcation {
-                    after_point: 0,
-                    ..other.clone()
-                },
-                Bifurcation {
-                    after_point: 1,
-                    ..other.clone()
-                },
-                Bifurcation {
-                    after_point: 1,
-                    kind: BifurcationKind::Fold,
-                    ..other.clone()
-                },
-            ],
-        );
-        assert_eq!(own.len(), 1);
-        assert_eq!(own[0].kind, BifurcationKind::Fold);
+        let at = |after_point, kind| Bifurcation {
+            after_point,
+            kind,
+            ..other.clone()
+        };
+        assert!(!is_own(&cut, &at(0, BifurcationKind::BranchPoint)));
+        assert!(!is_own(&cut, &at(1, BifurcationKind::BranchPoint)));
+        assert!(!is_own(&cut, &at(1, BifurcationKind::Fold)));
+        assert!(is_own(&cut, &at(1, BifurcationKind::PeriodDoubling)));
+        assert!(is_own(&cut, &at(0, BifurcationKind::NeimarkSacker)));
+        // Inside the branch a branch point is its own.
+        let longer = Branch {
+            termination: Termination::Completed,
+            ..cut.clone()
+        };
+        assert!(is_own(&longer, &at(1, BifurcationKind::BranchPoint)));
     }
 }
