@@ -486,3 +486,48 @@ fn the_design_is_the_same_on_one_thread_and_two() {
     assert!(!one.spillover.is_empty(), "the test needs a spillover mode");
     assert_eq!(one, two);
 }
+
+#[test]
+fn the_beams_softer_response_at_27_mn_is_static_flexibility_and_mode_2_at_3_omega() {
+    // docs/commands/design.md: uncontrolled at 27 mN the beam's peak (max |x| at the
+    // actuator, main branch) is 4.5 % below the single mode's (eq. 5-6). At H = 1 there is
+    // no third harmonic, so the other modes answer the cubic force only quasi-statically:
+    // that part is the static flexibility. From H = 3 on, the third harmonic (3 x 17.1
+    // = 51 Hz, 0.83 of mode 2's 61.9 Hz) drives mode 2 as well; a model of modes 1-2 and
+    // the correction gives what the default one (modes 1-5) does.
+    let s = testbed_beam().unwrap();
+    let top = 1.2 * 1.2 * s.modes.omega[2];
+    let peak = |omega_max: f64, correction: bool, harmonics: usize| {
+        let model = ModalModel::new(&s, 0, omega_max, correction).unwrap();
+        let sys = model.system(s.k3, 0.027, &[]).unwrap();
+        let frf = FrfOptions::over(harmonics, [0.5, 2.5]);
+        let frf = FrfOptions {
+            skip_stability: true,
+            ..frf
+        };
+        let r = frequency_response(&sys, &frf, |_| {}).unwrap();
+        let n = sys.dofs();
+        let top = r
+            .points()
+            .iter()
+            .map(|p| (max_abs(&p.x, n, harmonics, 0), p.omega));
+        top.fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+    };
+    let change = |h: usize| peak(3.0 * top, true, h).0 / peak(0.0, false, h).0 - 1.0;
+    let (first_harmonic, all) = (change(1), change(5));
+    eprintln!("beam against single mode at 27 mN: H = 1 {first_harmonic}, H = 5 {all}");
+    assert!(
+        first_harmonic < -0.012 && first_harmonic > -0.025,
+        "{first_harmonic}"
+    );
+    assert!(all < -0.04 && all > -0.05, "{all}");
+    let (two_modes, _) = peak(1.01 * s.modes.omega[1], true, 5);
+    let (default, at) = peak(3.0 * top, true, 5);
+    assert!(
+        (two_modes / default - 1.0).abs() < 1e-4,
+        "{two_modes} {default}"
+    );
+    // The peak's third harmonic against mode 2 (Ω normalised by mode 1's frequency).
+    let ratio = 3.0 * at * s.modes.omega[0] / s.modes.omega[1];
+    assert!((ratio - 0.83).abs() < 0.01, "{ratio}");
+}
