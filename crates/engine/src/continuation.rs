@@ -338,6 +338,29 @@ impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
         self.lu.factor()
     }
 
+    /// Factors the scaled bordered matrix at `(x, Ω)` with `direction` (original
+    /// variables, scaled to a unit vector) as its last row; returns the scales `(σ_X, σ_Ω)`.
+    fn factor_bordered(
+        &mut self,
+        x: &[f64],
+        omega: f64,
+        direction: &[f64],
+    ) -> Result<(f64, f64), EngineError> {
+        let (sx, so) = self.scales(x);
+        self.set_row(direction, sx, so)?;
+        self.factor_at(x, omega, sx, so)?;
+        Ok((sx, so))
+    }
+
+    /// The bordered matrix's last row: `direction / σ`, normalised (an error when the
+    /// direction is zero or not finite).
+    fn set_row(&mut self, direction: &[f64], sx: f64, so: f64) -> Result<(), EngineError> {
+        let mut row = std::mem::take(&mut self.row);
+        let scaled = self.scaled_unit(direction, sx, so, &mut row);
+        self.row = row;
+        scaled
+    }
+
     /// Newton at fixed Ω, damped by backtracking on `‖R‖∞` (so that a start far from the
     /// solution, e.g. the linear response of a strongly nonlinear system, still converges):
     /// solves `R(X, Ω) = 0` from `x` in place within `max_iterations`.
@@ -407,11 +430,7 @@ impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
         previous: &[f64],
     ) -> Result<Vec<f64>, EngineError> {
         let len = self.len;
-        let (sx, so) = self.scales(x);
-        let mut prev = std::mem::take(&mut self.row);
-        self.scaled_unit(previous, sx, so, &mut prev)?;
-        self.row = prev;
-        self.factor_at(x, omega, sx, so)?;
+        let (sx, so) = self.factor_bordered(x, omega, previous)?;
         self.rhs.fill(0.0);
         self.rhs[len] = 1.0;
         self.lu.solve(&self.rhs, &mut self.dz);
@@ -444,11 +463,7 @@ impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
         along: &[f64],
     ) -> Result<Vec<f64>, EngineError> {
         let len = self.len;
-        let (sx, so) = self.scales(x);
-        let mut tau = std::mem::take(&mut self.row);
-        self.scaled_unit(along, sx, so, &mut tau)?;
-        self.row = tau;
-        self.factor_at(x, omega, sx, so)?;
+        let (sx, so) = self.factor_bordered(x, omega, along)?;
         // A start with a component along every direction (no symmetry of the system can
         // make it orthogonal to the null vector).
         let mut v: Vec<f64> = (0..=len).map(|i| (0.7 * i as f64 + 0.3).sin()).collect();
@@ -507,9 +522,7 @@ impl<'h, 'a, B: Balance> Corrector<'h, 'a, B> {
     ) -> Result<(Vec<f64>, f64, usize), EngineError> {
         let len = self.len;
         let (sx, so) = self.scales(x);
-        let mut tau = std::mem::take(&mut self.row);
-        self.scaled_unit(t, sx, so, &mut tau)?;
-        self.row = tau;
+        self.set_row(t, sx, so)?;
         let mut y: Vec<f64> = (0..len).map(|i| x[i] + ds * t[i]).collect();
         let mut w = omega + ds * t[len];
         for it in 1..=self.options.max_iterations {
