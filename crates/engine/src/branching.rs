@@ -31,12 +31,14 @@ const ON_BRANCH: f64 = 1e-6;
 
 /// The branches crossing `points` (a continued branch, `bifurcations` located on it with
 /// `corrector`'s balance and options) at each located branch point, each traced with
-/// `corrector`'s options; a branch point on a crossing branch already traced is not
-/// traced again. `on_point` sees every point traced.
+/// `corrector`'s options; a branch point on a crossing branch already traced, or on one
+/// of the `known` branches (found otherwise, e.g. by an isola search), is not traced
+/// again. `on_point` sees every point traced.
 pub fn crossing_branches<B: Balance>(
     corrector: &mut Corrector<'_, '_, B>,
     points: &[BranchPoint],
     bifurcations: &[Bifurcation],
+    known: &[&[BranchPoint]],
     on_point: &mut impl FnMut(&BranchPoint),
 ) -> Result<Vec<Crossing>, EngineError> {
     let branch_points: Vec<usize> = (0..bifurcations.len())
@@ -47,9 +49,11 @@ pub fn crossing_branches<B: Balance>(
     let mut found: Vec<Crossing> = Vec::new();
     for &i in &branch_points {
         let b = &bifurcations[i];
-        if found
-            .iter()
-            .any(|c| passes_through(corrector, &c.branch.points, &b.x, b.omega))
+        let traced =
+            (found.iter().map(|c| c.branch.points.as_slice())).chain(known.iter().copied());
+        if traced
+            .into_iter()
+            .any(|t| passes_through(corrector, t, &b.x, b.omega))
         {
             continue;
         }
@@ -239,10 +243,20 @@ mod tests {
         assert!((bp.omega - 1.0).abs() < 1e-8, "{}", bp.omega);
         assert!((bp.critical_multipliers[0] - 1.0).norm() < 1e-6);
         let crossings =
-            crossing_branches(&mut corrector, &main.points, &found, &mut |_| {}).unwrap();
+            crossing_branches(&mut corrector, &main.points, &found, &[], &mut |_| {}).unwrap();
         assert_eq!(crossings.len(), 1);
         let branch = &crossings[0].branch;
         assert_eq!(branch.termination, Termination::Completed);
+        // Known already (found by another search): not traced again.
+        let again = crossing_branches(
+            &mut corrector,
+            &main.points,
+            &found,
+            &[&branch.points],
+            &mut |_| {},
+        )
+        .unwrap();
+        assert!(again.is_empty());
         // Both halves b = ±sqrt(Ω − 1), from Ω = 1.5 through the branch point and back.
         assert!(branch.points.len() > 10);
         assert!(branch.points.iter().any(|p| p.x[1] > 0.7));

@@ -736,6 +736,7 @@ pub fn crossing_responses(
             &mut corrector,
             response.points(),
             &stability.bifurcations,
+            &[],
             &mut |p| {
                 observe(Event::Point(count, p));
                 count += 1;

@@ -133,14 +133,15 @@ pub fn analyse(
 /// The branches crossing `response` (computed for `system` with `options`) at its located
 /// branch points ([`crate::branching`]), each with its stability and bifurcations (those
 /// of the crossed branch's branch points left out), and the index of the branch point
-/// in `response.bifurcations` it was traced from. `on_point` sees every point traced.
-/// The stability is computed by the method `response`'s was (the one that located the
+/// in `response.bifurcations` it was traced from; a branch point on one of the `known`
+/// branches is not traced again. `on_point` sees every point traced. The stability is computed by the method `response`'s was (the one that located the
 /// branch point: the monodromy of a truncated balance's orbit puts the crossing branch's
 /// multiplier `+1` a little off the branch point, Hill's method exactly on it).
 pub fn crossing_responses(
     system: &MechanicalSystem,
     options: &FrfOptions,
     response: &FrequencyResponse,
+    known: &[&[BranchPoint]],
     mut on_point: impl FnMut(&BranchPoint),
 ) -> Result<Vec<(usize, FrequencyResponse)>, EngineError> {
     if !(response.bifurcations.iter()).any(|b| b.kind == BifurcationKind::BranchPoint) {
@@ -157,6 +158,7 @@ pub fn crossing_responses(
             &mut corrector,
             response.points(),
             &response.bifurcations,
+            known,
             &mut on_point,
         )?
     };

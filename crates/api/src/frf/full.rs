@@ -187,10 +187,16 @@ pub fn compute(
             continue;
         }
         let mut progress = Stage::spinner(sink, "branch switching");
+        // A crossing branch the isola search found already is not traced again.
+        let known: Vec<&[_]> = (all.iter().enumerate())
+            .filter(|&(id, _)| id != parent)
+            .map(|(_, c)| c.response.points())
+            .collect();
         let crossing = nppf_engine::frf::crossing_responses(
             &problem.system,
             options,
             &all[parent].response,
+            &known,
             |p| progress.set_message(format!("Omega = {}", num(p.omega))),
         )
         .map_err(engine_anyhow)?;
