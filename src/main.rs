@@ -36,6 +36,8 @@ enum Command {
     Modes(commands::modes::ModesArgs),
     /// The experiment of section 3 on the virtual test bed: white noise, sweeps, sine (Figures 8-13).
     Testbed(commands::testbed::TestbedArgs),
+    /// The designed LPPF or NPPF as dependency-free C99 and Rust for the rig's real-time loop (eq. 2-3).
+    Export(commands::export::ExportArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
             Command::Reproduce(args) => commands::reproduce::run(&args),
             Command::Testbed(args) => commands::testbed::run(&args),
             Command::Modes(args) => commands::modes::run(&args),
+            Command::Export(args) => commands::export::run(&args),
         });
         for w in warnings {
             output::warn(&format!("warning: {w}"));

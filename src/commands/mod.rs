@@ -1,6 +1,7 @@
 //! The subcommands of `nppf`, one file each, and what they share.
 
 pub mod design;
+pub mod export;
 pub mod finite;
 pub mod frf;
 pub mod loci;

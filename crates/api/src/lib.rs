@@ -17,6 +17,7 @@
 //! | [`optimize`] | `optimize`: the NPPF's β minimising the largest response (beyond the paper) |
 //! | [`simulate`] | `simulate`: time integration, steady states and sweeps |
 //! | [`testbed`] | `testbed`: the virtual test bed of section 3 |
+//! | [`export`] | `export`: the designed controller as C99 and Rust for the rig (eq. 2-3) |
 //! | [`loci`] | `loci`: the isola's and folds' loci in (Ω, δ / β / g / scale) |
 //! | [`check`], [`warnings`] | refusals of ignored parameters, the warnings of a call |
 //! | [`json`], [`table`], [`text`] | finite-only JSON, checked CSV tables, numbers in messages |
@@ -28,6 +29,7 @@
 pub mod check;
 pub mod design;
 pub mod error;
+pub mod export;
 pub mod frf;
 pub mod json;
 pub mod loci;

@@ -76,6 +76,9 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "std")]
+pub mod export;
+
 use core::f64::consts::FRAC_PI_2;
 use core::fmt;
 
