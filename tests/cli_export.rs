@@ -227,3 +227,53 @@ fn export_refuses_what_it_cannot_write() {
     // Nothing written for a refused request.
     assert!(!dir.exists());
 }
+
+#[test]
+fn the_test_bed_closed_with_the_exported_controller_is_the_designed_one() {
+    // The exported NPPF read back by `testbed --controller-file` runs exactly the loop of
+    // the controller `testbed` tunes itself (the same parameters, the same law).
+    let dir = std::env::temp_dir().join(format!("nppf-export-bed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("rig");
+    let run = nppf(&["export", "--out", out.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let file = out.join("controller.json");
+    let sine = [
+        "testbed",
+        "sine",
+        "--force",
+        "0.0165",
+        "--frequency",
+        "9.5",
+        "--json",
+    ];
+    let tuned = common::json(&sine);
+    let mut with_file = sine.to_vec();
+    with_file.extend(["--controller-file", file.to_str().unwrap()]);
+    let exported = common::json(&with_file);
+    assert_eq!(tuned, exported);
+    // A tuning flag beside the file is refused, and so is an edited file.
+    let mut refused = with_file.clone();
+    refused.extend(["--g1", "30000"]);
+    let run = nppf(&refused);
+    assert_eq!(run.status.code(), Some(2));
+    let text = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        text.contains("--g1") && text.contains("--controller-file"),
+        "{text}"
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut json: Value = serde_json::from_str(&text).unwrap();
+    json["alpha"] = serde_json::json!(0.2);
+    let edited = dir.join("edited.json");
+    std::fs::write(&edited, json.to_string()).unwrap();
+    let mut args = sine.to_vec();
+    args.extend(["--controller-file", edited.to_str().unwrap()]);
+    let run = nppf(&args);
+    let text = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && text.contains("discrete"), "{text}");
+}

@@ -7,12 +7,13 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use nppf_controller::export::{c_header, c_source, rust_source};
-use nppf_controller::Controller;
+use nppf_controller::{Controller, Params};
 use serde_json::{json, Value};
 
 use crate::params::{BetaRule, ControllerArg};
 use crate::progress::Progress;
 use crate::testbed::BedRequest;
+use crate::text::num;
 
 /// The request of [`export()`]: the controller and its design, as `testbed` takes them.
 #[derive(Debug, Clone, serde::Deserialize)]
@@ -89,7 +90,7 @@ pub fn export(request: &ExportRequest, progress: &dyn Progress) -> crate::Result
             bail!("--controller: none has nothing to export (lppf or nppf)");
         }
         let bed = BedRequest {
-            controller: request.controller,
+            controller: Some(request.controller),
             config: request.config.clone(),
             g1: request.g1,
             alpha_ratio: request.alpha_ratio,
@@ -141,4 +142,70 @@ pub fn export(request: &ExportRequest, progress: &dyn Progress) -> crate::Result
         })
     })?;
     Ok(ExportResult { warnings, ..result })
+}
+
+/// A controller read back from the `controller.json` that [`export()`] writes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExportedController {
+    pub controller: ControllerArg,
+    pub params: Params,
+    pub sample_rate: f64,
+}
+
+/// Reads `controller.json` (as [`export()`] writes it): the parameters, checked as
+/// [`Controller::new`] checks them, and its discrete coefficients checked against the
+/// ones the parameters give (an edited parameter without its coefficients is refused).
+pub fn read_controller_file(path: &std::path::Path) -> anyhow::Result<ExportedController> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("--controller-file: cannot read {shown}: {e}"))?;
+    let json: Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("--controller-file: {shown} is not JSON: {e}"))?;
+    let number = |key: &str| {
+        json[key].as_f64().ok_or_else(|| {
+            anyhow::anyhow!("--controller-file: {shown}: {key}: a number is required")
+        })
+    };
+    let controller = match json["controller"].as_str() {
+        Some("lppf") => ControllerArg::Lppf,
+        Some("nppf") => ControllerArg::Nppf,
+        _ => bail!("--controller-file: {shown}: controller: must be \"lppf\" or \"nppf\""),
+    };
+    let params = Params {
+        g1: number("g1_n_per_m")?,
+        omega_f: number("omega_f_rad_s")?,
+        alpha: number("alpha")?,
+        kappa: number("kappa")?,
+    };
+    let sample_rate = number("sample_rate_hz")?;
+    if controller == ControllerArg::Lppf && params.kappa != 0.0 {
+        bail!(
+            "--controller-file: {shown}: kappa: must be 0 for the lppf, got {}",
+            num(params.kappa)
+        );
+    }
+    let c = Controller::new(params, sample_rate)
+        .map_err(|e| anyhow::anyhow!("--controller-file: {shown}: {e}"))?;
+    let (p, d, kd0) = c.coefficients();
+    let discrete = &json["discrete"];
+    let written: Vec<f64> = ["p", "d"]
+        .iter()
+        .flat_map(|k| discrete[*k].as_array().into_iter().flatten())
+        .filter_map(Value::as_f64)
+        .chain(discrete["kappa_d0"].as_f64())
+        .collect();
+    let ours: Vec<f64> = p.iter().chain(&d).copied().chain([kd0]).collect();
+    let same = written.len() == ours.len()
+        && (written.iter().zip(&ours)).all(|(a, b)| (a - b).abs() <= 1e-12 * b.abs().max(1e-300));
+    if !same {
+        bail!(
+            "--controller-file: {shown}: discrete: the coefficients do not match the parameters \
+             (edited by hand? export the design again)"
+        );
+    }
+    Ok(ExportedController {
+        controller,
+        params,
+        sample_rate,
+    })
 }

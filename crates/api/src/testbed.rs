@@ -88,9 +88,13 @@ pub struct BedRequest {
     /// The plant: Table 1's single mode, or the multi-mode test bed beam.
     #[cfg_attr(feature = "clap", arg(long, value_enum, default_value = "single-mode"))]
     pub model: Model,
-    /// Compensator closing the loop.
-    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value = "nppf"))]
-    pub controller: Controller,
+    /// Compensator closing the loop [default: nppf].
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
+    pub controller: Option<Controller>,
+    /// A controller exported by `nppf export` (its controller.json) instead of one tuned
+    /// here: the loop closed with exactly that compensator, at its sample rate.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "controller.json"))]
+    pub controller_file: Option<PathBuf>,
     /// TOML design file (plant, g1) instead of Table 1 (see `nppf tune`).
     #[cfg_attr(feature = "clap", arg(long, value_name = "FILE.toml"))]
     pub config: Option<PathBuf>,
@@ -141,7 +145,8 @@ impl Default for BedRequest {
     fn default() -> Self {
         Self {
             model: Model::SingleMode,
-            controller: Controller::Nppf,
+            controller: None,
+            controller_file: None,
             config: None,
             g1: None,
             alpha_ratio: None,
@@ -469,7 +474,37 @@ impl BedRequest {
     /// controller flags the chosen controller does not use are refused.
     pub fn build(&self) -> Result<TestBed> {
         let given = |flag: &'static str, set: bool| set.then_some(flag);
-        let unused: Vec<&str> = match self.controller {
+        let exported = match &self.controller_file {
+            Some(path) => {
+                let tuning = [
+                    given("--controller", self.controller.is_some()),
+                    given("--g1", self.g1.is_some()),
+                    given("--alpha-ratio", self.alpha_ratio.is_some()),
+                    given("--kappa-ratio", self.kappa_ratio.is_some()),
+                    given("--beta-rule", self.beta_rule.is_some()),
+                ];
+                let tuning: Vec<&str> = tuning.into_iter().flatten().collect();
+                refuse_ignored(
+                    &tuning,
+                    "with --controller-file (the file holds the controller)",
+                )?;
+                let file = crate::export::read_controller_file(path)?;
+                if self.sample_rate != BedRequest::default().sample_rate
+                    && self.sample_rate != file.sample_rate
+                {
+                    bail!(
+                        "--sample-rate: the controller file was exported for {} Hz, got {}",
+                        num(file.sample_rate),
+                        num(self.sample_rate)
+                    );
+                }
+                Some(file)
+            }
+            None => None,
+        };
+        let controller = (exported.as_ref().map(|f| f.controller))
+            .unwrap_or(self.controller.unwrap_or(Controller::Nppf));
+        let unused: Vec<&str> = match controller {
             Controller::Nppf => vec![],
             Controller::Lppf => [
                 given("--kappa-ratio", self.kappa_ratio.is_some()),
@@ -488,7 +523,7 @@ impl BedRequest {
             .flatten()
             .collect(),
         };
-        let name = match self.controller {
+        let name = match controller {
             Controller::Lppf => "lppf",
             Controller::Nppf => "nppf",
             Controller::None => "none",
@@ -519,7 +554,7 @@ impl BedRequest {
             None => Setup::table1(),
         };
         let tuning = Tuning {
-            kind: match self.controller {
+            kind: match controller {
                 Controller::Lppf => ControllerKind::Lppf,
                 Controller::Nppf => ControllerKind::Nppf,
                 Controller::None => ControllerKind::None,
@@ -541,6 +576,10 @@ impl BedRequest {
             anyhow!("{source}: {e}")
         })?;
         config.sample_rate = fs;
+        if let Some(file) = exported {
+            config.controller.params = file.params;
+            config.sample_rate = file.sample_rate;
+        }
         config.sensor.noise_rms = noise;
         if self.model == Model::Beam {
             config.plant = PlantModel::Modes(beam_plant()?);
@@ -1056,7 +1095,7 @@ mod tests {
         };
         assert_eq!(
             (s.force, s.frequency, s.bed.controller),
-            (Some(0.005), Some(6.0), Controller::None)
+            (Some(0.005), Some(6.0), Some(Controller::None))
         );
         assert!(
             serde_json::from_value::<TestbedRequest>(json!({"test": "sine", "forse": 1})).is_err()
@@ -1082,7 +1121,7 @@ mod tests {
         // F |H(f)|, H the bed's linear receptance in closed form.
         let request = SineRequest {
             bed: BedRequest {
-                controller: Controller::None,
+                controller: Some(Controller::None),
                 ..BedRequest::default()
             },
             force: Some(0.004),
