@@ -42,6 +42,7 @@ __all__ = [
     "ComputationError",
     "NppfWarning",
     "tune",
+    "export",
     "frf",
     "simulate",
     "design",
@@ -112,6 +113,29 @@ def tune(*, g: Optional[float] = None, config: Optional[PathLike] = None) -> Dic
     data, warnings = _native.tune(g=g, config=_path(config))
     _warn(warnings)
     return data
+
+
+def export(
+    *,
+    controller: Optional[str] = None,
+    config: Optional[PathLike] = None,
+    g1: Optional[float] = None,
+    alpha_ratio: Optional[float] = None,
+    kappa_ratio: Optional[float] = None,
+    beta_rule: Optional[str] = None,
+    sample_rate: Optional[float] = None,
+) -> Dict[str, Any]:
+    """`nppf export` (`nppf_api::export::export`) without writing a file: the LPPF or
+    NPPF (`controller`, default "nppf") tuned as the test bed tunes it, for a loop at
+    `sample_rate` Hz (default 10 kHz), as code for the rig. Returns `{"controller":
+    controller.json's dict, "files": {name: text}}` with the files the command writes
+    (`nppf_controller.h`, `nppf_controller.c`, `nppf_controller.rs`, `controller.json`)."""
+    data, files, warnings = _native.export(
+        controller=controller, config=_path(config), g1=g1, alpha_ratio=alpha_ratio,
+        kappa_ratio=kappa_ratio, beta_rule=beta_rule, sample_rate=sample_rate,
+    )
+    _warn(warnings)
+    return {"controller": data, "files": dict(files)}
 
 
 def frf(

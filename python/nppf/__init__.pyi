@@ -37,6 +37,16 @@ Controller = Literal["lppf", "nppf", "none"]
 BetaRule = Literal["series", "exact"]
 
 def tune(*, g: Optional[float] = ..., config: Optional[PathLike] = ...) -> Dict[str, Any]: ...
+def export(
+    *,
+    controller: Optional[str] = ...,
+    config: Optional[PathLike] = ...,
+    g1: Optional[float] = ...,
+    alpha_ratio: Optional[float] = ...,
+    kappa_ratio: Optional[float] = ...,
+    beta_rule: Optional[str] = ...,
+    sample_rate: Optional[float] = ...,
+) -> Dict[str, Any]: ...
 def frf(
     system: Union[System, PathLike, None] = ...,
     *,

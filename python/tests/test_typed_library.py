@@ -2,6 +2,7 @@
 errors that name the key, warnings through `warnings`, and Ctrl-C stopping a call."""
 
 import _thread
+import json
 import re
 import threading
 import time
@@ -169,3 +170,20 @@ def test_a_huge_value_is_not_echoed_whole():
         nppf.frf(stability="x" * 5_000_000)
     assert e.value.key == "stability"
     assert len(str(e.value)) < 300 and "characters)" in str(e.value), str(e.value)[:300]
+
+
+def test_export_gives_the_files_the_cli_writes(cli, tmp_path):
+    """`nppf.export` returns, byte for byte, what `nppf export --out` writes."""
+    out = tmp_path / "rig"
+    code, _, err = cli("export", "--controller", "lppf", "--sample-rate", "5000", "--out", out)
+    assert code == 0, err
+    e = nppf.export(controller="lppf", sample_rate=5000)
+    assert sorted(e["files"]) == sorted(p.name for p in out.iterdir())
+    for name, text in e["files"].items():
+        assert (out / name).read_text() == text, name
+    assert e["controller"] == json.loads((out / "controller.json").read_text())
+    assert e["controller"]["kappa"] == 0.0
+    with pytest.raises(ValueError, match="none has nothing to export"):
+        nppf.export(controller="none")
+    with pytest.raises(ValueError, match="kappa-ratio"):
+        nppf.export(controller="lppf", kappa_ratio=2.0)
