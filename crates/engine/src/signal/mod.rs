@@ -1,6 +1,7 @@
 //! Signal processing of uniformly sampled responses: Hann-windowed amplitude spectra and
-//! their dominant frequencies, amplitude envelopes, the largest `|x|` of a record, and
-//! Welch-averaged H1 estimates of frequency response functions.
+//! their dominant frequencies, amplitude envelopes, the largest `|x|` of a record,
+//! Welch-averaged H1 estimates of frequency response functions, and modal fits of a
+//! measured receptance ([`fit_receptance`]).
 //!
 //! Frequencies are in cycles per unit time of the sampling step (Hz when the step is in
 //! seconds); multiply by 2π to compare them with an angular forcing frequency Ω.
@@ -9,10 +10,12 @@
 //! instead of panicking.
 
 mod envelope;
+mod modal_fit;
 mod spectrum;
 mod welch;
 
 pub use envelope::{envelope, peak_abs, EnvelopeMethod};
+pub use modal_fit::{fit_receptance, Estimate, FittedMode, ModalFit};
 pub use spectrum::{amplitude_spectrum, dominant_frequencies, PeakOptions, SpectralPeak, Spectrum};
 pub use welch::{h1_estimate, FrfEstimate};
 
